@@ -1,0 +1,109 @@
+/**
+ * @file collision_world.h
+ * @brief Signed distances between the vehicle body (a box) and the obstacles, at a pose and over
+ * the body's swept volume between two poses (FCL, GJK/EPA via libccd).
+ *
+ * This is what the optimiser linearises (paper section III-B; Schulman et al. 2013, section V,
+ * "continuous-time collision avoidance" by convex hulls of the body at consecutive waypoints).
+ * Header depends on Eigen and std only; FCL lives behind a pimpl.
+ *
+ * Thread safety: const methods may be called concurrently from several threads; mutating
+ * methods (add*, clear*) must not run concurrently with anything else.
+ */
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "aquanav_core/scene/scene.h"
+
+namespace aquanav {
+
+/// One body-obstacle signed distance with the data needed to linearise it.
+struct DistanceResult {
+  /// Signed distance [m]; negative = penetration depth.
+  double distance_m = 0.0;
+  /// Index of the obstacle (CollisionWorld::obstacleName gives its name); -1 if none in range.
+  int obstacle_index = -1;
+  /// Witness point on the body (or swept hull) and on the obstacle, map frame [m].
+  Eigen::Vector3d point_body_map = Eigen::Vector3d::Zero();
+  Eigen::Vector3d point_obstacle_map = Eigen::Vector3d::Zero();
+  /// Unit normal, map frame, pointing from the obstacle towards the body: moving the body by
+  /// +eps*normal_map increases distance_m by eps (to first order).
+  Eigen::Vector3d normal_map = Eigen::Vector3d::UnitZ();
+  /// Swept queries: interpolation parameter in [0,1] of the body pose the witness belongs to
+  /// (0 = first pose, 1 = second pose). Body queries: 0.
+  double t = 0.0;
+  /// Witness point in the body frame of the pose at parameter t [m]:
+  /// point_body_map ~= T(t) * point_body_local.
+  Eigen::Vector3d point_body_local = Eigen::Vector3d::Zero();
+};
+
+/// A convex polytope obstacle given by its vertices (map frame) - map hulls, virtual obstacles.
+struct ConvexPolytope {
+  std::vector<Eigen::Vector3d> vertices_map;
+  std::string name;
+};
+
+/// Distances from the vehicle body to a set of obstacles.
+class CollisionWorld {
+ public:
+  /// Empty world with the given body box (length x, width y, height z) [m].
+  explicit CollisionWorld(const Eigen::Vector3d& body_size_m = Eigen::Vector3d(0.65, 0.45, 0.13));
+  /// World of a scene: its obstacles (cloud obstacles excluded: add their hulls with
+  /// addPolytopes) and its floor half-space.
+  explicit CollisionWorld(const Scene& scene);
+  ~CollisionWorld();
+  CollisionWorld(const CollisionWorld&) = delete;
+  CollisionWorld& operator=(const CollisionWorld&) = delete;
+
+  /// Adds one scene obstacle (box, cylinder, sphere, mesh). Returns its index.
+  int addObstacle(const Obstacle& obstacle);
+  /// Adds convex polytopes (e.g. from the convex-hull map). Returns the first index.
+  int addPolytopes(const std::vector<ConvexPolytope>& polytopes);
+  /// Adds a sphere obstacle (virtual obstacles of the correction step). Returns its index.
+  int addSphere(const Eigen::Vector3d& center_map, double radius_m, const std::string& name);
+  /// Horizontal floor: everything below z = floor_z is solid.
+  void setFloor(double floor_z);
+
+  int numObstacles() const;
+  const std::string& obstacleName(int index) const;
+  const Eigen::Vector3d& bodySize() const;
+
+  /// Smallest signed distance of the body at T_map_body to any obstacle. Returns +inf with
+  /// obstacle_index -1 when the world is empty.
+  DistanceResult bodyDistance(const Eigen::Isometry3d& T_map_body) const;
+  /// True iff the body at T_map_body is at least clearance_m from every obstacle (fast path:
+  /// broadphase culling + early exit; for sampling-based planners' state validity).
+  bool bodyClear(const Eigen::Isometry3d& T_map_body, double clearance_m) const;
+  /// Signed distances of the body to every obstacle closer than query_radius_m.
+  std::vector<DistanceResult> bodyDistances(const Eigen::Isometry3d& T_map_body,
+                                            double query_radius_m) const;
+
+  /// Smallest signed distance of the swept volume between T0 and T1 (convex hull of the body at
+  /// both poses, subdivided where the rotation between them exceeds max_hull_rotation_rad).
+  DistanceResult sweptDistance(const Eigen::Isometry3d& T0_map_body,
+                               const Eigen::Isometry3d& T1_map_body) const;
+  /// Swept-volume signed distance to every obstacle closer than query_radius_m (one result per
+  /// obstacle: the smallest over the subdivisions).
+  std::vector<DistanceResult> sweptDistances(const Eigen::Isometry3d& T0_map_body,
+                                             const Eigen::Isometry3d& T1_map_body,
+                                             double query_radius_m) const;
+
+  /// Rotation between two poses above which the swept hull is subdivided [rad]. Default 0.25.
+  void setMaxHullRotation(double rad);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Problems with a planning query: start/goal in collision, above the surface, out of bounds.
+/// Returns "" when fine, else a one-line cause naming the field and the obstacle, e.g.
+/// "goal: body in collision with obstacle 'wall' (distance -0.12 m)".
+std::string checkQuery(const Scene& scene, const CollisionWorld& world);
+
+}  // namespace aquanav

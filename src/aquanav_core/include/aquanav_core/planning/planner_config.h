@@ -1,0 +1,125 @@
+/**
+ * @file planner_config.h
+ * @brief PlannerConfig: every planner parameter with its documented default - the single source
+ * of truth. `scripts/plan --param NAME=VALUE`, scene `planner:` overrides, ROS parameters and
+ * dynamic_reconfigure all go through setPlannerParam() by these names; README's parameter table
+ * is generated from plannerParamInfo().
+ */
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace aquanav {
+
+struct PlannerConfig {
+  // ---------------------------------------------------------------- common
+  /// Required clearance D_min between the body and every obstacle [m] (paper: 0.6; 1.0 window).
+  double d_min = 0.6;
+  /// Seed offset for randomised planners (added to the per-run seed).
+  int seed_offset = 0;
+
+  // ---------------------------------------------------------------- optimiser (paper III-B)
+  /// One waypoint per this much straight-line distance [m] (paper: 1.5).
+  double waypoint_spacing_m = 1.5;
+  /// Smallest number of waypoints, start and goal included.
+  int min_waypoints = 6;
+  /// Largest number of waypoints, start and goal included.
+  int max_waypoints = 200;
+  /// Weight of the path-length cost sum |x_{k+1}-x_k|^2 (paper: 100).
+  double length_coeff = 100.0;
+  /// Weight of the attitude-change cost sum |log(R_k^T R_{k+1})|^2, relative to length [1/rad^2].
+  double rotation_coeff = 1.0;
+  /// Weight of the swept-volume collision hinge max(0, D_min - d) (paper: 200).
+  double obstacle_coeff = 200.0;
+  /// Obstacles farther than d_min + this from a swept segment are not linearised [m].
+  double collision_margin_m = 0.5;
+  /// Weight of the depth cost of paper eq. 1 (hinge above surface_z - d_min).
+  double depth_coeff = 100.0;
+  /// Epsilon of paper eq. 1: c_z = z + eps where z > -D_min [m].
+  double depth_eps_m = 0.05;
+  /// Maximum depth below the surface [m]; 0 = no limit.
+  double max_depth_m = 0.0;
+  /// Keep roll and pitch at zero (constraint).
+  bool keep_level = false;
+  /// Keep the body's z axis pointing down... i.e. camera faces the floor (pool set-up a).
+  bool face_floor = false;
+
+  // ---------------------------------------------------------------- SQP (Trajopt defaults)
+  /// Initial trust-region half-size for positions [m].
+  double trust_box_size_m = 0.5;
+  /// Initial trust-region half-size for rotation increments [rad].
+  double trust_box_size_rad = 0.3;
+  /// Smallest trust region before giving up on a penalty round (relative to initial size).
+  double min_trust_box_ratio = 1e-4;
+  /// Accept a step if true/model improvement ratio exceeds this.
+  double improve_ratio_threshold = 0.25;
+  /// Trust-region shrink factor on a rejected step.
+  double trust_shrink_ratio = 0.1;
+  /// Trust-region expansion factor on an accepted step.
+  double trust_expand_ratio = 1.5;
+  /// Converged when model improvement falls below this (absolute).
+  double min_approx_improve = 1e-4;
+  /// Converged when model improvement falls below this fraction of the merit.
+  double min_approx_improve_frac = 1e-3;
+  /// Constraint violation tolerance [m].
+  double cnt_tolerance = 1e-3;
+  /// Penalty (merit) coefficient increases allowed.
+  int max_merit_coeff_increases = 5;
+  /// Factor of each penalty increase.
+  double merit_coeff_increase_ratio = 10.0;
+  /// Initial penalty coefficient on constraint violations.
+  double initial_merit_coeff = 10.0;
+  /// SQP iteration limit (all penalty rounds).
+  int max_iterations = 60;
+  /// Rotation between waypoints above which the swept hull is subdivided [rad].
+  double max_hull_rotation_rad = 0.25;
+
+  // ---------------------------------------------------------------- correction (paper III-C)
+  /// Corrections K: virtual obstacle + BiT-RRT re-initialisations allowed (0 = trajopt alone).
+  int max_corrections = 5;
+  /// BiT-RRT clearance during correction, as a fraction of d_min (paper: below D_min).
+  double correction_clearance_ratio = 0.5;
+  /// Virtual obstacle radius as a fraction of d_min (paper: size D_min).
+  double virtual_obstacle_ratio = 1.0;
+  /// Time budget of one BiT-RRT correction [s].
+  double correction_time_s = 0.3;
+
+  // ---------------------------------------------------------------- OMPL baselines
+  /// Tree extension range of RRT-family planners [m].
+  double ompl_range_m = 1.0;
+  /// State validity / motion check resolution as a fraction of the space extent.
+  double ompl_motion_resolution = 0.002;
+  /// Goal bias of RRT-family planners.
+  double ompl_goal_bias = 0.05;
+  /// BiT-RRT temperature change factor.
+  double bitrrt_temp_change_factor = 0.1;
+  /// BiT-RRT initial temperature.
+  double bitrrt_init_temperature = 100.0;
+  /// BiT-RRT frontier threshold [m] (0 = OMPL default).
+  double bitrrt_frontier_threshold_m = 0.0;
+  /// BiT* samples per batch.
+  int bitstar_samples_per_batch = 100;
+  /// Run OMPL's path simplification on baseline solutions.
+  bool ompl_simplify = true;
+};
+
+/// Documentation of one parameter (for README, --help, ROS parameter loading).
+struct ParamInfo {
+  std::string name;
+  std::string type;  ///< "double", "int" or "bool"
+  std::string default_value;
+  std::string doc;
+};
+
+/// All parameters in declaration order, with defaults taken from a default PlannerConfig.
+std::vector<ParamInfo> plannerParamInfo();
+
+/// Sets one parameter from text. Throws std::invalid_argument with a one-line message for an
+/// unknown name ("unknown planner parameter 'x'") or a bad value ("parameter 'd_min': ...").
+void setPlannerParam(PlannerConfig& config, const std::string& name, const std::string& value);
+
+/// Current value of a parameter as text. Throws std::invalid_argument for an unknown name.
+std::string getPlannerParam(const PlannerConfig& config, const std::string& name);
+
+}  // namespace aquanav

@@ -1,0 +1,166 @@
+#include "aquanav_core/planning/planner_config.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+
+namespace aquanav {
+namespace {
+
+using Member = std::variant<double PlannerConfig::*, int PlannerConfig::*, bool PlannerConfig::*>;
+
+struct Entry {
+  const char* name;
+  Member member;
+  const char* doc;
+};
+
+// The one table of parameter names. Keep docs in sync with planner_config.h field comments.
+const std::vector<Entry>& table() {
+  static const std::vector<Entry> entries = {
+      {"d_min", &PlannerConfig::d_min, "required clearance D_min [m] (paper 0.6; window 1.0)"},
+      {"seed_offset", &PlannerConfig::seed_offset, "added to the per-run seed"},
+      {"waypoint_spacing_m", &PlannerConfig::waypoint_spacing_m,
+       "one waypoint per this straight-line distance [m] (paper 1.5)"},
+      {"min_waypoints", &PlannerConfig::min_waypoints, "smallest waypoint count (start, goal incl.)"},
+      {"max_waypoints", &PlannerConfig::max_waypoints, "largest waypoint count"},
+      {"length_coeff", &PlannerConfig::length_coeff, "path-length cost weight (paper 100)"},
+      {"rotation_coeff", &PlannerConfig::rotation_coeff, "attitude-change cost weight [1/rad^2]"},
+      {"obstacle_coeff", &PlannerConfig::obstacle_coeff,
+       "swept-volume collision hinge weight (paper 200)"},
+      {"collision_margin_m", &PlannerConfig::collision_margin_m,
+       "obstacles beyond d_min + this are not linearised [m]"},
+      {"depth_coeff", &PlannerConfig::depth_coeff, "depth cost weight (paper eq. 1)"},
+      {"depth_eps_m", &PlannerConfig::depth_eps_m, "epsilon of paper eq. 1 [m]"},
+      {"max_depth_m", &PlannerConfig::max_depth_m, "maximum depth below the surface [m], 0 = off"},
+      {"keep_level", &PlannerConfig::keep_level, "constrain roll and pitch to zero"},
+      {"face_floor", &PlannerConfig::face_floor, "keep the camera facing the floor"},
+      {"trust_box_size_m", &PlannerConfig::trust_box_size_m, "initial trust region, positions [m]"},
+      {"trust_box_size_rad", &PlannerConfig::trust_box_size_rad,
+       "initial trust region, rotations [rad]"},
+      {"min_trust_box_ratio", &PlannerConfig::min_trust_box_ratio,
+       "smallest trust region relative to the initial one"},
+      {"improve_ratio_threshold", &PlannerConfig::improve_ratio_threshold,
+       "accept a step above this true/model improvement ratio"},
+      {"trust_shrink_ratio", &PlannerConfig::trust_shrink_ratio, "trust region shrink factor"},
+      {"trust_expand_ratio", &PlannerConfig::trust_expand_ratio, "trust region expand factor"},
+      {"min_approx_improve", &PlannerConfig::min_approx_improve,
+       "converged below this model improvement"},
+      {"min_approx_improve_frac", &PlannerConfig::min_approx_improve_frac,
+       "converged below this fraction of the merit"},
+      {"cnt_tolerance", &PlannerConfig::cnt_tolerance, "constraint violation tolerance [m]"},
+      {"max_merit_coeff_increases", &PlannerConfig::max_merit_coeff_increases,
+       "penalty increases allowed"},
+      {"merit_coeff_increase_ratio", &PlannerConfig::merit_coeff_increase_ratio,
+       "factor of each penalty increase"},
+      {"initial_merit_coeff", &PlannerConfig::initial_merit_coeff,
+       "initial penalty on constraint violations"},
+      {"max_iterations", &PlannerConfig::max_iterations, "SQP iteration limit"},
+      {"max_hull_rotation_rad", &PlannerConfig::max_hull_rotation_rad,
+       "subdivide swept hulls above this rotation [rad]"},
+      {"max_corrections", &PlannerConfig::max_corrections,
+       "BiT-RRT corrections K (paper III-C); 0 = optimiser alone"},
+      {"correction_clearance_ratio", &PlannerConfig::correction_clearance_ratio,
+       "BiT-RRT clearance in corrections, fraction of d_min"},
+      {"virtual_obstacle_ratio", &PlannerConfig::virtual_obstacle_ratio,
+       "virtual obstacle radius, fraction of d_min"},
+      {"correction_time_s", &PlannerConfig::correction_time_s, "time budget of one correction [s]"},
+      {"ompl_range_m", &PlannerConfig::ompl_range_m, "RRT-family extension range [m]"},
+      {"ompl_motion_resolution", &PlannerConfig::ompl_motion_resolution,
+       "motion check resolution, fraction of the space extent"},
+      {"ompl_goal_bias", &PlannerConfig::ompl_goal_bias, "RRT-family goal bias"},
+      {"bitrrt_temp_change_factor", &PlannerConfig::bitrrt_temp_change_factor,
+       "BiT-RRT temperature change factor"},
+      {"bitrrt_init_temperature", &PlannerConfig::bitrrt_init_temperature,
+       "BiT-RRT initial temperature"},
+      {"bitrrt_frontier_threshold_m", &PlannerConfig::bitrrt_frontier_threshold_m,
+       "BiT-RRT frontier threshold [m], 0 = OMPL default"},
+      {"bitstar_samples_per_batch", &PlannerConfig::bitstar_samples_per_batch,
+       "BIT* samples per batch"},
+      {"ompl_simplify", &PlannerConfig::ompl_simplify, "simplify OMPL baseline solutions"},
+  };
+  return entries;
+}
+
+const Entry& find(const std::string& name) {
+  for (const auto& e : table()) {
+    if (name == e.name) return e;
+  }
+  throw std::invalid_argument("unknown planner parameter '" + name + "'");
+}
+
+std::string format(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<ParamInfo> plannerParamInfo() {
+  const PlannerConfig defaults;
+  std::vector<ParamInfo> out;
+  for (const auto& e : table()) {
+    ParamInfo info;
+    info.name = e.name;
+    info.doc = e.doc;
+    info.default_value = getPlannerParam(defaults, e.name);
+    info.type = std::holds_alternative<double PlannerConfig::*>(e.member)  ? "double"
+                : std::holds_alternative<int PlannerConfig::*>(e.member) ? "int"
+                                                                          : "bool";
+    out.push_back(info);
+  }
+  return out;
+}
+
+void setPlannerParam(PlannerConfig& config, const std::string& name, const std::string& value) {
+  const Entry& e = find(name);
+  const std::string where = "parameter '" + name + "': ";
+  if (auto d = std::get_if<double PlannerConfig::*>(&e.member)) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(value, &used);
+    } catch (const std::exception&) {
+      throw std::invalid_argument(where + "'" + value + "' is not a number");
+    }
+    if (used != value.size() || !std::isfinite(v)) {
+      throw std::invalid_argument(where + "'" + value + "' is not a finite number");
+    }
+    config.*(*d) = v;
+  } else if (auto i = std::get_if<int PlannerConfig::*>(&e.member)) {
+    size_t used = 0;
+    long v = 0;
+    try {
+      v = std::stol(value, &used);
+    } catch (const std::exception&) {
+      throw std::invalid_argument(where + "'" + value + "' is not an integer");
+    }
+    if (used != value.size()) throw std::invalid_argument(where + "'" + value + "' is not an integer");
+    config.*(*i) = static_cast<int>(v);
+  } else {
+    auto b = std::get<bool PlannerConfig::*>(e.member);
+    if (value == "true" || value == "1") {
+      config.*b = true;
+    } else if (value == "false" || value == "0") {
+      config.*b = false;
+    } else {
+      throw std::invalid_argument(where + "'" + value + "' is not true/false");
+    }
+  }
+  if (name == "d_min" && config.d_min <= 0) throw std::invalid_argument(where + "must be > 0");
+  if (name == "waypoint_spacing_m" && config.waypoint_spacing_m <= 0)
+    throw std::invalid_argument(where + "must be > 0");
+  if (name == "min_waypoints" && config.min_waypoints < 2)
+    throw std::invalid_argument(where + "must be >= 2");
+}
+
+std::string getPlannerParam(const PlannerConfig& config, const std::string& name) {
+  const Entry& e = find(name);
+  if (auto d = std::get_if<double PlannerConfig::*>(&e.member)) return format(config.*(*d));
+  if (auto i = std::get_if<int PlannerConfig::*>(&e.member)) return std::to_string(config.*(*i));
+  return (config.*std::get<bool PlannerConfig::*>(e.member)) ? "true" : "false";
+}
+
+}  // namespace aquanav
