@@ -1,1 +1,207 @@
-// placeholder: implemented by its owner (see issue tracker)
+#include "aquanav_core/control/waypoint_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace aquanav {
+
+std::string toString(ControllerState state) {
+  switch (state) {
+    case ControllerState::Idle: return "idle";
+    case ControllerState::Following: return "following";
+    case ControllerState::GoalReached: return "goal_reached";
+    case ControllerState::StaleOdometry: return "stale_odometry";
+  }
+  return "unknown";
+}
+
+double trackingError(const Eigen::Vector3d& p_map, const Eigen::Vector3d& a_map,
+                     const Eigen::Vector3d& b_map) {
+  // Paper eq. 4: e_t = |(p - a) x (b - a)| / |b - a|.
+  const Eigen::Vector3d ab = b_map - a_map;
+  const double length_m = ab.norm();
+  if (length_m < 1e-9) return (p_map - a_map).norm();
+  return (p_map - a_map).cross(ab).norm() / length_m;
+}
+
+double segmentProgress(const Eigen::Vector3d& p_map, const Eigen::Vector3d& a_map,
+                       const Eigen::Vector3d& b_map) {
+  const Eigen::Vector3d ab = b_map - a_map;
+  const double length2 = ab.squaredNorm();
+  if (length2 < 1e-18) return 1.0;
+  return std::clamp((p_map - a_map).dot(ab) / length2, 0.0, 1.0);
+}
+
+namespace {
+double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+/// Roll and pitch of R = Rz(yaw) Ry(pitch) Rx(roll) (same convention as the scene files).
+Eigen::Vector2d rollPitchOf(const Eigen::Matrix3d& R) {
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  return {roll, pitch};
+}
+}  // namespace
+
+WaypointController::WaypointController(const WaypointControllerConfig& config) : config_(config) {}
+
+void WaypointController::setConfig(const WaypointControllerConfig& config) { config_ = config; }
+
+void WaypointController::setPath(const std::vector<Eigen::Isometry3d>& waypoints_map) {
+  waypoints_ = waypoints_map;
+  index_ = waypoints_.size() > 1 ? 1 : 0;
+  has_previous_distance_ = false;
+  hold_latched_ = false;
+  state_ = waypoints_.empty() ? ControllerState::Idle : ControllerState::Following;
+}
+
+void WaypointController::clearPath() {
+  waypoints_.clear();
+  index_ = 0;
+  has_previous_distance_ = false;
+  hold_latched_ = false;
+  state_ = ControllerState::Idle;
+}
+
+VehicleCommand WaypointController::holdCommand(const Eigen::Isometry3d& T_map_body) const {
+  VehicleCommand cmd;
+  cmd.hold = true;
+  cmd.forward_speed_mps = 0.0;
+  cmd.heave_mps = 0.0;
+  cmd.depth_z_m = T_map_body.translation().z();
+  cmd.orientation_map = Eigen::Quaterniond(T_map_body.rotation()).normalized();
+  return cmd;
+}
+
+ControlOutput WaypointController::update(const VehicleState& state, double now_s) {
+  ControlOutput out;
+  const Eigen::Vector3d p = state.T_map_body.translation();
+
+  auto hold = [&](ControllerState s) {
+    if (!hold_latched_) {
+      hold_command_ = holdCommand(state.T_map_body);
+      hold_latched_ = true;
+    }
+    out.command = hold_command_;
+    out.state = s;
+    out.waypoint_index = index_;
+    if (!waypoints_.empty()) {
+      out.distance_to_goal_m = (waypoints_.back().translation() - p).norm();
+      const int prev = std::max(0, index_ - 1);
+      out.tracking_error_m = trackingError(p, waypoints_[prev].translation(),
+                                           waypoints_[index_].translation());
+    }
+    return out;
+  };
+
+  if (now_s - state.stamp_s > config_.stale_odom_s) {
+    // Hold the last good depth: the latched hold command keeps depth and attitude.
+    if (state_ != ControllerState::GoalReached) state_ = ControllerState::StaleOdometry;
+    return hold(ControllerState::StaleOdometry);
+  }
+  if (state_ == ControllerState::StaleOdometry) {
+    state_ = waypoints_.empty() ? ControllerState::Idle : ControllerState::Following;
+    hold_latched_ = false;
+    has_previous_distance_ = false;
+  }
+  if (waypoints_.empty()) {
+    state_ = ControllerState::Idle;
+    return hold(ControllerState::Idle);
+  }
+  if (state_ == ControllerState::GoalReached) return hold(ControllerState::GoalReached);
+  hold_latched_ = false;
+
+  const int last = static_cast<int>(waypoints_.size()) - 1;
+  // Advance over reached waypoints (several in one step if the path is dense).
+  while (true) {
+    const Eigen::Vector3d target = waypoints_[index_].translation();
+    const double distance_m = (target - p).norm();
+    const bool stopped_shrinking =
+        has_previous_distance_ && distance_m > previous_distance_m_ - config_.shrink_epsilon_m;
+    bool reached = false;
+    if (index_ == last) {
+      reached = distance_m < config_.goal_tolerance_m ||
+                (distance_m < config_.d_reached_m && stopped_shrinking);
+    } else {
+      const Eigen::Vector3d a = waypoints_[std::max(0, index_ - 1)].translation();
+      const bool passed_plane = index_ > 0 && (p - target).dot(target - a) > 0.0;
+      reached = (distance_m < config_.d_reached_m && stopped_shrinking) || passed_plane;
+    }
+    if (!reached) {
+      previous_distance_m_ = distance_m;
+      has_previous_distance_ = true;
+      break;
+    }
+    out.waypoint_reached = true;
+    has_previous_distance_ = false;
+    if (index_ == last) {
+      state_ = ControllerState::GoalReached;
+      return hold(ControllerState::GoalReached);
+    }
+    ++index_;
+  }
+  state_ = ControllerState::Following;
+
+  const Eigen::Isometry3d& T_prev = waypoints_[std::max(0, index_ - 1)];
+  const Eigen::Isometry3d& T_cur = waypoints_[index_];
+  const Eigen::Vector3d a = T_prev.translation();
+  const Eigen::Vector3d b = T_cur.translation();
+  const double progress = segmentProgress(p, a, b);
+
+  // Paper eq. 3: desired depth interpolated between the previous and the current waypoint.
+  const double depth_z_m = a.z() + progress * (b.z() - a.z());
+
+  // Orientation: yaw towards the current waypoint; roll/pitch from the path (slerp) if enabled.
+  const Eigen::Quaterniond q_path =
+      Eigen::Quaterniond(T_prev.rotation()).slerp(progress, Eigen::Quaterniond(T_cur.rotation()));
+  const Eigen::Vector3d to_target = b - p;
+  const double horizontal_m = to_target.head<2>().norm();
+  const double yaw = horizontal_m > config_.min_bearing_distance_m
+                         ? std::atan2(to_target.y(), to_target.x())
+                         : yawOf(q_path.toRotationMatrix());
+  Eigen::Vector2d roll_pitch = Eigen::Vector2d::Zero();
+  if (config_.follow_path_attitude) roll_pitch = rollPitchOf(q_path.toRotationMatrix());
+  const Eigen::Quaterniond q_des =
+      Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+      Eigen::AngleAxisd(roll_pitch.y(), Eigen::Vector3d::UnitY()) *
+      Eigen::AngleAxisd(roll_pitch.x(), Eigen::Vector3d::UnitX());
+
+  // Forward speed: cruise, ramped down near the goal, reduced with the heading error (the body
+  // cannot move sideways, so a large error means turning first).
+  const double distance_to_goal_m = (waypoints_.back().translation() - p).norm();
+  double speed = config_.cruise_speed_mps *
+                 std::min(1.0, distance_to_goal_m / std::max(1e-6, config_.slow_down_radius_m));
+  const double heading_error = std::abs(wrapAngle(yaw - yawOf(state.T_map_body.rotation())));
+  if (horizontal_m > config_.min_bearing_distance_m) {
+    speed = heading_error > config_.turn_in_place_rad
+                ? config_.min_speed_mps
+                : speed * std::max(0.0, std::cos(heading_error));
+  }
+  speed = std::max(speed, config_.min_speed_mps);
+
+  // Heave: PD on the depth error with the segment's depth-rate feed-forward.
+  const double segment_m = (b - a).norm();
+  // Feed-forward: the segment's climb rate at this speed minus what the forward motion along the
+  // (possibly pitched) body x axis already contributes.
+  const double climb_mps = segment_m > 1e-6 ? speed * (b.z() - a.z()) / segment_m : 0.0;
+  const double feedforward_mps =
+      climb_mps - speed * (state.T_map_body.rotation() * Eigen::Vector3d::UnitX()).z();
+  const double heave = config_.kp_depth * (depth_z_m - p.z()) -
+                       config_.kd_depth * state.velocity_map.z() + feedforward_mps;
+
+  out.command.forward_speed_mps = speed;
+  out.command.heave_mps = std::clamp(heave, -config_.max_heave_mps, config_.max_heave_mps);
+  out.command.depth_z_m = depth_z_m;
+  out.command.orientation_map = q_des.normalized();
+  out.command.hold = false;
+  out.state = state_;
+  out.waypoint_index = index_;
+  out.distance_to_goal_m = distance_to_goal_m;
+  out.tracking_error_m = trackingError(p, a, b);
+  out.progress = progress;
+  return out;
+}
+
+}  // namespace aquanav

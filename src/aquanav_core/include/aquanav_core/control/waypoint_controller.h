@@ -1,0 +1,154 @@
+/**
+ * @file waypoint_controller.h
+ * @brief Waypoint-seeking control law of the paper (Xanthidis et al., ICRA 2020, section III-D,
+ * Fig. 2): from the vehicle pose and the planned waypoints it produces the Aqua2 autopilot command
+ * <v, h, d, o> (forward speed, heave rate, desired depth, desired orientation).
+ *
+ * - desired depth d: paper eq. 3, linear interpolation of the waypoint z between the previously
+ *   reached waypoint and the current one according to the progress along that segment;
+ * - yaw: turn to face the current waypoint ("towards the goal"); roll and pitch optionally from
+ *   the path's orientation (slerp between the two waypoints at the same progress);
+ * - heave h: PD law on the depth error plus the segment's depth-rate feed-forward;
+ * - a waypoint is reached when its distance is below d_reached_m and stopped shrinking (the
+ *   paper's rule), or when the vehicle passed the plane through the waypoint normal to the segment;
+ * - the goal reached -> hold; stale odometry -> hold depth, zero speed.
+ *
+ * Frames: map (z up, REP-105), body x forward. Depth is expressed as the desired map-frame z [m]
+ * (negative underwater when surface_z = 0), never as a positive depth.
+ * Header depends on Eigen and std only. Not thread-safe: one owner calls every method.
+ */
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <string>
+#include <vector>
+
+namespace aquanav {
+
+/// Autopilot command <v, h, d, o> of paper section III-D (also the SwimmerModel input).
+struct VehicleCommand {
+  /// v: forward speed along the body x axis [m/s].
+  double forward_speed_mps = 0.0;
+  /// h: heave, vertical speed along map +z (up) [m/s].
+  double heave_mps = 0.0;
+  /// d: desired depth as map-frame z of the body origin [m] (z up: deeper = more negative).
+  double depth_z_m = 0.0;
+  /// o: desired orientation of the body in the map frame.
+  Eigen::Quaterniond orientation_map = Eigen::Quaterniond::Identity();
+  /// Hold: zero speed, keep depth_z_m and orientation (goal reached, stale odometry, no path).
+  bool hold = true;
+};
+
+/// Parameters of the waypoint-seeking law. Defaults follow the paper's pool trials.
+struct WaypointControllerConfig {
+  /// Cruise forward speed v [m/s] (paper: 0.4).
+  double cruise_speed_mps = 0.4;
+  /// Smallest forward speed while moving (near the goal, sharp turns) [m/s].
+  double min_speed_mps = 0.08;
+  /// Distance to the goal below which the speed ramps down linearly [m].
+  double slow_down_radius_m = 1.0;
+  /// Heading error above which the vehicle turns in place (speed min_speed_mps) [rad].
+  double turn_in_place_rad = 1.2;
+  /// Waypoint reached radius: distance below this AND no longer shrinking [m].
+  double d_reached_m = 0.4;
+  /// A decrease of the distance smaller than this counts as "stopped shrinking" [m].
+  double shrink_epsilon_m = 1e-3;
+  /// Final goal reached when closer than this [m] (or the d_reached rule at the goal).
+  double goal_tolerance_m = 0.25;
+  /// Odometry older than this triggers hold-depth with zero speed [s].
+  double stale_odom_s = 0.5;
+  /// Proportional gain of the heave PD law on the depth error [1/s].
+  double kp_depth = 1.0;
+  /// Derivative gain of the heave PD law on the vertical velocity [-].
+  double kd_depth = 0.2;
+  /// Largest heave command |h| [m/s].
+  double max_heave_mps = 0.4;
+  /// Take roll and pitch from the path (slerp between waypoints); false: keep level.
+  bool follow_path_attitude = true;
+  /// Below this horizontal distance to the waypoint the yaw comes from the path, not the bearing
+  /// (a bearing is undefined straight above/below) [m].
+  double min_bearing_distance_m = 0.3;
+};
+
+/// Pose and velocity of the vehicle as the controller sees it (odometry).
+struct VehicleState {
+  Eigen::Isometry3d T_map_body = Eigen::Isometry3d::Identity();
+  /// Linear velocity of the body origin in the map frame [m/s].
+  Eigen::Vector3d velocity_map = Eigen::Vector3d::Zero();
+  /// Time stamp of the measurement [s].
+  double stamp_s = 0.0;
+};
+
+/// What the controller is doing.
+enum class ControllerState { Idle, Following, GoalReached, StaleOdometry };
+/// Lower-case name of a state ("idle", "following", "goal_reached", "stale_odometry").
+std::string toString(ControllerState state);
+
+/// Output of one control step.
+struct ControlOutput {
+  VehicleCommand command;
+  ControllerState state = ControllerState::Idle;
+  /// Index of the current (target) waypoint; the segment is (index-1, index).
+  int waypoint_index = 0;
+  /// True on the step a waypoint was reached (index advanced or goal reached).
+  bool waypoint_reached = false;
+  /// Distance from the body origin to the final waypoint [m].
+  double distance_to_goal_m = 0.0;
+  /// e_t of paper eq. 4 for the current segment [m].
+  double tracking_error_m = 0.0;
+  /// Progress along the current segment in [0,1] (used by eq. 3).
+  double progress = 0.0;
+};
+
+/**
+ * @brief e_t of paper eq. 4: distance of position p to the line through the previous waypoint a
+ * and the current waypoint b [m]. Degenerate segment (a == b): distance to a.
+ */
+double trackingError(const Eigen::Vector3d& p_map, const Eigen::Vector3d& a_map,
+                     const Eigen::Vector3d& b_map);
+
+/// Progress of p along the segment a->b, clamped to [0,1] (projection onto the segment).
+double segmentProgress(const Eigen::Vector3d& p_map, const Eigen::Vector3d& a_map,
+                       const Eigen::Vector3d& b_map);
+
+class WaypointController {
+ public:
+  explicit WaypointController(const WaypointControllerConfig& config = {});
+
+  /// Replaces the configuration (gains from dynamic_reconfigure); keeps the path and progress.
+  void setConfig(const WaypointControllerConfig& config);
+  const WaypointControllerConfig& config() const { return config_; }
+
+  /// Starts following a new path (waypoints in the map frame, the first one is the start).
+  /// The first target is waypoint 1 (waypoint 0 when the path has one pose).
+  void setPath(const std::vector<Eigen::Isometry3d>& waypoints_map);
+  /// Drops the path: hold at the current depth.
+  void clearPath();
+  bool hasPath() const { return !waypoints_.empty(); }
+  const std::vector<Eigen::Isometry3d>& path() const { return waypoints_; }
+
+  /**
+   * @brief One control step at time now_s [s] for the latest odometry `state`.
+   * Stale (now_s - state.stamp_s > stale_odom_s) -> hold depth, zero speed, StaleOdometry.
+   */
+  ControlOutput update(const VehicleState& state, double now_s);
+
+  ControllerState state() const { return state_; }
+  int waypointIndex() const { return index_; }
+
+ private:
+  VehicleCommand holdCommand(const Eigen::Isometry3d& T_map_body) const;
+
+  WaypointControllerConfig config_;
+  std::vector<Eigen::Isometry3d> waypoints_;
+  int index_ = 0;
+  double previous_distance_m_ = 0.0;
+  bool has_previous_distance_ = false;
+  ControllerState state_ = ControllerState::Idle;
+  /// Depth/attitude held while in hold (set on entering hold) [m].
+  bool hold_latched_ = false;
+  VehicleCommand hold_command_;
+};
+
+}  // namespace aquanav

@@ -1,0 +1,125 @@
+// Tests of the kinematic swimmer and of the closed loop swimmer + waypoint controller.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "aquanav_core/control/waypoint_controller.h"
+#include "aquanav_core/sim/swimmer_model.h"
+
+namespace aquanav {
+namespace {
+
+Eigen::Isometry3d pose(double x, double y, double z, double yaw = 0.0) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+VehicleCommand forward(double v, double yaw = 0.0) {
+  VehicleCommand c;
+  c.hold = false;
+  c.forward_speed_mps = v;
+  c.orientation_map = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+  return c;
+}
+
+TEST(SwimmerModel, ForwardSpeedFollowsFirstOrderLag) {
+  SwimmerModelConfig config;
+  config.speed_time_constant_s = 0.5;
+  SwimmerModel swimmer(config);
+  swimmer.reset(pose(0, 0, -2));
+  swimmer.step(forward(0.4), 0.5);  // one time constant: 1 - 1/e of the command
+  EXPECT_NEAR(swimmer.state().forward_speed_mps, 0.4 * (1 - std::exp(-1.0)), 1e-3);
+  swimmer.step(forward(0.4), 5.0);
+  EXPECT_NEAR(swimmer.state().forward_speed_mps, 0.4, 1e-3);
+  // Moves along the body x axis, stays at depth.
+  EXPECT_GT(swimmer.state().T_map_body.translation().x(), 1.5);
+  EXPECT_NEAR(swimmer.state().T_map_body.translation().y(), 0.0, 1e-9);
+  EXPECT_NEAR(swimmer.state().T_map_body.translation().z(), -2.0, 1e-9);
+}
+
+TEST(SwimmerModel, RatesAreBounded) {
+  SwimmerModelConfig config;
+  config.max_yaw_rate_radps = 0.5;
+  config.max_speed_mps = 0.6;
+  config.max_heave_mps = 0.2;
+  SwimmerModel swimmer(config);
+  swimmer.reset(pose(0, 0, -2));
+  VehicleCommand c = forward(3.0, M_PI / 2);
+  c.heave_mps = -5.0;
+  swimmer.step(c, 1.0);
+  const Eigen::Matrix3d R = swimmer.state().T_map_body.rotation();
+  EXPECT_NEAR(std::atan2(R(1, 0), R(0, 0)), 0.5, 1e-3);  // 1 s at the yaw-rate bound
+  swimmer.step(c, 10.0);
+  EXPECT_LE(swimmer.state().forward_speed_mps, 0.6 + 1e-9);
+  EXPECT_NEAR(swimmer.state().heave_mps, -0.2, 1e-3);
+}
+
+TEST(SwimmerModel, HoldKeepsDepthAndCurrentDrifts) {
+  SwimmerModelConfig config;
+  config.current_map_mps = Eigen::Vector3d(0.1, 0.0, 0.0);
+  SwimmerModel swimmer(config);
+  swimmer.reset(pose(0, 0, -1.5));
+  VehicleCommand hold;
+  hold.hold = true;
+  hold.depth_z_m = -2.0;
+  swimmer.step(hold, 20.0);
+  EXPECT_NEAR(swimmer.state().T_map_body.translation().z(), -2.0, 0.01);
+  EXPECT_NEAR(swimmer.state().T_map_body.translation().x(), 2.0, 1e-6);  // current only
+}
+
+TEST(SwimmerModel, NoiseIsSeededAndReproducible) {
+  SwimmerModelConfig config;
+  config.velocity_noise_std_mps = 0.05;
+  config.seed = 7;
+  SwimmerModel a(config), b(config);
+  a.reset(pose(0, 0, -2));
+  b.reset(pose(0, 0, -2));
+  for (int i = 0; i < 100; ++i) {
+    a.step(forward(0.4), 0.05);
+    b.step(forward(0.4), 0.05);
+  }
+  EXPECT_TRUE(a.state().T_map_body.isApprox(b.state().T_map_body, 1e-12));
+  config.seed = 8;
+  SwimmerModel c(config);
+  c.reset(pose(0, 0, -2));
+  for (int i = 0; i < 100; ++i) c.step(forward(0.4), 0.05);
+  EXPECT_GT((c.state().T_map_body.translation() - a.state().T_map_body.translation()).norm(), 1e-4);
+}
+
+TEST(ClosedLoop, ControllerDrivesSwimmerThroughWaypoints) {
+  // A path with turns and depth changes, 1.5 m waypoint spacing like the paper's plans.
+  const std::vector<Eigen::Isometry3d> path = {pose(0, 0, -2),   pose(1.5, 0, -2),
+                                               pose(3, 1, -2.5), pose(4.5, 1, -3),
+                                               pose(5, 2.5, -3), pose(6.5, 3, -2)};
+  WaypointController controller;
+  SwimmerModel swimmer;
+  swimmer.reset(path.front());
+  controller.setPath(path);
+  double max_error_m = 0.0;
+  int arrivals = 0;
+  double t = 0.0;
+  const double dt = 0.05;
+  ControlOutput out;
+  for (; t < 120.0; t += dt) {
+    VehicleState s;
+    s.T_map_body = swimmer.state().T_map_body;
+    s.velocity_map = swimmer.state().velocity_map;
+    s.stamp_s = t;
+    out = controller.update(s, t);
+    max_error_m = std::max(max_error_m, out.tracking_error_m);
+    arrivals += out.waypoint_reached ? 1 : 0;
+    if (out.state == ControllerState::GoalReached) break;
+    swimmer.step(out.command, dt);
+  }
+  EXPECT_EQ(out.state, ControllerState::GoalReached);
+  EXPECT_EQ(arrivals, static_cast<int>(path.size()) - 1);
+  EXPECT_LT((swimmer.state().T_map_body.translation() - path.back().translation()).norm(),
+            controller.config().d_reached_m);
+  EXPECT_LT(max_error_m, 0.6);  // below the paper's D_min
+  EXPECT_LT(t, 60.0);           // ~10 m at 0.4 m/s with turns
+}
+
+}  // namespace
+}  // namespace aquanav
