@@ -65,7 +65,7 @@ aquanav_library(aquanav_collision
   src/collision/check_query.cpp
   src/collision/path_validator.cpp
 )
-target_link_libraries(aquanav_collision PUBLIC aquanav_scene PRIVATE fcl)
+target_link_libraries(aquanav_collision PUBLIC aquanav_scene PRIVATE fcl qhull_r)
 
 # ---------------------------------------------------------------- planning: optimiser, corrector, OMPL
 aquanav_library(aquanav_planning

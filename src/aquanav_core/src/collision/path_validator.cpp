@@ -1,1 +1,295 @@
-// placeholder: implemented by its owner (see issue tracker)
+/**
+ * @file path_validator.cpp
+ * @brief Independent path check by dense sampling of the interpolated body pose.
+ *
+ * Deliberately separate from CollisionWorld's swept-hull routine: own FCL objects, no hulls, no
+ * broadphase manager; the body box is evaluated at sampled poses along each segment (lerp
+ * position, slerp orientation, the motion INTERFACES.md defines).
+ *
+ * Sampling bound. Along a segment the displacement of any body point between parameters s and
+ * s' is at most |s - s'| * L with L = |p1 - p0| + theta * r, theta the rotation angle between the
+ * waypoints [rad] and r the body's half-diagonal [m] (slerp rotates at constant rate). Distances
+ * are 1-Lipschitz in that displacement. Conservative advancement: after a sample with distance d,
+ * while the smallest distance found so far is m, the next sample may be a displacement
+ * step + max(0, d - m) further without missing any value below m - step, where
+ * step = max_sample_displacement_m. The same bound is applied to the surface margin
+ * (surface_z - highest body corner). A coarse first pass (10 x step) seeds m so that the fine pass
+ * is dense only near the minimum.
+ */
+#include "aquanav_core/collision/path_validator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "fcl_geometry.h"
+
+namespace aquanav {
+
+Eigen::Isometry3d interpolatePose(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                                  double s) {
+  const Eigen::Quaterniond q0(T0.linear()), q1(T1.linear());
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = q0.slerp(s, q1).normalized().toRotationMatrix();
+  T.translation() = (1.0 - s) * T0.translation() + s * T1.translation();
+  return T;
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct ValidatorObstacle {
+  std::string name;
+  bool is_mesh = false;
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  fcl::Transform3d T_map_obstacle = fcl::Transform3d::Identity();
+  Eigen::AlignedBox3d aabb_map;  ///< for a cheap lower bound on the distance
+};
+
+std::string fmt(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buf[200];
+  std::snprintf(buf, sizeof(buf), format, a, b, c);
+  return buf;
+}
+
+/// Euclidean distance between two axis-aligned boxes (0 when they overlap) [m].
+double aabbDistance(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+  const Eigen::Vector3d gap =
+      (a.min() - b.max()).cwiseMax(b.min() - a.max()).cwiseMax(Eigen::Vector3d::Zero());
+  return gap.norm();
+}
+
+}  // namespace
+
+struct PathValidator::Impl {
+  PathValidatorConfig config;
+  Eigen::Vector3d body_size_m;
+  double body_half_diagonal_m = 0.0;
+  std::shared_ptr<fcl::Boxd> body_box;
+  std::vector<ValidatorObstacle> obstacles;
+  bool has_floor = false;
+  double floor_z = 0.0;
+  double surface_z = 0.0;
+  Eigen::AlignedBox3d bounds;
+
+  /// One sample of the body at T: smallest obstacle distance and surface margin.
+  struct Sample {
+    double distance_m = kInf;
+    int obstacle = -1;  ///< index into obstacles, -2 = floor, -1 = none
+    double top_z = -kInf;
+  };
+
+  Sample evaluate(const Eigen::Isometry3d& T_map_body) const {
+    Sample out;
+    const Eigen::Matrix3d& R = T_map_body.linear();
+    const Eigen::Vector3d h = 0.5 * body_size_m;
+    // Highest / lowest corner z: |R row z| . h about the centre.
+    const double z_extent = std::abs(R(2, 0)) * h.x() + std::abs(R(2, 1)) * h.y() +
+                            std::abs(R(2, 2)) * h.z();
+    const double z = T_map_body.translation().z();
+    out.top_z = z + z_extent;
+    if (has_floor) {
+      out.distance_m = (z - z_extent) - floor_z;
+      out.obstacle = -2;
+    }
+    // Body AABB: centre +- |R| h.
+    const Eigen::Vector3d extent = R.cwiseAbs() * h;
+    const Eigen::AlignedBox3d body_aabb(T_map_body.translation() - extent,
+                                        T_map_body.translation() + extent);
+    const fcl::Transform3d tf_body(T_map_body.matrix());
+    const fcl::DistanceRequestd request = detail::makeSignedDistanceRequest();
+    for (size_t i = 0; i < obstacles.size(); ++i) {
+      const ValidatorObstacle& o = obstacles[i];
+      if (aabbDistance(body_aabb, o.aabb_map) >= out.distance_m) continue;  // cannot be closer
+      fcl::DistanceResultd result;
+      fcl::distance(body_box.get(), tf_body, o.geometry.get(), o.T_map_obstacle, request, result);
+      double d = result.min_distance;
+      if (o.is_mesh && d <= detail::kMeshContactThreshold_m) {
+        // BVH distance is unsigned: estimate the penetration from contacts.
+        fcl::CollisionRequestd creq(64, true);
+        fcl::CollisionResultd cres;
+        fcl::collide(body_box.get(), tf_body, o.geometry.get(), o.T_map_obstacle, creq, cres);
+        if (cres.isCollision()) {
+          double depth = 0.0;
+          for (size_t k = 0; k < cres.numContacts(); ++k) {
+            depth = std::max(depth, cres.getContact(k).penetration_depth);
+          }
+          d = std::min(-depth, detail::kMeshContactDistance_m);
+        } else {
+          d = std::max(d, 0.0);
+        }
+      }
+      if (d < out.distance_m) {
+        out.distance_m = d;
+        out.obstacle = static_cast<int>(i);
+      }
+    }
+    return out;
+  }
+
+  std::string obstacleName(int index) const {
+    if (index == -2) return "floor";
+    if (index < 0 || index >= static_cast<int>(obstacles.size())) return "";
+    return obstacles[index].name;
+  }
+};
+
+PathValidator::PathValidator(const Scene& scene, const PathValidatorConfig& config,
+                             const std::vector<ConvexPolytope>& extra_polytopes)
+    : impl_(std::make_unique<Impl>()) {
+  if (!(config.max_sample_displacement_m > 0.0) ||
+      !std::isfinite(config.max_sample_displacement_m)) {
+    throw std::invalid_argument("max_sample_displacement_m: must be positive and finite");
+  }
+  const Eigen::Vector3d& size = scene.vehicle_size_m;
+  if (!size.allFinite() || (size.array() <= 0.0).any()) {
+    throw std::invalid_argument("vehicle.size: must be positive and finite");
+  }
+  impl_->config = config;
+  impl_->body_size_m = size;
+  impl_->body_half_diagonal_m = 0.5 * size.norm();
+  impl_->body_box = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+  impl_->surface_z = scene.surface_z;
+  impl_->bounds = scene.bounds;
+  if (scene.floor_z) {
+    impl_->has_floor = true;
+    impl_->floor_z = *scene.floor_z;
+  }
+  auto add = [this](ValidatorObstacle o) {
+    fcl::CollisionObjectd object(o.geometry, o.T_map_obstacle);
+    object.computeAABB();
+    o.aabb_map = Eigen::AlignedBox3d(object.getAABB().min_, object.getAABB().max_);
+    impl_->obstacles.push_back(std::move(o));
+  };
+  for (const Obstacle& obstacle : scene.obstacles) {
+    if (obstacle.type == Obstacle::Type::Cloud) continue;  // passed in as extra polytopes
+    ValidatorObstacle o;
+    o.name = obstacle.name;
+    o.is_mesh = obstacle.type == Obstacle::Type::Mesh;
+    o.geometry = detail::makeObstacleGeometry(obstacle);
+    o.T_map_obstacle = fcl::Transform3d(obstacle.T_map_obstacle.matrix());
+    add(std::move(o));
+  }
+  for (size_t i = 0; i < extra_polytopes.size(); ++i) {
+    const ConvexPolytope& p = extra_polytopes[i];
+    ValidatorObstacle o;
+    o.name = p.name.empty() ? "polytope " + std::to_string(i) : p.name;
+    fcl::Transform3d T;
+    auto convex = detail::makeConvex(p.vertices_map, &T);
+    if (!convex) throw std::invalid_argument(o.name + ": degenerate polytope");
+    o.geometry = convex;
+    o.T_map_obstacle = T;
+    add(std::move(o));
+  }
+}
+
+PathValidator::~PathValidator() = default;
+
+ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& waypoints_map,
+                                         double required_clearance_m, double tolerance_m) const {
+  ValidationResult res;
+  res.valid = false;
+  res.min_clearance_m = kInf;
+  res.max_body_z = -kInf;
+  const int n = static_cast<int>(waypoints_map.size());
+  if (n < 2) {
+    res.reason = "path has " + std::to_string(n) + " waypoint(s), needs at least 2";
+    return res;
+  }
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Isometry3d& T = waypoints_map[i];
+    if (!T.matrix().allFinite()) {
+      res.reason = "waypoint " + std::to_string(i) + ": non-finite pose";
+      return res;
+    }
+    const Eigen::Matrix3d R = T.linear();
+    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-6 || R.determinant() < 0) {
+      res.reason = "waypoint " + std::to_string(i) + ": orientation is not a rotation";
+      return res;
+    }
+  }
+  if (!std::isfinite(required_clearance_m) || !std::isfinite(tolerance_m)) {
+    res.reason = "required clearance / tolerance not finite";
+    return res;
+  }
+
+  const Impl& im = *impl_;
+  const double step = im.config.max_sample_displacement_m;
+  double min_d = kInf;     // smallest sampled obstacle distance
+  double min_h = kInf;     // smallest sampled surface margin
+  int worst_obstacle = -1;
+
+  auto record = [&](const Impl::Sample& s, int segment, const Eigen::Isometry3d& T) {
+    res.max_body_z = std::max(res.max_body_z, s.top_z);
+    min_h = std::min(min_h, im.surface_z - s.top_z);
+    if (s.distance_m < min_d) {
+      min_d = s.distance_m;
+      worst_obstacle = s.obstacle;
+      res.worst_segment = segment;
+      res.worst_position_map = T.translation();
+    }
+  };
+
+  // Pass 0: coarse (seeds min_d / min_h); pass 1: fine with conservative advancement.
+  for (const double pass_step : {std::max(10.0 * step, 0.05), step}) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const Eigen::Isometry3d& T0 = waypoints_map[i];
+      const Eigen::Isometry3d& T1 = waypoints_map[i + 1];
+      const double angle =
+          Eigen::Quaterniond(T0.linear()).angularDistance(Eigen::Quaterniond(T1.linear()));
+      const double L =
+          (T1.translation() - T0.translation()).norm() + angle * im.body_half_diagonal_m;
+      double s = 0.0;
+      while (true) {
+        const Eigen::Isometry3d T = interpolatePose(T0, T1, s);
+        const Impl::Sample sample = im.evaluate(T);
+        record(sample, i, T);
+        if (s >= 1.0 || L < 1e-12) break;
+        double slack = pass_step;
+        const double surface_slack = (im.surface_z - sample.top_z) - min_h;
+        if (std::isfinite(sample.distance_m)) {
+          slack += std::max(0.0, std::min(sample.distance_m - min_d, surface_slack));
+        } else {
+          slack += std::max(0.0, surface_slack);
+        }
+        s = std::min(1.0, s + slack / L);
+      }
+    }
+  }
+
+  res.min_clearance_m = min_d;
+  res.worst_obstacle = im.obstacleName(worst_obstacle);
+
+  // Reasons, in order: bounds, surface, clearance.
+  if (!im.bounds.isEmpty()) {
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = waypoints_map[i].translation();
+      Eigen::AlignedBox3d grown = im.bounds;
+      grown.min().array() -= 1e-9;
+      grown.max().array() += 1e-9;
+      if (!grown.contains(p)) {
+        res.reason = "waypoint " + std::to_string(i) + " at " +
+                     fmt("(%.2f, %.2f, %.2f)", p.x(), p.y(), p.z()) + " is outside bounds";
+        return res;
+      }
+    }
+  }
+  if (res.max_body_z > im.surface_z + 1e-9) {
+    res.reason = "body rises above the surface: max body z " +
+                 fmt("%.2f m > surface_z %.2f m", res.max_body_z, im.surface_z);
+    return res;
+  }
+  if (min_d < required_clearance_m - tolerance_m) {
+    res.reason = "clearance " + fmt("%.2f m < d_min %.2f m", min_d, required_clearance_m) +
+                 " near obstacle '" + res.worst_obstacle + "' (segment " +
+                 std::to_string(res.worst_segment) + ")";
+    return res;
+  }
+  res.valid = true;
+  return res;
+}
+
+}  // namespace aquanav

@@ -104,6 +104,15 @@ class CollisionWorld {
 /// Problems with a planning query: start/goal in collision, above the surface, out of bounds.
 /// Returns "" when fine, else a one-line cause naming the field and the obstacle, e.g.
 /// "goal: body in collision with obstacle 'wall' (distance -0.12 m)".
+/// Start/goal collision uses clearance 0 (the body must not penetrate); a goal without
+/// orientation (free attitude) is in collision only if every level attitude (yaw every 30 deg)
+/// collides. Also reports non-finite values, positions outside scene.bounds and a body corner
+/// above scene.surface_z.
 std::string checkQuery(const Scene& scene, const CollisionWorld& world);
+
+/// Warning (not an error): start/goal clearance below d_min [m]. "" when both keep d_min, else
+/// e.g. "start: clearance 0.20 m to 'pillar' is below d_min 0.60 m" (start and goal joined by
+/// "; ").
+std::string checkQueryClearance(const Scene& scene, const CollisionWorld& world, double d_min);
 
 }  // namespace aquanav
