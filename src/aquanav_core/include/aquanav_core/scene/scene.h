@@ -52,7 +52,26 @@ struct Obstacle {
   std::vector<Eigen::Vector3d> cloud_points_map;
 };
 
-/// Optional moving obstacle (INTERFACES.md addition, the "diver"): a shape that follows waypoints.
+/// Lower-case type name as written in scene files ("box", "cylinder", "sphere", "mesh", "cloud").
+const char* obstacleTypeName(Obstacle::Type type);
+
+/**
+ * Optional moving obstacle (INTERFACES.md addition, the "diver"): a shape that follows waypoints.
+ *
+ * Scene-file entry under the optional top-level `movers:` list:
+ * @code{.yaml}
+ * movers:
+ *   - name: diver                  # optional, default "movers[i]"
+ *     type: cylinder               # sphere | box | cylinder, with that type's size fields
+ *     radius: 0.3
+ *     length: 1.8
+ *     rpy_deg: [0, 90, 0]          # optional fixed orientation of the shape, default 0 0 0
+ *     waypoints: [[0, 0, -2], [10, 0, -2]]   # >= 2 positions [m], map frame
+ *     speed: 0.3                   # [m/s] > 0
+ *     loop: false                  # optional, default false
+ *     start_time: 0.0              # optional [s] >= 0
+ * @endcode
+ */
 struct Mover {
   std::string name;
   int line = 0;
@@ -62,6 +81,15 @@ struct Mover {
   bool loop = false;                       ///< restart from the first waypoint at the end
   double start_time_s = 0.0;               ///< sim time at which it starts moving [s]
 };
+
+/**
+ * @brief Position of a mover's shape origin at time t_s [s] (map frame) [m].
+ *
+ * Before start_time_s it waits at the first waypoint; then it moves at speed_mps along the
+ * polyline. Without loop it stops at the last waypoint; with loop the closing segment
+ * last -> first is travelled too and the motion repeats (continuous, no jump).
+ */
+Eigen::Vector3d moverPositionAt(const Mover& mover, double t_s);
 
 /// A start or goal pose of the planning query.
 struct QueryPose {
@@ -106,7 +134,7 @@ class SceneError : public std::runtime_error {
 Scene loadScene(const std::string& path);
 
 /// Same as loadScene() but from YAML text; `file_label` is used in messages and to resolve
-/// relative mesh paths (its directory).
+/// relative mesh paths (its directory). Scene::file is set to `file_label` as given.
 Scene parseScene(const std::string& yaml_text, const std::string& file_label);
 
 }  // namespace aquanav
