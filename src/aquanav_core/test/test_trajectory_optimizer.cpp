@@ -1,2 +1,302 @@
+// Tests of the SQP trajectory optimiser (paper III-B): toy problems with known optima on an
+// analytic distance oracle, then body-shaped problems on the FCL CollisionWorld.
 #include <gtest/gtest.h>
-TEST(Placeholder, Empty) { SUCCEED(); }
+
+#include <cmath>
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/collision/path_validator.h"
+#include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/scene/scene.h"
+
+namespace aquanav {
+namespace {
+
+struct Ball {
+  Eigen::Vector3d center_map;
+  double radius_m;
+};
+
+/// Analytic oracle: the body is a point (plus body_radius_m) moving on the segment; obstacles
+/// are balls. Exact distance, normal and witness parameter t.
+SweptDistanceFn ballOracle(std::vector<Ball> balls, double body_radius_m = 0.0) {
+  return [balls, body_radius_m](const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                                double radius_m) {
+    std::vector<DistanceResult> out;
+    const Eigen::Vector3d p0 = T0.translation(), p1 = T1.translation();
+    for (size_t i = 0; i < balls.size(); ++i) {
+      const Eigen::Vector3d seg = p1 - p0;
+      const double len2 = seg.squaredNorm();
+      const double t =
+          len2 > 1e-12 ? std::clamp((balls[i].center_map - p0).dot(seg) / len2, 0.0, 1.0) : 0.0;
+      const Eigen::Vector3d q = p0 + t * seg;
+      const Eigen::Vector3d v = q - balls[i].center_map;
+      DistanceResult d;
+      d.distance_m = v.norm() - balls[i].radius_m - body_radius_m;
+      if (d.distance_m >= radius_m) continue;
+      d.obstacle_index = static_cast<int>(i);
+      d.normal_map = v.norm() > 1e-9 ? Eigen::Vector3d(v.normalized()) : Eigen::Vector3d::UnitY();
+      d.t = t;
+      d.point_body_map = q;
+      d.point_obstacle_map = balls[i].center_map + balls[i].radius_m * d.normal_map;
+      out.push_back(d);
+    }
+    return out;
+  };
+}
+
+Eigen::Isometry3d pose(const Eigen::Vector3d& p, double roll = 0, double pitch = 0,
+                       double yaw = 0) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotationFromRpy(roll, pitch, yaw);
+  T.translation() = p;
+  return T;
+}
+
+OptimizerProblem lineProblem(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, int n) {
+  OptimizerProblem p;
+  p.initial_map = straightLineTrajectory(pose(start), goal, Eigen::Quaterniond::Identity(), n);
+  p.goal_position_map = goal;
+  p.goal_orientation_map = Eigen::Quaterniond::Identity();
+  p.bounds_map = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -10, -10), Eigen::Vector3d(15, 10, 0));
+  p.surface_z = 0.0;
+  return p;
+}
+
+/// Shortest path length between a and b around a ball of radius r (tangent + arc + tangent).
+double ballGeodesic(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                    double r) {
+  const Eigen::Vector3d va = a - c, vb = b - c;
+  const double theta = std::acos(va.normalized().dot(vb.normalized()));
+  const double arc = theta - std::acos(r / va.norm()) - std::acos(r / vb.norm());
+  if (arc <= 0) return (b - a).norm();
+  return std::sqrt(va.squaredNorm() - r * r) + std::sqrt(vb.squaredNorm() - r * r) + r * arc;
+}
+
+double segmentPointDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                            const Eigen::Vector3d& c) {
+  const Eigen::Vector3d seg = p1 - p0;
+  const double t = std::clamp((c - p0).dot(seg) / seg.squaredNorm(), 0.0, 1.0);
+  return (p0 + t * seg - c).norm();
+}
+
+TEST(WaypointCount, SpacingAndClamp) {
+  PlannerConfig c;
+  c.waypoint_spacing_m = 1.5;
+  c.min_waypoints = 6;
+  c.max_waypoints = 20;
+  EXPECT_EQ(waypointCount(15.0, c), 11);
+  EXPECT_EQ(waypointCount(1.0, c), 6);
+  EXPECT_EQ(waypointCount(1000.0, c), 20);
+  EXPECT_EQ(waypointCount(std::nan(""), c), 6);
+}
+
+TEST(ResamplePath, EvenArcLength) {
+  std::vector<Eigen::Isometry3d> path = {pose({0, 0, -1}), pose({1, 0, -1}),
+                                         pose({1, 3, -1}, 0, 0, M_PI / 2)};
+  const auto out = resamplePath(path, 5);
+  ASSERT_EQ(out.size(), 5u);
+  for (size_t i = 1; i < out.size(); ++i) {
+    EXPECT_NEAR((out[i].translation() - out[i - 1].translation()).norm(), 1.0, 1e-9);
+  }
+  EXPECT_TRUE(out.back().isApprox(path.back()));
+}
+
+TEST(TrajectoryOptimizer, NoObstaclesGivesEvenlySpacedStraightLine) {
+  PlannerConfig c;
+  OptimizerProblem p = lineProblem({0, 0, -3}, {9, 0, -3}, 7);
+  // Start from a zig-zag so the optimiser has something to do.
+  for (size_t k = 1; k + 1 < p.initial_map.size(); ++k) {
+    p.initial_map[k].translation() += Eigen::Vector3d(0.3, (k % 2 ? 0.8 : -0.6), -0.4);
+    p.initial_map[k].linear() = rotationFromRpy(0.3, -0.2, 0.5);
+  }
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_TRUE(r.converged) << r.status;
+  ASSERT_EQ(r.waypoints_map.size(), 7u);
+  for (size_t k = 0; k < r.waypoints_map.size(); ++k) {
+    const Eigen::Vector3d expected(1.5 * k, 0, -3);
+    EXPECT_LT((r.waypoints_map[k].translation() - expected).norm(), 5e-3) << "waypoint " << k;
+    EXPECT_LT(Eigen::AngleAxisd(r.waypoints_map[k].linear()).angle(), 5e-3) << "waypoint " << k;
+  }
+}
+
+TEST(TrajectoryOptimizer, BendsAroundBallWithClearanceAndNearGeodesicLength) {
+  PlannerConfig c;
+  c.d_min = 0.6;
+  const Eigen::Vector3d start(0, 0, -5), goal(10, 0, -5), centre(5, 0.2, -5);
+  const double radius = 1.0;
+  OptimizerProblem p = lineProblem(start, goal, 8);
+  p.bounds_map = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -10, -10), Eigen::Vector3d(15, 10, 0));
+  p.swept_distances = ballOracle({{centre, radius}});
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_TRUE(r.converged) << r.status;
+  double min_clearance = 1e9, length = 0;
+  for (size_t k = 0; k + 1 < r.waypoints_map.size(); ++k) {
+    const Eigen::Vector3d a = r.waypoints_map[k].translation(), b = r.waypoints_map[k + 1].translation();
+    min_clearance = std::min(min_clearance, segmentPointDistance(a, b, centre) - radius);
+    length += (b - a).norm();
+  }
+  EXPECT_GE(min_clearance, c.d_min - 0.01);
+  const double geodesic = ballGeodesic(start, goal, centre, radius + c.d_min);
+  EXPECT_GT(geodesic, 10.2);  // the detour is real
+  EXPECT_GE(length, geodesic - 0.01);
+  EXPECT_LE(length, geodesic * 1.03);
+  // It went round the side away from the ball's offset (ball at +y).
+  EXPECT_LT(r.waypoints_map[4].translation().y(), -0.5);
+
+  // SQP property: merit strictly decreases over accepted steps within a penalty round.
+  ASSERT_GE(r.merit_history.size(), 2u);
+  int accepted = 0;
+  for (size_t i = 1; i < r.merit_history.size(); ++i) {
+    if (r.penalty_round_of_merit[i] != r.penalty_round_of_merit[i - 1]) continue;
+    EXPECT_LT(r.merit_history[i], r.merit_history[i - 1]) << "step " << i;
+    ++accepted;
+  }
+  EXPECT_GE(accepted, 2);
+  EXPECT_GT(r.qp_solves, 0);
+  EXPECT_EQ(r.distance_queries % 7, 0);  // whole-trajectory evaluations, 7 segments each
+}
+
+TEST(TrajectoryOptimizer, DepthCostKeepsWaypointsDMinBelowSurface) {
+  PlannerConfig c;
+  c.d_min = 0.6;
+  OptimizerProblem p = lineProblem({0, 0, -0.3}, {10, 0, -0.3}, 8);
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_TRUE(r.converged) << r.status;
+  for (size_t k = 1; k + 1 < r.waypoints_map.size(); ++k) {
+    EXPECT_LE(r.waypoints_map[k].translation().z(), p.surface_z - c.d_min + 1e-3) << k;
+  }
+  // Control: without the depth cost the straight line at -0.3 m is optimal.
+  c.depth_coeff = 0.0;
+  const OptimizerResult r0 = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_NEAR(r0.waypoints_map[3].translation().z(), -0.3, 1e-3);
+}
+
+TEST(TrajectoryOptimizer, BodyStaysBelowSurfaceAndInsideBounds) {
+  PlannerConfig c;
+  c.depth_coeff = 0.0;
+  OptimizerProblem p = lineProblem({0, 0, -0.2}, {10, 0, -0.2}, 8);
+  // Initial guess above the surface and outside the y bounds; rolled 90 deg (top 0.225 m up).
+  p.bounds_map = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -1, -10), Eigen::Vector3d(15, 1, 0));
+  for (size_t k = 1; k + 1 < p.initial_map.size(); ++k) {
+    p.initial_map[k].translation() += Eigen::Vector3d(0, 3.0, 0.5);
+    p.initial_map[k].linear() = rotationFromRpy(M_PI / 2, 0, 0);
+  }
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_TRUE(r.converged) << r.status;
+  const Eigen::Vector3d half = 0.5 * p.body_size_m;
+  for (const auto& T : r.waypoints_map) {
+    EXPECT_TRUE(p.bounds_map.contains(T.translation()));
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d corner((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(),
+                                   (i & 4) ? half.z() : -half.z());
+      EXPECT_LE((T * corner).z(), p.surface_z + 2e-3);
+    }
+  }
+}
+
+TEST(TrajectoryOptimizer, KeepLevelDrivesRollAndPitchToZero) {
+  PlannerConfig c;
+  OptimizerProblem p = lineProblem({0, 0, -3}, {9, 0, -3}, 7);
+  p.goal_orientation_map.reset();  // free goal attitude
+  p.initial_map = straightLineTrajectory(pose({0, 0, -3}, 0.5, -0.3, 0.2), {9, 0, -3},
+                                         std::nullopt, 7);
+  c.keep_level = true;
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_TRUE(r.converged) << r.status;
+  for (size_t k = 1; k < r.waypoints_map.size(); ++k) {
+    const Eigen::Vector3d rpy = rpyFromRotation(r.waypoints_map[k].linear());
+    EXPECT_LT(std::abs(rpy.x()), 1e-2) << k;
+    EXPECT_LT(std::abs(rpy.y()), 1e-2) << k;
+  }
+  // Control: roll and pitch are free by default; the rotation cost keeps the start attitude.
+  c.keep_level = false;
+  const OptimizerResult r0 = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_GT(std::abs(rpyFromRotation(r0.waypoints_map.back().linear()).x()), 0.3);
+}
+
+// ---------------------------------------------------------------- body box on the FCL world
+Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& centre) {
+  Obstacle o;
+  o.type = Obstacle::Type::Box;
+  o.name = name;
+  o.box_size_m = size;
+  o.T_map_obstacle = Eigen::Isometry3d::Identity();
+  o.T_map_obstacle.translation() = centre;
+  return o;
+}
+
+Scene emptyScene() {
+  Scene s;
+  s.name = "test";
+  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-2, -5, -6), Eigen::Vector3d(12, 5, 0));
+  s.start.position_map = Eigen::Vector3d(0, 0, -3);
+  s.start.orientation_map = Eigen::Quaterniond::Identity();
+  s.goal.position_map = Eigen::Vector3d(10, 0, -3);
+  return s;
+}
+
+OptimizerProblem worldProblem(const Scene& scene, const CollisionWorld& world,
+                              const Eigen::Isometry3d& start, const Eigen::Vector3d& goal,
+                              int n) {
+  OptimizerProblem p;
+  p.initial_map = straightLineTrajectory(start, goal, std::nullopt, n);
+  p.goal_position_map = goal;
+  p.bounds_map = scene.bounds;
+  p.surface_z = scene.surface_z;
+  p.body_size_m = world.bodySize();
+  p.swept_distances = [&world](const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                               double r) { return world.sweptDistances(T0, T1, r); };
+  return p;
+}
+
+TEST(TrajectoryOptimizerWorld, PassesThroughHoleInWall) {
+  // Wall at x = 5 with a 2 m x 2 m hole centred at (y, z) = (1, -3); the straight line crosses
+  // the wall 0.5 m off the hole's centre, too close to its edge for d_min = 0.4.
+  Scene s = emptyScene();
+  const double x = 5, t = 0.2;
+  s.obstacles = {box("left", {t, 10, 8}, {x, 1 - 1 - 5, -3}), box("right", {t, 10, 8}, {x, 1 + 1 + 5, -3}),
+                 box("below", {t, 2, 8}, {x, 1, -3 - 1 - 4}), box("above", {t, 2, 8}, {x, 1, -3 + 1 + 4})};
+  CollisionWorld world(s);
+  PathValidator validator(s);
+  PlannerConfig c;
+  c.d_min = 0.4;
+  OptimizerProblem p = worldProblem(s, world, pose({0, 1.5, -3}), {10, 1.5, -3}, 8);
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_TRUE(r.converged) << r.status;
+  const ValidationResult v = validator.validate(r.waypoints_map, c.d_min, 0.01);
+  EXPECT_TRUE(v.valid) << v.reason << " clearance " << v.min_clearance_m;
+  EXPECT_GE(v.min_clearance_m, c.d_min - 0.01);
+}
+
+TEST(TrajectoryOptimizerWorld, RollsThroughNarrowVerticalSlot) {
+  // A vertical slot 0.9 m wide in a wall spanning the whole water column: upright the body
+  // needs 0.45 + 2 * 0.3 = 1.05 m, rolled 90 deg only 0.13 + 0.6 = 0.73 m.
+  Scene s = emptyScene();
+  const double gap = 0.9;
+  s.obstacles = {box("left", {0.2, 10, 8}, {5, -gap / 2 - 5, -3}),
+                 box("right", {0.2, 10, 8}, {5, gap / 2 + 5, -3})};
+  CollisionWorld world(s);
+  PathValidator validator(s);
+  PlannerConfig c;
+  c.d_min = 0.3;
+  // The body's y extent 0.225 cos(roll) + 0.065 |sin(roll)| first grows with roll (maximum at
+  // 16 deg), so upright is a local optimum of any local method; a start rolled 0.5 rad is past
+  // that hump (the `aquanav` planner finds the roll from a level start by its BiT-RRT correction).
+  OptimizerProblem p = worldProblem(s, world, pose({0, 0, -3}, 0.5, 0, 0), {10, 0, -3}, 8);
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  const ValidationResult v = validator.validate(r.waypoints_map, c.d_min, 0.01);
+  EXPECT_TRUE(v.valid) << v.reason << " clearance " << v.min_clearance_m << " " << r.status;
+  // The waypoints either side of the wall are rolled by well over 45 deg.
+  double max_roll = 0;
+  for (const auto& T : r.waypoints_map) {
+    if (std::abs(T.translation().x() - 5) < 1.5) {
+      const Eigen::Vector3d y_body = T.linear().col(1);
+      max_roll = std::max(max_roll, std::asin(std::min(1.0, std::abs(y_body.z()))));
+    }
+  }
+  EXPECT_GT(max_roll, M_PI / 4);
+}
+
+}  // namespace
+}  // namespace aquanav

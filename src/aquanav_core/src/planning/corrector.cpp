@@ -1,1 +1,272 @@
-// placeholder: implemented by its owner (see issue tracker)
+// Iterative BiT-RRT correction (paper section III-C) and the optimiser planner loop shared by
+// `aquanav` (with corrections) and `trajopt` (max_corrections = 0).
+#include "aquanav_core/planning/corrector.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+
+#include "aquanav_core/planning/ompl_planners.h"
+#include "aquanav_core/planning/trajectory_optimizer.h"
+#include "planner_factories.h"
+
+namespace aquanav {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// Smallest body-corner clearance below the surface [m]; negative = a corner is above it.
+double surfaceMargin(const Eigen::Isometry3d& T_map_body, const std::vector<Eigen::Vector3d>& corners,
+                     double surface_z) {
+  double top = -std::numeric_limits<double>::infinity();
+  for (const auto& c : corners) top = std::max(top, (T_map_body * c).z());
+  return surface_z - top;
+}
+
+std::string formatClearance(double clearance_m) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.2f", clearance_m);
+  return buf;
+}
+
+}  // namespace
+
+double bodyPointDistance(const Eigen::Isometry3d& T_map_body, const Eigen::Vector3d& body_size_m,
+                         const Eigen::Vector3d& point_map) {
+  const Eigen::Vector3d p_body = T_map_body.inverse() * point_map;
+  const Eigen::Vector3d outside = (p_body.cwiseAbs() - 0.5 * body_size_m).cwiseMax(0.0);
+  return outside.norm();
+}
+
+int worstWaypoint(const std::vector<Eigen::Isometry3d>& waypoints_map,
+                  const std::vector<double>& waypoint_collision_cost,
+                  const Eigen::Vector3d& fallback_position_map) {
+  const int n = static_cast<int>(waypoints_map.size());
+  if (n < 3) return -1;
+  int best = -1;
+  double best_cost = 0.0;
+  for (int k = 1; k + 1 < n && k < static_cast<int>(waypoint_collision_cost.size()); ++k) {
+    if (waypoint_collision_cost[k] > best_cost) {
+      best_cost = waypoint_collision_cost[k];
+      best = k;
+    }
+  }
+  if (best >= 0) return best;
+  double best_dist = std::numeric_limits<double>::infinity();
+  for (int k = 1; k + 1 < n; ++k) {
+    const double d = (waypoints_map[k].translation() - fallback_position_map).norm();
+    if (d < best_dist) {
+      best_dist = d;
+      best = k;
+    }
+  }
+  return best;
+}
+
+Corrector::Corrector(const PlanningContext& context, const PlannerConfig& config)
+    : context_(context), config_(config) {
+  const Eigen::Vector3d half = 0.5 * context_.world->bodySize();
+  for (int i = 0; i < 8; ++i) {
+    corners_body_.emplace_back((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(),
+                               (i & 4) ? half.z() : -half.z());
+  }
+}
+
+bool Corrector::addVirtualObstacle(const Eigen::Vector3d& center_map, const PlanRequest& request) {
+  const Eigen::Vector3d size = context_.world->bodySize();
+  double radius_m = config_.virtual_obstacle_ratio * config_.d_min;
+  // Keep the query itself valid for BiT-RRT: the start and goal bodies stay outside the sphere.
+  radius_m = std::min(radius_m, bodyPointDistance(request.start_map, size, center_map) - 1e-3);
+  Eigen::Isometry3d T_goal = Eigen::Isometry3d::Identity();
+  T_goal.translation() = request.goal_position_map;
+  if (request.goal_orientation_map) {
+    T_goal.linear() = request.goal_orientation_map->normalized().toRotationMatrix();
+    radius_m = std::min(radius_m, bodyPointDistance(T_goal, size, center_map) - 1e-3);
+  } else {
+    // Free goal attitude: the goal body may take any attitude, keep its bounding sphere out.
+    radius_m = std::min(radius_m, (center_map - request.goal_position_map).norm() -
+                                      0.5 * size.norm() - 1e-3);
+  }
+  if (!(radius_m >= 0.01)) return false;
+  virtual_obstacles_.push_back({center_map, radius_m});
+  return true;
+}
+
+bool Corrector::isValid(const Eigen::Isometry3d& T_map_body) const {
+  const Scene& scene = *context_.scene;
+  if (!scene.bounds.contains(T_map_body.translation())) return false;
+  if (surfaceMargin(T_map_body, corners_body_, scene.surface_z) < 0.0) return false;
+  const Eigen::Vector3d size = context_.world->bodySize();
+  for (const auto& v : virtual_obstacles_) {
+    if (bodyPointDistance(T_map_body, size, v.center_map) < v.radius_m) return false;
+  }
+  return context_.world->bodyClear(T_map_body, config_.correction_clearance_ratio * config_.d_min);
+}
+
+CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s,
+                                 unsigned long seed) const {
+  CorrectionStep step;
+  OmplQuery query;
+  query.start_map = request.start_map;
+  query.goal_position_map = request.goal_position_map;
+  query.goal_orientation_map = request.goal_orientation_map;
+  query.time_limit_s = std::max(1e-3, time_limit_s);
+  query.seed = seed;
+  query.simplify = true;
+  query.is_valid = [this](const Eigen::Isometry3d& T) { return isValid(T); };
+  try {
+    const OmplResult r = solveOmpl("bitrrt", *context_.scene, config_, query);
+    step.ok = r.solved && r.path_map.size() >= 2;
+    step.path_map = r.path_map;
+    step.time_ms = r.time_ms;
+    step.reason = step.ok ? "" : (r.reason.empty() ? "BiT-RRT found no path" : r.reason);
+  } catch (const std::exception& e) {
+    step.ok = false;
+    step.reason = std::string("BiT-RRT: ") + e.what();
+  }
+  return step;
+}
+
+PlanResult planWithCorrections(const PlanningContext& context, const PlannerConfig& config,
+                               const PlanRequest& request) {
+  const auto t0 = Clock::now();
+  PlanResult result;
+  auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
+  try {
+    const Scene& scene = *context.scene;
+    const CollisionWorld& world = *context.world;
+
+    // Initialisation: the caller's guess (replanning) or the straight line (slerped attitude).
+    const double straight_m = (request.goal_position_map - request.start_map.translation()).norm();
+    int num_waypoints = waypointCount(straight_m, config);
+    std::vector<Eigen::Isometry3d> init;
+    if (request.initial_guess_map.size() >= 2) {
+      std::vector<Eigen::Isometry3d> guess = request.initial_guess_map;
+      guess.front() = request.start_map;
+      guess.back().translation() = request.goal_position_map;
+      if (request.goal_orientation_map) {
+        guess.back().linear() = request.goal_orientation_map->normalized().toRotationMatrix();
+      }
+      num_waypoints = std::max(num_waypoints, waypointCount(pathLength(guess), config));
+      init = resamplePath(guess, num_waypoints);
+    } else {
+      init = straightLineTrajectory(request.start_map, request.goal_position_map,
+                                    request.goal_orientation_map, num_waypoints);
+    }
+
+    const TrajectoryOptimizer optimizer(config);
+    OptimizerProblem problem;
+    problem.initial_map = std::move(init);
+    problem.goal_position_map = request.goal_position_map;
+    problem.goal_orientation_map = request.goal_orientation_map;
+    problem.bounds_map = scene.bounds;
+    problem.surface_z = scene.surface_z;
+    problem.body_size_m = world.bodySize();
+    problem.swept_distances = [&world](const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                                       double radius_m) {
+      return world.sweptDistances(T0, T1, radius_m);
+    };
+
+    Corrector corrector(context, config);
+    const int max_corrections = std::max(0, config.max_corrections);
+    double best_clearance_m = -std::numeric_limits<double>::infinity();
+    std::string reason;
+    bool need_optimise = true;
+    OptimizerResult opt;
+    ValidationResult val;
+    while (true) {
+      if (need_optimise) {
+        problem.time_limit_s = std::max(1e-3, remainingS());
+        opt = optimizer.optimize(problem);
+        result.iterations += opt.iterations;
+        val = context.validator->validate(opt.waypoints_map, config.d_min, 0.01);
+        if (val.valid || val.min_clearance_m > best_clearance_m || result.waypoints_map.empty()) {
+          best_clearance_m = val.min_clearance_m;
+          result.waypoints_map = opt.waypoints_map;
+          result.min_clearance_m = val.min_clearance_m;
+        }
+        if (val.valid) {
+          result.success = true;
+          break;
+        }
+        reason = val.reason.empty() ? "clearance " + formatClearance(val.min_clearance_m) +
+                                          " m < d_min"
+                                    : val.reason;
+      }
+      if (result.corrections >= max_corrections) {
+        if (max_corrections > 0) {
+          reason += " after " + std::to_string(result.corrections) + " corrections";
+        }
+        break;
+      }
+      if (remainingS() <= 0.0) {
+        reason = "time limit (" + reason + ")";
+        break;
+      }
+      // Correction (paper III-C): virtual obstacle at the worst waypoint, BiT-RRT around it.
+      const int worst =
+          worstWaypoint(opt.waypoints_map, opt.waypoint_collision_cost, val.worst_position_map);
+      if (worst >= 0) corrector.addVirtualObstacle(opt.waypoints_map[worst].translation(), request);
+      ++result.corrections;
+      const CorrectionStep step =
+          corrector.replan(request, std::min(config.correction_time_s, remainingS()),
+                           request.seed + static_cast<unsigned long>(config.seed_offset) +
+                               static_cast<unsigned long>(result.corrections));
+      if (!step.ok) {
+        need_optimise = false;  // nothing new to optimise from; try another correction
+        reason = "correction: " + step.reason;
+        continue;
+      }
+      need_optimise = true;
+      const int n = std::max(num_waypoints, waypointCount(pathLength(step.path_map), config));
+      problem.initial_map = resamplePath(step.path_map, n);
+    }
+    for (const auto& v : corrector.virtualObstacles()) {
+      result.virtual_obstacles_map.push_back(v.center_map);
+    }
+    if (!result.success) result.reason = reason.empty() ? "no valid path" : reason;
+  } catch (const std::exception& e) {
+    result.success = false;
+    result.reason = std::string("optimiser error: ") + e.what();
+  }
+  result.path_length_m = pathLength(result.waypoints_map);
+  result.time_ms = msSince(t0);
+  return result;
+}
+
+// ------------------------------------------------------------------ the aquanav / trajopt planner
+namespace {
+
+class OptimizerPlanner : public Planner {
+ public:
+  OptimizerPlanner(const PlanningContext& context, const PlannerConfig& config,
+                   bool with_correction)
+      : context_(context), config_(config), with_correction_(with_correction) {
+    if (!with_correction_) config_.max_corrections = 0;
+  }
+  std::string name() const override { return with_correction_ ? "aquanav" : "trajopt"; }
+  PlanResult plan(const PlanRequest& request) override {
+    return planWithCorrections(context_, config_, request);
+  }
+
+ private:
+  PlanningContext context_;
+  PlannerConfig config_;
+  bool with_correction_;
+};
+
+}  // namespace
+
+std::unique_ptr<Planner> makeOptimizerPlanner(const PlanningContext& context,
+                                              const PlannerConfig& config, bool with_correction) {
+  return std::make_unique<OptimizerPlanner>(context, config, with_correction);
+}
+
+}  // namespace aquanav

@@ -1,25 +1,668 @@
-// PLACEHOLDER until the optimiser lands (issue 3): aquanav/trajopt report "not implemented yet".
-#include "planner_factories.h"
+// Trajopt-style SE(3) trajectory optimiser (paper section III-B) and the `aquanav` / `trajopt`
+// planners. The SQP follows Schulman et al. 2013 (IJRR 2014 version), Algorithm 1 "l1 penalty
+// SQP with trust region": outer loop over penalty increases, middle loop of convexifications,
+// inner loop of trust-region trials judged by the ratio of true to model merit improvement.
+#include "aquanav_core/planning/trajectory_optimizer.h"
+
+#include <proxsuite/proxqp/dense/dense.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <utility>
+
 
 namespace aquanav {
 namespace {
-class NotImplementedPlanner : public Planner {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Upper bound used for "unbounded" slack variables in the QP box.
+constexpr double kBigBound = 1e9;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
+/// SO(3) exponential map.
+Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
+  const double theta = w.norm();
+  if (theta < 1e-12) return Eigen::Matrix3d::Identity() + skew(w);
+  return Eigen::AngleAxisd(theta, w / theta).toRotationMatrix();
+}
+
+/// SO(3) logarithm, angle in [0, pi].
+Eigen::Vector3d logSo3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(Eigen::Quaterniond(R).normalized());
+  double angle = aa.angle();
+  Eigen::Vector3d axis = aa.axis();
+  if (angle > M_PI) {  // Eigen may return (2pi - a, -axis)
+    angle = 2.0 * M_PI - angle;
+    axis = -axis;
+  }
+  return angle * axis;
+}
+
+/// Inverse of the right Jacobian of SO(3): Log(Exp(r) Exp(d)) ~= r + Jr^{-1}(r) d.
+Eigen::Matrix3d rightJacobianInverse(const Eigen::Vector3d& r) {
+  const double theta = std::min(r.norm(), M_PI - 1e-3);
+  const Eigen::Matrix3d K = skew(r);
+  if (theta < 1e-5) return Eigen::Matrix3d::Identity() + 0.5 * K + K * K / 12.0;
+  const double coef =
+      1.0 / (theta * theta) - (1.0 + std::cos(theta)) / (2.0 * theta * std::sin(theta));
+  return Eigen::Matrix3d::Identity() + 0.5 * K + coef * K * K;
+}
+
+/// Which optimisation variables each waypoint owns (-1 = fixed).
+struct Layout {
+  std::vector<int> pos;  ///< offset of the 3 position variables of waypoint k
+  std::vector<int> rot;  ///< offset of the 3 rotation-increment variables of waypoint k
+  int num_vars = 0;
+};
+
+Layout makeLayout(int n, bool goal_attitude_free) {
+  Layout layout;
+  layout.pos.assign(n, -1);
+  layout.rot.assign(n, -1);
+  for (int k = 1; k + 1 < n; ++k) {
+    layout.pos[k] = layout.num_vars;
+    layout.rot[k] = layout.num_vars + 3;
+    layout.num_vars += 6;
+  }
+  if (goal_attitude_free && n >= 2) {
+    layout.rot[n - 1] = layout.num_vars;
+    layout.num_vars += 3;
+  }
+  return layout;
+}
+
+/// Penalty weights of one penalty round.
+struct Weights {
+  double obstacle = 0.0;  ///< weight of the collision hinge [1/m]
+  double mu = 0.0;        ///< l1 penalty on constraint violations
+};
+
+/// True values of every term at one trajectory (+ the distances, reused for convexification).
+struct Evaluation {
+  std::vector<std::vector<DistanceResult>> segment_distances;
+  double length_cost = 0.0;
+  double rotation_cost = 0.0;
+  double depth_hinge_m = 0.0;
+  double collision_hinge_m = 0.0;
+  double max_collision_hinge_m = 0.0;
+  double surface_violation_m = 0.0;
+  double level_violation = 0.0;
+  double min_distance_m = kInf;
+
+  double cost(const PlannerConfig& c, const Weights& w) const {
+    return length_cost + rotation_cost + c.depth_coeff * depth_hinge_m +
+           w.obstacle * collision_hinge_m;
+  }
+  double violation() const { return surface_violation_m + level_violation; }
+  double merit(const PlannerConfig& c, const Weights& w) const {
+    return cost(c, w) + w.mu * violation();
+  }
+};
+
+/// A linearised hinge weight * max(0, a + c^T dz) of the convex model (one slack each).
+struct Hinge {
+  double a = 0.0;
+  std::vector<std::pair<int, double>> coeffs;
+  double weight = 0.0;
+  double value(const Eigen::VectorXd& dz) const {
+    double v = a;
+    for (const auto& [i, c] : coeffs) v += c * dz[i];
+    return std::max(0.0, v);
+  }
+};
+
+/// Convex model of the merit around the current trajectory: a quadratic in dz plus hinges.
+struct ConvexModel {
+  Eigen::MatrixXd H;  ///< Hessian of the quadratic part (num_vars x num_vars)
+  Eigen::VectorXd g;  ///< gradient of the quadratic part
+  double constant = 0.0;
+  std::vector<Hinge> hinges;
+  double value(const Eigen::VectorXd& dz) const {
+    double v = constant + g.dot(dz) + 0.5 * dz.dot(H * dz);
+    for (const auto& h : hinges) v += h.weight * h.value(dz);
+    return v;
+  }
+};
+
+class SqpSolver {
  public:
-  explicit NotImplementedPlanner(bool c) : correction_(c) {}
-  std::string name() const override { return correction_ ? "aquanav" : "trajopt"; }
-  PlanResult plan(const PlanRequest&) override {
-    PlanResult r;
-    r.reason = "not implemented yet";
-    return r;
+  SqpSolver(const PlannerConfig& config, const OptimizerProblem& problem)
+      : c_(config), p_(problem) {
+    const Eigen::Vector3d half = 0.5 * p_.body_size_m;
+    for (int i = 0; i < 8; ++i) {
+      corners_body_.emplace_back((i & 1) ? half.x() : -half.x(), (i & 2) ? half.y() : -half.y(),
+                                 (i & 4) ? half.z() : -half.z());
+    }
+    lower_ = p_.bounds_map.min();
+    upper_ = p_.bounds_map.max();
+    if (c_.max_depth_m > 0.0) lower_.z() = std::max(lower_.z(), p_.surface_z - c_.max_depth_m);
+    upper_ = upper_.cwiseMax(lower_);
   }
 
+  OptimizerResult run();
+
  private:
-  bool correction_;
+  std::vector<Eigen::Isometry3d> initialTrajectory() const;
+  Evaluation evaluate(const std::vector<Eigen::Isometry3d>& traj);
+  ConvexModel convexify(const std::vector<Eigen::Isometry3d>& traj, const Evaluation& ev,
+                        const Weights& w) const;
+  std::vector<Eigen::Isometry3d> applyStep(const std::vector<Eigen::Isometry3d>& traj,
+                                           const Eigen::VectorXd& dz) const;
+  /// Solves min model(dz) within the trust box; false if ProxQP fails.
+  bool solveQp(const std::vector<Eigen::Isometry3d>& traj, const ConvexModel& model,
+               bool model_changed, double box_m, double box_rad, Eigen::VectorXd* dz);
+  double topOffset(const Eigen::Matrix3d& R, Eigen::Vector3d* corner_body) const;
+  bool timeUp() const {
+    return p_.time_limit_s > 0.0 && msSince(t0_) > 1e3 * p_.time_limit_s;
+  }
+
+  const PlannerConfig& c_;
+  const OptimizerProblem& p_;
+  Layout layout_;
+  std::vector<Eigen::Vector3d> corners_body_;
+  Eigen::Vector3d lower_, upper_;
+  Clock::time_point t0_ = Clock::now();
+  int distance_queries_ = 0;
+  int qp_solves_ = 0;
+  // ProxQP workspace, reused (warm-started) while the padded dimensions do not change.
+  std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp_;
+  int qp_hinge_capacity_ = -1;
+  Eigen::MatrixXd qp_H_, qp_C_;
+  Eigen::VectorXd qp_g_, qp_l_, qp_u_, qp_lbox_, qp_ubox_;
 };
+
+std::vector<Eigen::Isometry3d> SqpSolver::initialTrajectory() const {
+  std::vector<Eigen::Isometry3d> traj = p_.initial_map;
+  for (auto& T : traj) {
+    Eigen::Quaterniond q(T.linear());
+    q.normalize();
+    const Eigen::Vector3d x = T.translation();
+    T = Eigen::Isometry3d::Identity();
+    T.linear() = q.toRotationMatrix();
+    T.translation() = x;
+  }
+  traj.back().translation() = p_.goal_position_map;
+  if (p_.goal_orientation_map) traj.back().linear() = p_.goal_orientation_map->normalized().toRotationMatrix();
+  for (size_t k = 1; k + 1 < traj.size(); ++k) {
+    traj[k].translation() = traj[k].translation().cwiseMax(lower_).cwiseMin(upper_);
+  }
+  return traj;
+}
+
+double SqpSolver::topOffset(const Eigen::Matrix3d& R, Eigen::Vector3d* corner_body) const {
+  double best = -kInf;
+  for (const auto& cb : corners_body_) {
+    const double z = R.row(2).dot(cb);
+    if (z > best) {
+      best = z;
+      if (corner_body) *corner_body = cb;
+    }
+  }
+  return best;
+}
+
+Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj) {
+  Evaluation ev;
+  const int n = static_cast<int>(traj.size());
+  const double weight_rot = c_.length_coeff * c_.rotation_coeff;
+  const double query_radius_m = c_.d_min + c_.collision_margin_m;
+  ev.segment_distances.resize(n - 1);
+  for (int k = 0; k + 1 < n; ++k) {
+    const Eigen::Vector3d dx = traj[k + 1].translation() - traj[k].translation();
+    ev.length_cost += c_.length_coeff * dx.squaredNorm();
+    const Eigen::Vector3d r = logSo3(traj[k].linear().transpose() * traj[k + 1].linear());
+    ev.rotation_cost += weight_rot * r.squaredNorm();
+    if (p_.swept_distances) {
+      ++distance_queries_;
+      auto& out = ev.segment_distances[k];
+      for (const auto& d : p_.swept_distances(traj[k], traj[k + 1], query_radius_m)) {
+        if (!std::isfinite(d.distance_m) || !d.normal_map.allFinite() || d.obstacle_index < 0)
+          continue;
+        if (d.distance_m >= query_radius_m) continue;
+        out.push_back(d);
+        ev.min_distance_m = std::min(ev.min_distance_m, d.distance_m);
+        const double hinge = std::max(0.0, c_.d_min - d.distance_m);
+        ev.collision_hinge_m += hinge;
+        ev.max_collision_hinge_m = std::max(ev.max_collision_hinge_m, hinge);
+      }
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    const double z = traj[k].translation().z();
+    if (layout_.pos[k] >= 0) {
+      ev.depth_hinge_m += std::max(0.0, z - (p_.surface_z - c_.d_min) + c_.depth_eps_m);
+    }
+    if (layout_.pos[k] >= 0 || layout_.rot[k] >= 0) {
+      ev.surface_violation_m += std::max(0.0, z + topOffset(traj[k].linear(), nullptr) - p_.surface_z);
+    }
+    if ((c_.keep_level || c_.face_floor) && layout_.rot[k] >= 0) {
+      const Eigen::Vector3d up_body_map = traj[k].linear().col(2);
+      ev.level_violation += std::abs(up_body_map.x()) + std::abs(up_body_map.y());
+    }
+  }
+  return ev;
+}
+
+ConvexModel SqpSolver::convexify(const std::vector<Eigen::Isometry3d>& traj, const Evaluation& ev,
+                                 const Weights& w) const {
+  const int n = static_cast<int>(traj.size());
+  const int nv = layout_.num_vars;
+  ConvexModel m;
+  m.H = Eigen::MatrixXd::Zero(nv, nv);
+  m.g = Eigen::VectorXd::Zero(nv);
+
+  // Quadratic sum weight * |r0 + sum_j J_j dz_j|^2 for one residual with blocks at offsets.
+  auto addSquared = [&](double weight, const Eigen::Vector3d& r0,
+                        const std::vector<std::pair<int, Eigen::Matrix3d>>& blocks) {
+    m.constant += weight * r0.squaredNorm();
+    for (const auto& [oi, Ji] : blocks) {
+      m.g.segment<3>(oi) += 2.0 * weight * Ji.transpose() * r0;
+      for (const auto& [oj, Jj] : blocks) {
+        m.H.block<3, 3>(oi, oj) += 2.0 * weight * Ji.transpose() * Jj;
+      }
+    }
+  };
+
+  const double weight_rot = c_.length_coeff * c_.rotation_coeff;
+  for (int k = 0; k + 1 < n; ++k) {
+    // Length: x_{k+1} - x_k, exact (linear in the position variables).
+    std::vector<std::pair<int, Eigen::Matrix3d>> blocks;
+    if (layout_.pos[k + 1] >= 0) blocks.emplace_back(layout_.pos[k + 1], Eigen::Matrix3d::Identity());
+    if (layout_.pos[k] >= 0) blocks.emplace_back(layout_.pos[k], -Eigen::Matrix3d::Identity());
+    addSquared(c_.length_coeff, traj[k + 1].translation() - traj[k].translation(), blocks);
+
+    // Rotation: Log(Exp(-w_k) Exp(r) Exp(w_{k+1})) ~= r + Jr^-1(r) w_{k+1} - Jr^-1(r)^T w_k.
+    const Eigen::Vector3d r = logSo3(traj[k].linear().transpose() * traj[k + 1].linear());
+    const Eigen::Matrix3d Jinv = rightJacobianInverse(r);
+    blocks.clear();
+    if (layout_.rot[k + 1] >= 0) blocks.emplace_back(layout_.rot[k + 1], Jinv);
+    if (layout_.rot[k] >= 0) blocks.emplace_back(layout_.rot[k], -Jinv.transpose());
+    addSquared(weight_rot, r, blocks);
+
+    // Collision hinge max(0, d_min - d) with d linearised at the swept-volume witness:
+    // the witness moves with the body pose at parameter t, approximated as (1-t) of the motion
+    // of waypoint k plus t of waypoint k+1 (exact for positions; for rotations the same body
+    // point p_local is rotated at both ends: dp/domega_k = -R_k [p_local]x).
+    for (const auto& d : ev.segment_distances[k]) {
+      Hinge h;
+      h.a = c_.d_min - d.distance_m;
+      h.weight = w.obstacle;
+      const Eigen::Vector3d nrm = d.normal_map.normalized();
+      const double t = std::clamp(d.t, 0.0, 1.0);
+      const std::pair<int, double> ends[2] = {{k, 1.0 - t}, {k + 1, t}};
+      for (const auto& [wp, s] : ends) {
+        if (s <= 0.0) continue;
+        if (layout_.pos[wp] >= 0) {
+          for (int i = 0; i < 3; ++i) h.coeffs.emplace_back(layout_.pos[wp] + i, -s * nrm[i]);
+        }
+        if (layout_.rot[wp] >= 0) {
+          const Eigen::Vector3d grad = d.point_body_local.cross(traj[wp].linear().transpose() * nrm);
+          for (int i = 0; i < 3; ++i) h.coeffs.emplace_back(layout_.rot[wp] + i, -s * grad[i]);
+        }
+      }
+      if (!h.coeffs.empty()) m.hinges.push_back(std::move(h));
+    }
+  }
+
+  for (int k = 0; k < n; ++k) {
+    const double z = traj[k].translation().z();
+    const int ip = layout_.pos[k];
+    const int ir = layout_.rot[k];
+    // Depth cost of paper eq. 1: depth_coeff * max(0, z - (surface - d_min) + eps), exact.
+    if (ip >= 0) {
+      Hinge h;
+      h.a = z - (p_.surface_z - c_.d_min) + c_.depth_eps_m;
+      h.coeffs.emplace_back(ip + 2, 1.0);
+      h.weight = c_.depth_coeff;
+      m.hinges.push_back(std::move(h));
+    }
+    // Body top below the surface: z + max_c (R c)_z <= surface_z, linear in z, linearised in
+    // omega at the highest corner: d (R Exp(w) c)_z / dw = c x (R^T e_z).
+    if (ip >= 0 || ir >= 0) {
+      Eigen::Vector3d corner = Eigen::Vector3d::Zero();
+      Hinge h;
+      h.a = z + topOffset(traj[k].linear(), &corner) - p_.surface_z;
+      if (ip >= 0) h.coeffs.emplace_back(ip + 2, 1.0);
+      if (ir >= 0) {
+        const Eigen::Vector3d grad = corner.cross(traj[k].linear().row(2).transpose());
+        for (int i = 0; i < 3; ++i) h.coeffs.emplace_back(ir + i, grad[i]);
+      }
+      h.weight = w.mu;
+      m.hinges.push_back(std::move(h));
+    }
+    // keep_level / face_floor: the body z axis R e_z has zero x and y components (roll = pitch
+    // = 0, or upside down for face_floor): |v_i + J_i w| as two hinges, J = -R [e_z]x.
+    if ((c_.keep_level || c_.face_floor) && ir >= 0) {
+      const Eigen::Vector3d v = traj[k].linear().col(2);
+      const Eigen::Matrix3d J = -traj[k].linear() * skew(Eigen::Vector3d::UnitZ());
+      for (int row = 0; row < 2; ++row) {
+        for (double sign : {1.0, -1.0}) {
+          Hinge h;
+          h.a = sign * v[row];
+          for (int i = 0; i < 3; ++i) h.coeffs.emplace_back(ir + i, sign * J(row, i));
+          h.weight = w.mu;
+          m.hinges.push_back(std::move(h));
+        }
+      }
+    }
+  }
+  return m;
+}
+
+bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const ConvexModel& model,
+                        bool model_changed, double box_m, double box_rad, Eigen::VectorXd* dz) {
+  namespace pq = proxsuite::proxqp;
+  const int nv = layout_.num_vars;
+  const int nh = static_cast<int>(model.hinges.size());
+  // Hinges are padded up to a capacity so that the QP keeps its dimensions (and ProxQP can be
+  // warm-started) while the active (segment, obstacle) set changes; unused slots are inert.
+  bool reinit = false;
+  if (!qp_ || nh > qp_hinge_capacity_) {
+    qp_hinge_capacity_ = std::max(nh + 8, static_cast<int>(1.5 * nh));
+    reinit = true;
+  }
+  const int cap = qp_hinge_capacity_;
+  const int dim = nv + cap;
+  if (reinit || model_changed) {
+    qp_H_ = Eigen::MatrixXd::Zero(dim, dim);
+    qp_H_.topLeftCorner(nv, nv) = model.H;
+    qp_g_ = Eigen::VectorXd::Zero(dim);
+    qp_g_.head(nv) = model.g;
+    qp_C_ = Eigen::MatrixXd::Zero(cap, dim);
+    qp_l_ = Eigen::VectorXd::Constant(cap, -kBigBound);
+    qp_u_ = Eigen::VectorXd::Constant(cap, 1.0);
+    for (int i = 0; i < nh; ++i) {
+      const Hinge& h = model.hinges[i];
+      // a + c^T dz <= s  <=>  c^T dz - s <= -a
+      for (const auto& [j, cj] : h.coeffs) qp_C_(i, j) += cj;
+      qp_C_(i, nv + i) = -1.0;
+      qp_u_[i] = -h.a;
+      qp_g_[nv + i] = h.weight;
+    }
+  }
+  qp_lbox_ = Eigen::VectorXd::Zero(dim);
+  qp_ubox_ = Eigen::VectorXd::Zero(dim);
+  const int n = static_cast<int>(traj.size());
+  for (int k = 0; k < n; ++k) {
+    if (layout_.pos[k] >= 0) {
+      const Eigen::Vector3d x = traj[k].translation();
+      for (int i = 0; i < 3; ++i) {
+        const double lo = std::max(-box_m, lower_[i] - x[i]);
+        const double hi = std::min(box_m, upper_[i] - x[i]);
+        // x is inside the bounds (clamped), so lo <= 0 <= hi up to rounding: keep dz = 0 feasible.
+        qp_lbox_[layout_.pos[k] + i] = std::min(lo, 0.0);
+        qp_ubox_[layout_.pos[k] + i] = std::max(hi, 0.0);
+      }
+    }
+    if (layout_.rot[k] >= 0) {
+      qp_lbox_.segment<3>(layout_.rot[k]).setConstant(-box_rad);
+      qp_ubox_.segment<3>(layout_.rot[k]).setConstant(box_rad);
+    }
+  }
+  for (int i = 0; i < nh; ++i) qp_ubox_[nv + i] = kBigBound;  // used slacks s in [0, big]
+
+  if (reinit) {
+    qp_ = std::make_unique<pq::dense::QP<double>>(dim, 0, cap, true);
+    qp_->settings.eps_abs = 1e-7;
+    qp_->settings.eps_rel = 0.0;
+    qp_->settings.max_iter = 2000;
+    qp_->settings.verbose = false;
+    qp_->settings.initial_guess = pq::InitialGuessStatus::NO_INITIAL_GUESS;
+    qp_->init(qp_H_, qp_g_, proxsuite::nullopt, proxsuite::nullopt, qp_C_, qp_l_, qp_u_, qp_lbox_, qp_ubox_);
+  } else {
+    // Warm start from the previous solution and duals (Trajopt re-solves after each box change).
+    qp_->settings.initial_guess = pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
+    if (model_changed) {
+      qp_->update(qp_H_, qp_g_, proxsuite::nullopt, proxsuite::nullopt, qp_C_, qp_l_, qp_u_, qp_lbox_, qp_ubox_,
+                  true);
+    } else {
+      qp_->update(proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt,
+                  proxsuite::nullopt, qp_lbox_, qp_ubox_, false);
+    }
+  }
+  qp_->solve();
+  ++qp_solves_;
+  const auto status = qp_->results.info.status;
+  if (status != pq::QPSolverOutput::PROXQP_SOLVED &&
+      status != pq::QPSolverOutput::PROXQP_MAX_ITER_REACHED) {
+    return false;
+  }
+  if (!qp_->results.x.allFinite()) return false;
+  *dz = qp_->results.x.head(nv).cwiseMax(qp_lbox_.head(nv)).cwiseMin(qp_ubox_.head(nv));
+  return true;
+}
+
+std::vector<Eigen::Isometry3d> SqpSolver::applyStep(const std::vector<Eigen::Isometry3d>& traj,
+                                                    const Eigen::VectorXd& dz) const {
+  std::vector<Eigen::Isometry3d> out = traj;
+  for (size_t k = 0; k < traj.size(); ++k) {
+    if (layout_.pos[k] >= 0) out[k].translation() += dz.segment<3>(layout_.pos[k]);
+    if (layout_.rot[k] >= 0) {
+      Eigen::Quaterniond q(traj[k].linear() * expSo3(dz.segment<3>(layout_.rot[k])));
+      out[k].linear() = q.normalized().toRotationMatrix();
+    }
+  }
+  return out;
+}
+
+OptimizerResult SqpSolver::run() {
+  OptimizerResult result;
+  t0_ = Clock::now();
+  const int n = static_cast<int>(p_.initial_map.size());
+  if (n < 2) {
+    result.status = "qp failure";
+    result.waypoints_map = p_.initial_map;
+    return result;
+  }
+  layout_ = makeLayout(n, !p_.goal_orientation_map.has_value());
+  std::vector<Eigen::Isometry3d> traj = initialTrajectory();
+
+  Weights w{c_.obstacle_coeff, c_.initial_merit_coeff};
+  Evaluation ev = evaluate(traj);
+  double box_m = c_.trust_box_size_m;
+  double box_rad = c_.trust_box_size_rad;
+  const double min_box_m = c_.trust_box_size_m * c_.min_trust_box_ratio;
+  std::string status;
+  int iterations = 0;
+  int round = 0;
+  result.merit_history.push_back(ev.merit(c_, w));
+  result.penalty_round_of_merit.push_back(round);
+
+  auto constraintsOk = [&](const Evaluation& e) {
+    return e.violation() <= c_.cnt_tolerance && e.max_collision_hinge_m <= c_.cnt_tolerance;
+  };
+
+  while (status.empty()) {
+    bool round_converged = false;
+    while (!round_converged && status.empty()) {
+      if (layout_.num_vars == 0) {
+        round_converged = true;
+        break;
+      }
+      if (iterations >= c_.max_iterations) {
+        status = "iteration limit";
+        break;
+      }
+      if (timeUp()) {
+        status = "time limit";
+        break;
+      }
+      ++iterations;
+      const ConvexModel model = convexify(traj, ev, w);
+      const double merit_old = ev.merit(c_, w);
+      bool model_changed = true;
+      while (true) {  // trust-region trials
+        Eigen::VectorXd dz;
+        if (!solveQp(traj, model, model_changed, box_m, box_rad, &dz)) {
+          box_m *= c_.trust_shrink_ratio;
+          box_rad *= c_.trust_shrink_ratio;
+          model_changed = true;
+          qp_.reset();  // re-initialise the solver on failure
+          if (box_m < min_box_m) {
+            round_converged = true;
+            break;
+          }
+          continue;
+        }
+        model_changed = false;
+        const double model_new = model.value(dz);
+        const double approx_improve = merit_old - model_new;
+        if (approx_improve < c_.min_approx_improve ||
+            approx_improve < c_.min_approx_improve_frac * std::abs(merit_old)) {
+          round_converged = true;  // the convex model predicts no useful progress
+          break;
+        }
+        std::vector<Eigen::Isometry3d> candidate = applyStep(traj, dz);
+        Evaluation ev_new = evaluate(candidate);
+        const double exact_improve = merit_old - ev_new.merit(c_, w);
+        const double ratio = exact_improve / approx_improve;
+        if (ratio < c_.improve_ratio_threshold) {
+          box_m *= c_.trust_shrink_ratio;
+          box_rad *= c_.trust_shrink_ratio;
+          if (box_m < min_box_m) {
+            round_converged = true;  // trust region collapsed
+            break;
+          }
+          if (timeUp()) {
+            status = "time limit";
+            break;
+          }
+          continue;
+        }
+        traj = std::move(candidate);
+        ev = std::move(ev_new);
+        box_m = std::min(box_m * c_.trust_expand_ratio, 10.0 * c_.trust_box_size_m);
+        box_rad = std::min(box_rad * c_.trust_expand_ratio, 10.0 * c_.trust_box_size_rad);
+        result.merit_history.push_back(ev.merit(c_, w));
+        result.penalty_round_of_merit.push_back(round);
+        break;
+      }
+    }
+    if (!status.empty()) break;
+    if (constraintsOk(ev)) {
+      status = "converged";
+      break;
+    }
+    if (round >= c_.max_merit_coeff_increases) {
+      status = "constraints violated";
+      break;
+    }
+    // Penalty increase (Trajopt): both the constraint penalty and the collision hinge weight,
+    // so that the l1 penalty becomes exact and the hinge is driven to zero where possible.
+    ++round;
+    w.mu *= c_.merit_coeff_increase_ratio;
+    w.obstacle *= c_.merit_coeff_increase_ratio;
+    box_m = std::max(box_m, min_box_m / c_.trust_shrink_ratio * 1.5);
+    box_rad = std::max(box_rad, c_.trust_box_size_rad * c_.min_trust_box_ratio / c_.trust_shrink_ratio * 1.5);
+    qp_.reset();  // weights changed the problem scale: re-initialise ProxQP
+    result.merit_history.push_back(ev.merit(c_, w));
+    result.penalty_round_of_merit.push_back(round);
+  }
+
+  result.status = status;
+  result.converged = status == "converged";
+  result.iterations = iterations;
+  result.qp_solves = qp_solves_;
+  result.distance_queries = distance_queries_;
+  result.penalty_rounds = round + 1;
+  result.merit = ev.merit(c_, w);
+  result.cost = ev.cost(c_, w);
+  result.collision_hinge_m = ev.collision_hinge_m;
+  result.constraint_violation = ev.violation();
+  result.min_swept_distance_m = ev.min_distance_m;
+  result.waypoint_collision_cost.assign(n, 0.0);
+  for (int k = 0; k + 1 < n; ++k) {
+    double hinge = 0.0;
+    for (const auto& d : ev.segment_distances[k]) hinge += std::max(0.0, c_.d_min - d.distance_m);
+    result.waypoint_collision_cost[k] += 0.5 * hinge;
+    result.waypoint_collision_cost[k + 1] += 0.5 * hinge;
+  }
+  result.waypoints_map = std::move(traj);
+  result.time_ms = msSince(t0_);
+  return result;
+}
+
 }  // namespace
 
-std::unique_ptr<Planner> makeOptimizerPlanner(const PlanningContext&, const PlannerConfig&,
-                                              bool with_correction) {
-  return std::make_unique<NotImplementedPlanner>(with_correction);
+TrajectoryOptimizer::TrajectoryOptimizer(const PlannerConfig& config) : config_(config) {}
+
+OptimizerResult TrajectoryOptimizer::optimize(const OptimizerProblem& problem) const {
+  try {
+    SqpSolver solver(config_, problem);
+    return solver.run();
+  } catch (const std::exception& e) {
+    OptimizerResult r;
+    r.status = std::string("qp failure: ") + e.what();
+    r.waypoints_map = problem.initial_map;
+    return r;
+  }
 }
+
+int waypointCount(double length_m, const PlannerConfig& config) {
+  const double spacing = config.waypoint_spacing_m > 0 ? config.waypoint_spacing_m : 1.5;
+  double n = std::isfinite(length_m) ? std::ceil(std::max(0.0, length_m) / spacing - 1e-9) + 1 : 2;
+  n = std::clamp(n, static_cast<double>(std::max(2, config.min_waypoints)),
+                 static_cast<double>(std::max({2, config.min_waypoints, config.max_waypoints})));
+  return static_cast<int>(n);
+}
+
+std::vector<Eigen::Isometry3d> straightLineTrajectory(
+    const Eigen::Isometry3d& start_map, const Eigen::Vector3d& goal_position_map,
+    const std::optional<Eigen::Quaterniond>& goal_orientation_map, int num_waypoints) {
+  const int n = std::max(2, num_waypoints);
+  const Eigen::Quaterniond q0 = Eigen::Quaterniond(start_map.linear()).normalized();
+  const Eigen::Quaterniond q1 = goal_orientation_map ? goal_orientation_map->normalized() : q0;
+  std::vector<Eigen::Isometry3d> out;
+  for (int k = 0; k < n; ++k) {
+    const double s = static_cast<double>(k) / (n - 1);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q0.slerp(s, q1).toRotationMatrix();
+    T.translation() = (1.0 - s) * start_map.translation() + s * goal_position_map;
+    out.push_back(T);
+  }
+  return out;
+}
+
+std::vector<Eigen::Isometry3d> resamplePath(const std::vector<Eigen::Isometry3d>& path_map,
+                                            int num_waypoints) {
+  if (path_map.size() < 2 || num_waypoints < 2) return path_map;
+  std::vector<double> s(path_map.size(), 0.0);
+  for (size_t i = 1; i < path_map.size(); ++i) {
+    s[i] = s[i - 1] + (path_map[i].translation() - path_map[i - 1].translation()).norm();
+  }
+  const bool by_index = s.back() < 1e-9;
+  if (by_index) {
+    for (size_t i = 0; i < s.size(); ++i) s[i] = static_cast<double>(i);
+  }
+  std::vector<Eigen::Isometry3d> out;
+  size_t seg = 0;
+  for (int k = 0; k < num_waypoints; ++k) {
+    const double target = s.back() * k / (num_waypoints - 1);
+    while (seg + 2 < path_map.size() && s[seg + 1] < target) ++seg;
+    const double len = s[seg + 1] - s[seg];
+    const double u = len > 1e-12 ? std::clamp((target - s[seg]) / len, 0.0, 1.0) : 0.0;
+    const Eigen::Quaterniond q0(path_map[seg].linear());
+    const Eigen::Quaterniond q1(path_map[seg + 1].linear());
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = q0.normalized().slerp(u, q1.normalized()).toRotationMatrix();
+    T.translation() = (1.0 - u) * path_map[seg].translation() + u * path_map[seg + 1].translation();
+    out.push_back(T);
+  }
+  out.front() = path_map.front();
+  out.back() = path_map.back();
+  return out;
+}
+
 }  // namespace aquanav
