@@ -76,6 +76,7 @@ struct CollisionWorld::Impl {
   int floor_index = -1;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   double max_hull_rotation_rad = 0.25;
+  double max_hull_error_m = 0.01;
 
   explicit Impl(const Eigen::Vector3d& size) : body_size_m(size) {
     if (!size.allFinite() || (size.array() <= 0.0).any()) {
@@ -374,10 +375,13 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
                                                         bool nearest_only) const {
   const double angle = rotationAngle(T0, T1);
   const double translation = (T1.translation() - T0.translation()).norm();
+  // Hull-error limit: a rotation of dtheta leaves notches up to r * sin(dtheta / 2) deep that the
+  // hull fills (r = body half-diagonal).
+  const double r_half_diag = 0.5 * body_size_m.norm();
+  const double max_rot_error = 2.0 * std::asin(std::min(1.0, max_hull_error_m / r_half_diag));
+  const double max_rot = std::min(max_hull_rotation_rad, max_rot_error);
   int n_sub = 1;
-  if (angle > max_hull_rotation_rad) {
-    n_sub = static_cast<int>(std::ceil(angle / max_hull_rotation_rad));
-  }
+  if (angle > max_rot) n_sub = static_cast<int>(std::ceil(angle / max_rot));
   std::vector<DistanceResult> per_obstacle(obstacles.size());
   for (auto& r : per_obstacle) r.distance_m = kInf;
   DistanceResult best;
@@ -619,6 +623,13 @@ void CollisionWorld::setMaxHullRotation(double rad) {
     throw std::invalid_argument("max_hull_rotation_rad: must be positive and finite");
   }
   impl_->max_hull_rotation_rad = rad;
+}
+
+void CollisionWorld::setMaxHullError(double max_hull_error_m) {
+  if (!(max_hull_error_m > 0.0) || !std::isfinite(max_hull_error_m)) {
+    throw std::invalid_argument("max_hull_error_m: must be positive and finite");
+  }
+  impl_->max_hull_error_m = max_hull_error_m;
 }
 
 // ------------------------------------------------------------------------------ geometry factories

@@ -84,7 +84,14 @@ class CollisionWorld {
                                             double query_radius_m) const;
 
   /// Smallest signed distance of the swept volume between T0 and T1 (convex hull of the body at
-  /// both poses, subdivided where the rotation between them exceeds max_hull_rotation_rad).
+  /// both poses, subdivided where the rotation between them exceeds max_hull_rotation_rad or
+  /// the hull-error limit, see setMaxHullError). Motion: lerp position, slerp orientation.
+  /// Result: t is the witness's interpolation parameter by Trajopt's supporting-vertex rule
+  /// (the end whose corners reach furthest toward the obstacle along -normal_map gets t = 0 or 1
+  /// of its sub-segment; when both ends reach equally far, within 0.1 mm, t is the projection of
+  /// the witness on the segment between the two ends' support points), so
+  /// d(distance)/d(position of T0) ~= (1-t) * normal_map and d/d(position of T1) ~= t * normal_map;
+  /// point_body_local = T(t)^-1 * point_body_map.
   DistanceResult sweptDistance(const Eigen::Isometry3d& T0_map_body,
                                const Eigen::Isometry3d& T1_map_body) const;
   /// Swept-volume signed distance to every obstacle closer than query_radius_m (one result per
@@ -95,6 +102,12 @@ class CollisionWorld {
 
   /// Rotation between two poses above which the swept hull is subdivided [rad]. Default 0.25.
   void setMaxHullRotation(double rad);
+  /// Largest allowed excess of a sub-hull over the true swept volume [m]. Default 0.01.
+  /// The hull of the body at two orientations Delta-theta apart fills the notch the rotating
+  /// faces leave, up to r * sin(Delta-theta / 2) deep (r = body half-diagonal), so each sub-hull
+  /// also spans at most 2 * asin(max_hull_error_m / r) of rotation (0.051 rad for Aqua2 at
+  /// 0.01 m). The effective limit is the smaller of the two.
+  void setMaxHullError(double max_hull_error_m);
 
  private:
   struct Impl;
