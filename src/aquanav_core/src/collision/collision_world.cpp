@@ -495,7 +495,7 @@ int CollisionWorld::addPolytopes(const std::vector<ConvexPolytope>& polytopes) {
     fcl::Transform3d T_map_convex;
     auto convex = detail::makeConvex(p.vertices_map, &T_map_convex);
     if (!convex) {
-      throw std::invalid_argument(name + ": degenerate polytope (needs >= 4 non-coplanar vertices)");
+      throw std::invalid_argument(name + ": degenerate polytope (needs >= 4 distinct vertices)");
     }
     entry->geometry = convex;
     entry->T_map_obstacle = T_map_convex;
@@ -729,16 +729,21 @@ int convexHull(const std::vector<Eigen::Vector3d>& points, std::vector<fcl::Vect
     coords.push_back(p.y());
     coords.push_back(p.z());
   }
+  // qhull reports precision problems of the first attempt on its error stream: keep them off
+  // stderr (the retry handles them).
+  static FILE* const quiet = std::fopen("/dev/null", "w");
+  FILE* const err = quiet != nullptr ? quiet : stderr;
   int num_triangles = 0;
-  // "Qt": triangulated output; "QJ" (joggle) as a retry for nearly degenerate input.
+  // "Qt": triangulated output; "QJ" (joggle) as a retry for degenerate input: a flat point set
+  // (a planar patch of the map) becomes a plate of ~1e-11 m thickness.
   for (const char* options : {"qhull Qt", "qhull QJ"}) {
     qhT qh_storage;
     qhT* qh = &qh_storage;
-    qh_zero(qh, stderr);
+    qh_zero(qh, err);
     char flags[32];
     std::snprintf(flags, sizeof(flags), "%s", options);
     const int exit_code = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(),
-                                       False, flags, nullptr, stderr);
+                                       False, flags, nullptr, err);
     if (exit_code == 0) {
       std::vector<int> remap(points.size(), -1);
       facetT* facet;

@@ -43,7 +43,8 @@ inline fcl::DistanceRequestd makeSignedDistanceRequest() {
  * @param points input points (any frame) [m]
  * @param[out] hull_vertices the hull's vertices (subset of points, same frame)
  * @param[out] faces FCL face encoding {3, i0, i1, i2, 3, ...}, counter-clockwise seen from outside
- * @return number of triangles, 0 when qhull fails (fewer than 4 points, flat or degenerate set)
+ * @return number of triangles, 0 when qhull fails (fewer than 4 points, coincident points).
+ * A flat set is joggled (qhull QJ) into a plate of negligible thickness.
  * Thread-safe (each call owns its qhull state).
  */
 int convexHull(const std::vector<Eigen::Vector3d>& points, std::vector<fcl::Vector3d>* hull_vertices,
