@@ -34,8 +34,20 @@ std::vector<Eigen::Vector3d> concat(std::vector<Eigen::Vector3d> a, const std::v
 
 const Eigen::Vector3d kOrigin(0.05, 0.05, -1.95);
 
-TEST(ObservationHistory, FreeSpaceClearingRemovesAMovedObstacle) {
-  ObservationHistory map;
+class BothFreeSpaceModes : public ::testing::TestWithParam<ObservationHistoryConfig::FreeSpace> {
+ protected:
+  ObservationHistoryConfig config() const {
+    ObservationHistoryConfig c;
+    c.free_space = GetParam();
+    return c;
+  }
+};
+INSTANTIATE_TEST_SUITE_P(ObservationHistory, BothFreeSpaceModes,
+                         ::testing::Values(ObservationHistoryConfig::FreeSpace::ClearOccupied,
+                                           ObservationHistoryConfig::FreeSpace::Full));
+
+TEST_P(BothFreeSpaceModes, FreeSpaceClearingRemovesAMovedObstacle) {
+  ObservationHistory map(config());
   const auto back = wall(4.0, -1.5, 1.5, -3.5, -0.5, 0.05);
   const auto front = wall(2.0, -0.3, 0.3, -2.3, -1.7, 0.05);  // obstacle in front of the wall
   const Eigen::Vector3d obstacle_point(2.0, 0.0, -2.0);
@@ -54,8 +66,8 @@ TEST(ObservationHistory, FreeSpaceClearingRemovesAMovedObstacle) {
   EXPECT_EQ(map.occupancy(Eigen::Vector3d(4.0, 0.0, -2.0)), 1);
 }
 
-TEST(ObservationHistory, NoReturnRaysClearObstaclesWithOpenWaterBehind) {
-  ObservationHistoryConfig cfg;
+TEST_P(BothFreeSpaceModes, NoReturnRaysClearObstaclesWithOpenWaterBehind) {
+  ObservationHistoryConfig cfg = config();
   cfg.max_range_m = 6.0;
   const auto front = wall(2.0, -0.3, 0.3, -2.3, -1.7, 0.05);
   const Eigen::Vector3d obstacle_point(2.0, 0.0, -2.0);
@@ -75,7 +87,9 @@ TEST(ObservationHistory, NoReturnRaysClearObstaclesWithOpenWaterBehind) {
   }
   EXPECT_EQ(with_rays.occupancy(obstacle_point), 0);
   EXPECT_EQ(without_rays.occupancy(obstacle_point), 1);  // no evidence, no clearing
-  EXPECT_EQ(with_rays.occupancy(kOrigin + 5.9 * (obstacle_point - kOrigin).normalized()), 0);
+  // Known free space is stored only in Full mode; nothing beyond the range in either.
+  EXPECT_EQ(with_rays.occupancy(kOrigin + 5.9 * (obstacle_point - kOrigin).normalized()),
+            GetParam() == ObservationHistoryConfig::FreeSpace::Full ? 0 : -1);
   EXPECT_EQ(with_rays.occupancy(kOrigin + 6.3 * (obstacle_point - kOrigin).normalized()), -1);
 }
 
@@ -105,6 +119,7 @@ TEST(ObservationHistory, NonFinitePointsAreDroppedAndCounted) {
 TEST(ObservationHistory, HitsBeyondMaxRangeOnlyClearFreeSpace) {
   ObservationHistoryConfig cfg;
   cfg.max_range_m = 3.0;
+  cfg.free_space = ObservationHistoryConfig::FreeSpace::Full;  // to see the free voxels
   ObservationHistory map(cfg);
   const auto far = wall(5.0, -0.5, 0.5, -2.5, -1.5, 0.1);
   const InsertStats s = map.insert(far, kOrigin);
@@ -156,8 +171,8 @@ TEST(ObservationHistory, OccupiedVoxelsInBlockPartitionTheMap) {
   EXPECT_GT(total, 400u);  // 2 x 2 m wall at 0.1 m: ~21 x 21 voxels (+ the blob)
 }
 
-TEST(ObservationHistory, MemoryStaysConstantUnderRepeatedViews) {
-  ObservationHistoryConfig cfg;
+TEST_P(BothFreeSpaceModes, MemoryStaysConstantUnderRepeatedViews) {
+  ObservationHistoryConfig cfg = config();
   cfg.resolution_m = 0.2;
   ObservationHistory map(cfg);
   const auto pts = wall(3.0, -1.0, 1.0, -3.0, -1.0, 0.1);
@@ -175,8 +190,8 @@ TEST(ObservationHistory, MemoryStaysConstantUnderRepeatedViews) {
     }
   }
   EXPECT_EQ(map.numInsertions(), 1000u);
-  // Control: views from new places do add nodes (the test can see growth).
-  map.insert(pts, kOrigin + Eigen::Vector3d(-3.0, 2.0, 0.0));
+  // Control: a view of a new surface does add nodes (the test can see growth).
+  map.insert(wall(3.0, 2.0, 4.0, -3.0, -1.0, 0.1), kOrigin);
   EXPECT_GT(map.numNodes(), nodes_at_100);
 }
 

@@ -1,1 +1,519 @@
-// placeholder: implemented by its owner (see issue tracker)
+/**
+ * @file convex_hull_map.cpp
+ * @brief ConvexHullMap: per-block greedy projection triangulation (PCL), mesh components,
+ * concavity-driven splitting and qhull hulls (pcl::ConvexHull). See convex_hull_map.h for the
+ * algorithm and its sources.
+ */
+#include "aquanav_core/mapping/convex_hull_map.h"
+
+#include <pcl/features/normal_3d.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/surface/convex_hull.h>
+#include <pcl/surface/gp3.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <numeric>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <unordered_set>
+
+namespace aquanav {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kPi = 3.14159265358979323846;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+class UnionFind {
+ public:
+  explicit UnionFind(int n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0); }
+  int find(int i) {
+    while (parent_[i] != i) {
+      parent_[i] = parent_[parent_[i]];
+      i = parent_[i];
+    }
+    return i;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr toCloud(const std::vector<Eigen::Vector3d>& pts,
+                                            const std::vector<int>& idx) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(idx.size());
+  for (int i : idx) {
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(pts[i].x()), static_cast<float>(pts[i].y()),
+                                   static_cast<float>(pts[i].z())));
+  }
+  return cloud;
+}
+
+/// Convex hull by qhull through pcl::ConvexHull, dimension 2 or 3. Returns false if qhull fails.
+/// With facets != nullptr, also the hull's triangles (indices into vertices; 2D: the polygon fanned).
+bool qhull(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, int dimension,
+           std::vector<Eigen::Vector3d>* vertices, std::vector<Eigen::Vector3i>* facets) {
+  pcl::ConvexHull<pcl::PointXYZ> hull;
+  hull.setDimension(dimension);
+  hull.setInputCloud(cloud);
+  pcl::PointCloud<pcl::PointXYZ> out;
+  std::vector<pcl::Vertices> polygons;
+  hull.reconstruct(out, polygons);
+  if (out.size() < static_cast<std::size_t>(dimension + 1)) return false;
+  vertices->clear();
+  vertices->reserve(out.size());
+  for (const auto& p : out) vertices->emplace_back(p.x, p.y, p.z);
+  if (facets != nullptr) {
+    facets->clear();
+    for (const pcl::Vertices& poly : polygons) {  // 3D: triangles; 2D: one ordered polygon
+      for (std::size_t k = 1; k + 1 < poly.vertices.size(); ++k) {
+        facets->emplace_back(poly.vertices[0], poly.vertices[k], poly.vertices[k + 1]);
+      }
+    }
+  }
+  return true;
+}
+
+/// The per-block pipeline: reconstruction, components, decomposition, growth.
+class BlockDecomposer {
+ public:
+  explicit BlockDecomposer(const ConvexHullMapConfig& c)
+      : cfg_(c), grow_m_(c.inflation_factor * c.resolution_m) {}
+
+  struct Result {
+    std::vector<ConvexPolytope> polytopes;
+    std::size_t triangles = 0;
+    std::size_t splits = 0;
+    double reconstruction_ms = 0.0;
+    double decomposition_ms = 0.0;
+  };
+
+  Result run(const std::vector<Eigen::Vector3d>& pts, const std::string& label) {
+    Result r;
+    pts_ = &pts;
+    result_ = &r;
+    label_ = &label;
+    const int n = static_cast<int>(pts.size());
+    if (n == 0) return r;
+    std::vector<int> all(n);
+    std::iota(all.begin(), all.end(), 0);
+    if (n <= cfg_.small_cluster_max_points) {
+      const auto t0 = Clock::now();
+      emitBox(all);
+      r.decomposition_ms = msSince(t0);
+      return r;
+    }
+
+    // 1-2. Normals and greedy projection triangulation (Marton et al. 2009).
+    auto t0 = Clock::now();
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = toCloud(pts, all);
+    pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+    tree->setInputCloud(cloud);
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(cloud);
+    ne.setSearchMethod(tree);
+    ne.setKSearch(std::min(cfg_.normal_k_neighbours, n));
+    pcl::PointCloud<pcl::Normal> normals;
+    ne.compute(normals);
+
+    pcl::PointCloud<pcl::PointNormal>::Ptr with_normals(new pcl::PointCloud<pcl::PointNormal>);
+    std::vector<int> gp3_to_point;  // index in with_normals -> index in pts
+    for (int i = 0; i < n; ++i) {
+      const pcl::Normal& nm = normals[i];
+      if (!std::isfinite(nm.normal_x) || !std::isfinite(nm.normal_y) || !std::isfinite(nm.normal_z)) {
+        continue;
+      }
+      pcl::PointNormal p;
+      p.x = (*cloud)[i].x;
+      p.y = (*cloud)[i].y;
+      p.z = (*cloud)[i].z;
+      p.normal_x = nm.normal_x;
+      p.normal_y = nm.normal_y;
+      p.normal_z = nm.normal_z;
+      p.curvature = nm.curvature;
+      with_normals->push_back(p);
+      gp3_to_point.push_back(i);
+    }
+    std::vector<pcl::Vertices> triangles;
+    if (with_normals->size() >= 3) {
+      pcl::search::KdTree<pcl::PointNormal>::Ptr tree2(new pcl::search::KdTree<pcl::PointNormal>);
+      tree2->setInputCloud(with_normals);
+      pcl::GreedyProjectionTriangulation<pcl::PointNormal> gp3;
+      gp3.setSearchRadius(cfg_.gp3_search_radius_factor * cfg_.resolution_m);
+      gp3.setMu(cfg_.gp3_mu);
+      gp3.setMaximumNearestNeighbors(cfg_.gp3_max_nearest_neighbours);
+      gp3.setMaximumSurfaceAngle(cfg_.gp3_max_surface_angle_deg * kPi / 180.0);
+      gp3.setMinimumAngle(cfg_.gp3_min_angle_deg * kPi / 180.0);
+      gp3.setMaximumAngle(cfg_.gp3_max_angle_deg * kPi / 180.0);
+      gp3.setNormalConsistency(false);
+      gp3.setInputCloud(with_normals);
+      gp3.setSearchMethod(tree2);
+      gp3.reconstruct(triangles);
+    }
+    r.triangles = triangles.size();
+    r.reconstruction_ms = msSince(t0);
+
+    // 3. Components of the triangle mesh; untriangulated points join their voxel neighbours.
+    t0 = Clock::now();
+    UnionFind uf(n);
+    std::vector<char> triangulated(n, 0);
+    for (const pcl::Vertices& tri : triangles) {
+      const int a = gp3_to_point[tri.vertices[0]];
+      for (std::size_t k = 0; k < tri.vertices.size(); ++k) {
+        const int b = gp3_to_point[tri.vertices[k]];
+        triangulated[b] = 1;
+        uf.unite(a, b);
+      }
+    }
+    const double adjacency_radius = 1.8 * cfg_.resolution_m;  // 26-neighbourhood of a voxel
+    std::vector<int> nbr;
+    std::vector<float> nbr_d2;
+    for (int i = 0; i < n; ++i) {
+      if (triangulated[i]) continue;
+      tree->radiusSearch((*cloud)[i], adjacency_radius, nbr, nbr_d2);
+      for (int j : nbr) uf.unite(i, j);
+    }
+    std::map<int, std::vector<int>> components;
+    for (int i = 0; i < n; ++i) components[uf.find(i)].push_back(i);
+    for (const auto& kv : components) decompose(kv.second, 0);
+    r.decomposition_ms = msSince(t0);
+    return r;
+  }
+
+ private:
+  /// Recursive concavity-driven decomposition of one component (see the header).
+  void decompose(const std::vector<int>& idx, int depth) {
+    if (static_cast<int>(idx.size()) <= cfg_.small_cluster_max_points) {
+      emitBox(idx);
+      return;
+    }
+    const std::vector<Eigen::Vector3d>& pts = *pts_;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int i : idx) mean += pts[i];
+    mean /= static_cast<double>(idx.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (int i : idx) cov += (pts[i] - mean) * (pts[i] - mean).transpose();
+    cov /= static_cast<double>(idx.size());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+    const Eigen::Vector3d sd = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();  // ascending
+    const double flat = 0.05 * cfg_.resolution_m;
+
+    std::vector<Eigen::Vector3d> vertices;
+    if (sd[1] < flat) {
+      // Collinear: the two extreme points along the principal axis.
+      const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+      int lo = idx[0], hi = idx[0];
+      for (int i : idx) {
+        if ((pts[i] - mean).dot(axis) < (pts[lo] - mean).dot(axis)) lo = i;
+        if ((pts[i] - mean).dot(axis) > (pts[hi] - mean).dot(axis)) hi = i;
+      }
+      emitGrown({pts[lo], pts[hi]});
+      return;
+    }
+    // Planar patch (2D hull, fanned into triangles) or solid (3D hull).
+    const int dim = sd[0] < flat ? 2 : 3;
+    std::vector<Eigen::Vector3i> facets;
+    if (!qhull(toCloud(pts, idx), dim, &vertices, &facets) || facets.empty()) {
+      emitBox(idx);
+      return;
+    }
+    if (depth < cfg_.max_split_depth &&
+        hullGap(idx, vertices, facets) > cfg_.concavity_tolerance_m) {
+      const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+      std::vector<int> left, right;
+      for (int i : idx) ((pts[i] - mean).dot(axis) < 0.0 ? left : right).push_back(i);
+      if (!left.empty() && !right.empty()) {
+        ++result_->splits;
+        decompose(left, depth + 1);
+        decompose(right, depth + 1);
+        return;
+      }
+    }
+    emitGrown(vertices);
+  }
+
+  /**
+   * Largest distance from the hull's boundary to the component's points, the boundary sampled on
+   * a barycentric grid of spacing <= concavity_tolerance_m on every facet (one-sided Hausdorff
+   * distance hull -> surface). Small when the hull hugs the surface (a wall, the visible faces
+   * of a box); large when it bridges free water (an L of two walls, a window in a wall, a bowl).
+   * Stops as soon as the tolerance is exceeded.
+   */
+  double hullGap(const std::vector<int>& idx, const std::vector<Eigen::Vector3d>& vertices,
+                 const std::vector<Eigen::Vector3i>& facets) const {
+    const std::vector<Eigen::Vector3d>& pts = *pts_;
+    const double h = cfg_.concavity_tolerance_m;
+    const double tol2 = h * h;
+    double gap2 = 0.0;
+    for (const Eigen::Vector3i& f : facets) {
+      const Eigen::Vector3d& a = vertices[f[0]];
+      const Eigen::Vector3d ab = vertices[f[1]] - a;
+      const Eigen::Vector3d ac = vertices[f[2]] - a;
+      const double longest = std::max({ab.norm(), ac.norm(), (ac - ab).norm()});
+      const int n = std::max(1, static_cast<int>(std::ceil(longest / h)));
+      for (int i = 0; i <= n; ++i) {
+        for (int j = 0; i + j <= n; ++j) {
+          const Eigen::Vector3d q = a + (static_cast<double>(i) / n) * ab + (static_cast<double>(j) / n) * ac;
+          double best = std::numeric_limits<double>::infinity();
+          for (int k : idx) {
+            best = std::min(best, (pts[k] - q).squaredNorm());
+            if (best <= gap2) break;  // cannot raise the maximum
+          }
+          gap2 = std::max(gap2, best);
+          if (gap2 > tol2) return std::sqrt(gap2);
+        }
+      }
+    }
+    return std::sqrt(gap2);
+  }
+
+  /// Hull of the vertices grown by the cube [-g, g]^3 (Minkowski sum), re-hulled to its vertices.
+  void emitGrown(const std::vector<Eigen::Vector3d>& vertices) {
+    std::vector<Eigen::Vector3d> grown;
+    grown.reserve(8 * vertices.size());
+    for (const Eigen::Vector3d& v : vertices) {
+      for (int k = 0; k < 8; ++k) {
+        grown.emplace_back(v.x() + ((k & 1) ? grow_m_ : -grow_m_), v.y() + ((k & 2) ? grow_m_ : -grow_m_),
+                           v.z() + ((k & 4) ? grow_m_ : -grow_m_));
+      }
+    }
+    std::vector<int> all(grown.size());
+    std::iota(all.begin(), all.end(), 0);
+    std::vector<Eigen::Vector3d> hull_vertices;
+    if (grown.size() > 8 && qhull(toCloud(grown, all), 3, &hull_vertices, nullptr)) {
+      push(std::move(hull_vertices));
+    } else {
+      push(std::move(grown));
+    }
+  }
+
+  /// Small-cluster fast path: the grown axis-aligned bounding box.
+  void emitBox(const std::vector<int>& idx) {
+    Eigen::AlignedBox3d box;
+    for (int i : idx) box.extend((*pts_)[i]);
+    box.min().array() -= grow_m_;
+    box.max().array() += grow_m_;
+    std::vector<Eigen::Vector3d> corners;
+    for (int k = 0; k < 8; ++k) corners.push_back(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
+    push(std::move(corners));
+  }
+
+  void push(std::vector<Eigen::Vector3d> vertices) {
+    ConvexPolytope p;
+    p.vertices_map = std::move(vertices);
+    p.name = *label_ + "#" + std::to_string(result_->polytopes.size());
+    result_->polytopes.push_back(std::move(p));
+  }
+
+  const ConvexHullMapConfig& cfg_;
+  const double grow_m_;
+  const std::vector<Eigen::Vector3d>* pts_ = nullptr;
+  Result* result_ = nullptr;
+  const std::string* label_ = nullptr;
+};
+
+std::string blockLabel(const BlockIndex& b) {
+  return "hull(" + std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.z) + ")";
+}
+
+void validate(const ConvexHullMapConfig& c) {
+  auto require = [](bool ok, const char* field, const char* rule) {
+    if (!ok) throw std::invalid_argument(std::string("ConvexHullMapConfig.") + field + ": " + rule);
+  };
+  require(std::isfinite(c.resolution_m) && c.resolution_m >= 0.01 && c.resolution_m <= 5.0,
+          "resolution_m", "must be in [0.01, 5]");
+  const double ratio = c.block_size_m / c.resolution_m;
+  require(std::isfinite(c.block_size_m) && c.block_size_m >= c.resolution_m &&
+              std::abs(ratio - std::round(ratio)) < 1e-6,
+          "block_size_m", "must be a positive multiple of resolution_m");
+  require(std::isfinite(c.inflation_factor) && c.inflation_factor > 0.0 && c.inflation_factor <= 5.0,
+          "inflation_factor", "must be in (0, 5]");
+  require(c.small_cluster_max_points >= 1, "small_cluster_max_points", "must be >= 1");
+  require(c.normal_k_neighbours >= 3, "normal_k_neighbours", "must be >= 3");
+  require(std::isfinite(c.gp3_search_radius_factor) && c.gp3_search_radius_factor >= 1.0,
+          "gp3_search_radius_factor", "must be >= 1");
+  require(std::isfinite(c.gp3_mu) && c.gp3_mu > 1.0, "gp3_mu", "must be > 1");
+  require(c.gp3_max_nearest_neighbours >= 3, "gp3_max_nearest_neighbours", "must be >= 3");
+  require(c.gp3_max_surface_angle_deg > 0.0 && c.gp3_max_surface_angle_deg <= 180.0,
+          "gp3_max_surface_angle_deg", "must be in (0, 180]");
+  require(c.gp3_min_angle_deg > 0.0 && c.gp3_min_angle_deg < 60.0, "gp3_min_angle_deg",
+          "must be in (0, 60)");
+  require(c.gp3_max_angle_deg > 60.0 && c.gp3_max_angle_deg < 180.0, "gp3_max_angle_deg",
+          "must be in (60, 180)");
+  require(std::isfinite(c.concavity_tolerance_m) && c.concavity_tolerance_m > 0.0,
+          "concavity_tolerance_m", "must be > 0");
+  require(c.max_split_depth >= 0 && c.max_split_depth <= 20, "max_split_depth", "must be in [0, 20]");
+}
+
+}  // namespace
+
+struct ConvexHullMap::Impl {
+  ConvexHullMapConfig config;
+  /// Writer state, guarded by update_mutex.
+  std::mutex update_mutex;
+  std::map<BlockIndex, std::shared_ptr<const std::vector<ConvexPolytope>>> blocks;
+  std::size_t total_rebuilt = 0;
+  /// Published snapshot, guarded by snapshot_mutex (held only to copy / swap the pointer).
+  mutable std::mutex snapshot_mutex;
+  std::shared_ptr<const MapSnapshot> published = std::make_shared<const MapSnapshot>();
+
+  /// Rebuilds blocks (caller holds update_mutex) and publishes. `points_of(block)` gives points.
+  template <class PointsOf>
+  HullMapUpdateStats rebuild(const std::vector<BlockIndex>& which, PointsOf&& points_of) {
+    const auto t0 = Clock::now();
+    HullMapUpdateStats stats;
+    BlockDecomposer decomposer(config);
+    bool changed = false;
+    for (const BlockIndex& b : which) {
+      const std::vector<Eigen::Vector3d> pts = points_of(b);
+      ++stats.blocks_rebuilt;
+      stats.points += pts.size();
+      auto it = blocks.find(b);
+      if (pts.empty()) {
+        if (it != blocks.end()) {
+          blocks.erase(it);
+          changed = true;
+        }
+        ++stats.blocks_removed;
+        continue;
+      }
+      BlockDecomposer::Result r = decomposer.run(pts, blockLabel(b));
+      stats.triangles += r.triangles;
+      stats.splits += r.splits;
+      stats.reconstruction_ms += r.reconstruction_ms;
+      stats.decomposition_ms += r.decomposition_ms;
+      stats.polytopes_built += r.polytopes.size();
+      blocks[b] = std::make_shared<const std::vector<ConvexPolytope>>(std::move(r.polytopes));
+      changed = true;
+    }
+    total_rebuilt += stats.blocks_rebuilt;
+    std::shared_ptr<const MapSnapshot> current = snapshotCopy();
+    if (changed) {
+      auto next = std::make_shared<MapSnapshot>();
+      next->version = current->version + 1;
+      std::size_t count = 0;
+      for (const auto& kv : blocks) count += kv.second->size();
+      next->polytopes.reserve(count);
+      for (const auto& kv : blocks) {
+        next->block_ranges[kv.first] = {next->polytopes.size(), kv.second->size()};
+        next->polytopes.insert(next->polytopes.end(), kv.second->begin(), kv.second->end());
+      }
+      stats.polytopes_total = next->polytopes.size();
+      std::lock_guard<std::mutex> lock(snapshot_mutex);
+      published = std::move(next);
+    } else {
+      stats.polytopes_total = current->polytopes.size();
+    }
+    stats.time_ms = msSince(t0);
+    return stats;
+  }
+
+  std::shared_ptr<const MapSnapshot> snapshotCopy() const {
+    std::lock_guard<std::mutex> lock(snapshot_mutex);
+    return published;
+  }
+};
+
+ConvexHullMap::ConvexHullMap(const ConvexHullMapConfig& config) : impl_(std::make_unique<Impl>()) {
+  validate(config);
+  impl_->config = config;
+}
+
+ConvexHullMap::~ConvexHullMap() = default;
+
+HullMapUpdateStats ConvexHullMap::update(const ObservationHistory& history,
+                                         const std::vector<BlockIndex>& blocks) {
+  const ObservationHistoryConfig& h = history.config();
+  if (std::abs(h.resolution_m - impl_->config.resolution_m) > 1e-9 ||
+      std::abs(h.block_size_m - impl_->config.block_size_m) > 1e-9) {
+    throw std::invalid_argument(
+        "ConvexHullMap::update: history resolution_m/block_size_m (" + std::to_string(h.resolution_m) +
+        "/" + std::to_string(h.block_size_m) + ") differ from ConvexHullMapConfig (" +
+        std::to_string(impl_->config.resolution_m) + "/" + std::to_string(impl_->config.block_size_m) + ")");
+  }
+  const std::set<BlockIndex> unique(blocks.begin(), blocks.end());
+  std::lock_guard<std::mutex> lock(impl_->update_mutex);
+  return impl_->rebuild(std::vector<BlockIndex>(unique.begin(), unique.end()),
+                        [&](const BlockIndex& b) { return history.occupiedVoxelsInBlock(b); });
+}
+
+HullMapUpdateStats ConvexHullMap::updateBlocks(
+    const std::map<BlockIndex, std::vector<Eigen::Vector3d>>& block_points) {
+  std::vector<BlockIndex> which;
+  for (const auto& kv : block_points) which.push_back(kv.first);
+  std::lock_guard<std::mutex> lock(impl_->update_mutex);
+  return impl_->rebuild(which, [&](const BlockIndex& b) {
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& p : block_points.at(b)) {
+      if (p.allFinite()) pts.push_back(p);
+    }
+    return pts;
+  });
+}
+
+std::shared_ptr<const MapSnapshot> ConvexHullMap::snapshot() const { return impl_->snapshotCopy(); }
+
+std::size_t ConvexHullMap::totalBlocksRebuilt() const {
+  std::lock_guard<std::mutex> lock(impl_->update_mutex);
+  return impl_->total_rebuilt;
+}
+
+const ConvexHullMapConfig& ConvexHullMap::config() const { return impl_->config; }
+
+std::vector<ConvexPolytope> polytopesFromPoints(const std::vector<Eigen::Vector3d>& points_map,
+                                                const ConvexHullMapConfig& config) {
+  validate(config);
+  const double res = config.resolution_m;
+  // Voxelise (one centre per occupied voxel, like the observation history), group by block.
+  struct KeyHash {
+    std::size_t operator()(const Eigen::Vector3i& k) const {
+      return (static_cast<std::size_t>(static_cast<std::uint32_t>(k.x())) * 73856093u) ^
+             (static_cast<std::size_t>(static_cast<std::uint32_t>(k.y())) * 19349663u) ^
+             (static_cast<std::size_t>(static_cast<std::uint32_t>(k.z())) * 83492791u);
+    }
+  };
+  std::unordered_set<Eigen::Vector3i, KeyHash> keys;
+  for (const Eigen::Vector3d& p : points_map) {
+    if (!p.allFinite() || p.cwiseAbs().maxCoeff() > 1e6) continue;
+    keys.insert((p / res).array().floor().cast<int>().matrix());
+  }
+  std::map<BlockIndex, std::vector<Eigen::Vector3d>> blocks;
+  for (const Eigen::Vector3i& k : keys) {
+    const Eigen::Vector3d c = (k.cast<double>().array() + 0.5).matrix() * res;
+    const BlockIndex b{static_cast<int>(std::floor(c.x() / config.block_size_m)),
+                       static_cast<int>(std::floor(c.y() / config.block_size_m)),
+                       static_cast<int>(std::floor(c.z() / config.block_size_m))};
+    blocks[b].push_back(c);
+  }
+  std::vector<ConvexPolytope> out;
+  BlockDecomposer decomposer(config);
+  for (auto& kv : blocks) {
+    std::sort(kv.second.begin(), kv.second.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });  // deterministic order (unordered_set iteration is not)
+    BlockDecomposer::Result r = decomposer.run(kv.second, blockLabel(kv.first));
+    for (auto& p : r.polytopes) out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace aquanav

@@ -22,6 +22,9 @@ struct ObservationHistory::Impl {
   ObservationHistoryConfig config;
   octomap::OcTree tree;
   std::uint64_t insertions = 0;
+  /// Keys (resolution level) of the occupied voxels: the index that makes ClearOccupied cheap.
+  /// Kept in step with the tree through octomap's change detection.
+  octomap::KeySet occupied_keys;
 
   explicit Impl(const ObservationHistoryConfig& c) : config(c), tree(c.resolution_m) {
     tree.setProbHit(c.prob_hit);
@@ -115,26 +118,40 @@ InsertStats ObservationHistory::insert(const std::vector<Eigen::Vector3d>& point
     cloud.push_back(toOcto(p));
   }
 
-  // Free and occupied keys of the whole cloud (octomap: occupied wins over free).
   const octomap::point3d origin = toOcto(origin_map);
   octomap::KeySet free_cells, occupied_cells;
-  tree.computeUpdate(cloud, origin, free_cells, occupied_cells, max_range);
-  octomap::KeyRay ray;
+  const bool full = im.config.free_space == ObservationHistoryConfig::FreeSpace::Full;
+  // Ray ends: hits (truncated at max range) and no-return rays (free space only).
+  std::vector<octomap::point3d> ray_ends;
+  ray_ends.reserve(cloud.size() + no_return_map.size());
+  for (const octomap::point3d& p : cloud) {
+    const octomap::point3d d = p - origin;
+    const double len = d.norm();
+    if (len <= max_range) {
+      octomap::OcTreeKey k;
+      if (tree.coordToKeyChecked(p, k)) occupied_cells.insert(k);
+      ray_ends.push_back(p);
+    } else {
+      ray_ends.push_back(origin + d * static_cast<float>(max_range / len));
+    }
+  }
   for (const Eigen::Vector3d& q : no_return_map) {
     if (!q.allFinite()) continue;
     Eigen::Vector3d d = q - origin_map;
     const double len = d.norm();
     if (!(len > 0.0)) continue;
     if (len > max_range) d *= max_range / len;
-    const octomap::point3d end = toOcto(origin_map + d);
-    if (!tree.computeRayKeys(origin, end, ray)) continue;
+    ray_ends.push_back(toOcto(origin_map + d));
     ++stats.free_rays;
+  }
+  // Crossed voxels (octomap: occupied wins over free within one cloud). ClearOccupied keeps only
+  // those in the occupied index, so open water costs a hash look-up per ray step, no update.
+  octomap::KeyRay ray;
+  for (const octomap::point3d& end : ray_ends) {
+    if (!tree.computeRayKeys(origin, end, ray)) continue;
     for (const octomap::OcTreeKey& k : ray) {
+      if (!full && im.occupied_keys.find(k) == im.occupied_keys.end()) continue;
       if (occupied_cells.find(k) == occupied_cells.end()) free_cells.insert(k);
-    }
-    octomap::OcTreeKey end_key;
-    if (tree.coordToKeyChecked(end, end_key) && occupied_cells.find(end_key) == occupied_cells.end()) {
-      free_cells.insert(end_key);
     }
   }
 
@@ -145,11 +162,11 @@ InsertStats ObservationHistory::insert(const std::vector<Eigen::Vector3d>& point
   // Keys whose occupancy flipped, or new keys that are occupied: the occupied set changed there.
   std::set<BlockIndex> changed;
   for (auto it = tree.changedKeysBegin(); it != tree.changedKeysEnd(); ++it) {
-    const bool is_new = it->second;
-    if (is_new) {
-      const octomap::OcTreeNode* node = tree.search(it->first);
-      if (node == nullptr || !tree.isNodeOccupied(node)) continue;
-    }
+    const octomap::OcTreeNode* node = tree.search(it->first);
+    const bool occupied_now = node != nullptr && tree.isNodeOccupied(node);
+    if (it->second && !occupied_now) continue;  // new free voxel: no change of the occupied set
+    if (occupied_now) im.occupied_keys.insert(it->first);
+    else im.occupied_keys.erase(it->first);
     const octomap::point3d c = tree.keyToCoord(it->first);
     changed.insert(im.blockOf(Eigen::Vector3d(c.x(), c.y(), c.z())));
   }

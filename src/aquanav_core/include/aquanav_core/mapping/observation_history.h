@@ -5,6 +5,10 @@
  * from the sensor origin, hits raise the occupancy of their voxel, the voxels the rays cross are
  * cleared - so an obstacle that moves away disappears once the space it left is seen again.
  *
+ * By default only occupied voxels are cleared by the rays crossing them (FreeSpace::ClearOccupied),
+ * an acceleration index of the occupied voxel keys making that cheap; FreeSpace::Full stores all
+ * observed free space like octomap's insertPointCloud.
+ *
  * Space is also divided into cubic blocks (block_size_m): each insertion reports the blocks whose
  * set of occupied voxels changed, which the ConvexHullMap rebuilds (and nothing else).
  *
@@ -44,6 +48,15 @@ struct ObservationHistoryConfig {
   double clamping_max = 0.97;
   /// Occupancy probability above which a voxel is occupied [-].
   double occupancy_threshold = 0.5;
+  /// How rays update the voxels they cross (hit voxels are always updated as occupied):
+  ///  - ClearOccupied (default): only voxels currently occupied are updated as free - what the
+  ///    hull map needs (moved obstacles disappear) at a fraction of the cost, since most crossed
+  ///    voxels are open water; unobserved and observed-free space both read as not occupied
+  ///    (occupancy() gives -1 for both).
+  ///  - Full: octomap's insertPointCloud semantics, every crossed voxel is updated as free
+  ///    (known free space is stored; ~10x slower for a dense 7,500-ray cloud at 0.1 m).
+  enum class FreeSpace { ClearOccupied, Full };
+  FreeSpace free_space = FreeSpace::ClearOccupied;
 };
 
 /// Integer index of a cubic block: the block covers [i, i+1) * block_size_m on each axis.

@@ -1,0 +1,153 @@
+/**
+ * @file convex_hull_map.h
+ * @brief Incremental map of convex polytopes built from the observation history (paper section
+ * III-B1: "the point cloud ... is converted to a mesh by greedy projection triangulation [54]
+ * and the mesh to convex hulls", the obstacles the trajectory optimiser avoids).
+ *
+ * Space is divided into cubic blocks (the ObservationHistory's); only blocks whose occupied
+ * voxels changed are rebuilt. Per block:
+ *  1. normals of the occupied voxel centres (pcl::NormalEstimation, k nearest neighbours);
+ *  2. surface reconstruction by greedy projection triangulation (pcl::GreedyProjectionTriangulation,
+ *     Marton, Rusu & Beetz 2009, "On fast surface reconstruction methods for large and noisy
+ *     point clouds", ICRA - the paper's [54]);
+ *  3. convex decomposition: each connected component of the block's triangle mesh (vertices not
+ *     triangulated join their voxel neighbours' component) becomes the convex hull of its points
+ *     (pcl::ConvexHull, qhull; 2D hull for planar patches). A component is split in two by the
+ *     plane through its centroid normal to its principal axis while its hull is "much bigger
+ *     than the surface it covers": while some point of the hull's boundary (sampled every
+ *     concavity_tolerance_m on each facet) lies farther than concavity_tolerance_m from every
+ *     point of the component. A hull hugging its surface (a wall, a bent sheet) is kept; a hull
+ *     bridging free water (an L of two walls, a window in a wall, a bowl) is split until its
+ *     pieces hug their surface. This is the hull-to-surface distance of approximate convex
+ *     decomposition (Lien & Amato 2004, "Approximate convex decomposition of polyhedra"; its
+ *     mesh form, Mamou & Ghorbel 2009, "A simple and efficient approach for 3D mesh approximate
+ *     convex decomposition", ICIP), measured one-sidedly because only the observed side of a
+ *     surface is known: the visible faces of a solid box are also split into shell pieces, which
+ *     is safe (the observed surface stays covered) at the price of more polytopes.
+ *  4. every hull is grown by inflation_factor * resolution_m (the Minkowski sum with a cube: half
+ *     a voxel by default), so it covers the voxels' volume and hulls of neighbouring blocks touch;
+ *     clusters of at most small_cluster_max_points points skip steps 1-3 and become their grown
+ *     bounding box.
+ *
+ * Concurrency (STYLE.md #5): the map owns its mutex. update() (one writer thread, e.g. the
+ * mapping nodelet) computes new block polytopes without holding the lock, then publishes a new
+ * immutable MapSnapshot by swapping a pointer; snapshot() may be called from any thread at any
+ * time and returns the latest published snapshot, which never changes afterwards.
+ *
+ * Header depends on Eigen and std only (PCL in the .cpp).
+ */
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/mapping/observation_history.h"
+
+namespace aquanav {
+
+/// Parameters of the convex-hull map. Defaults for 0.1 m voxels and 2 m blocks.
+struct ConvexHullMapConfig {
+  /// Spacing of the input points: the observation history's voxel size [m].
+  double resolution_m = 0.1;
+  /// Edge of the cubic blocks; must equal the observation history's block_size_m [m].
+  double block_size_m = 2.0;
+  /// Each hull is grown by this times resolution_m in every axis direction (0.5: the voxels'
+  /// own extent) [-].
+  double inflation_factor = 0.5;
+  /// Clusters with at most this many points become their grown bounding box (fast path) [-].
+  int small_cluster_max_points = 8;
+  /// Neighbours of the normal estimation (pcl::NormalEstimation::setKSearch) [-].
+  int normal_k_neighbours = 10;
+  /// Greedy projection: radius of the neighbourhood searched for triangles, times resolution_m
+  /// (setSearchRadius) [-]. 2.5 connects a voxel to its 26-neighbours and skips one-voxel gaps.
+  double gp3_search_radius_factor = 2.5;
+  /// Greedy projection: maximum edge length relative to the nearest-neighbour distance
+  /// (setMu) [-].
+  double gp3_mu = 2.5;
+  /// Greedy projection: neighbours considered per point (setMaximumNearestNeighbors) [-].
+  int gp3_max_nearest_neighbours = 40;
+  /// Greedy projection: maximum angle between the normals of connected points
+  /// (setMaximumSurfaceAngle) [deg].
+  double gp3_max_surface_angle_deg = 60.0;
+  /// Greedy projection: smallest / largest triangle angle (setMinimumAngle/setMaximumAngle) [deg].
+  double gp3_min_angle_deg = 10.0;
+  double gp3_max_angle_deg = 120.0;
+  /// A component is split while a point of its hull's boundary lies farther than this from
+  /// the component's points (also the boundary sampling step) [m]. Gaps narrower than about
+  /// twice this (less than the 0.45 m body width at the default) may stay bridged.
+  double concavity_tolerance_m = 0.2;
+  /// Maximum recursion depth of the splitting (at most 2^depth pieces per component) [-].
+  int max_split_depth = 4;
+};
+
+/// An immutable view of the map: every polytope, by block, with the map version.
+struct MapSnapshot {
+  /// Incremented by every update() that changed at least one block (0: empty initial map).
+  std::uint64_t version = 0;
+  /// All polytopes of all blocks, map frame [m] (names "hull(bx,by,bz)#k").
+  std::vector<ConvexPolytope> polytopes;
+  /// Per block: the index range [first, first + count) of its polytopes in `polytopes`.
+  std::map<BlockIndex, std::pair<std::size_t, std::size_t>> block_ranges;
+};
+
+/// What one update did.
+struct HullMapUpdateStats {
+  std::size_t blocks_rebuilt = 0;   ///< blocks whose polytopes were recomputed [-]
+  std::size_t blocks_removed = 0;   ///< rebuilt blocks that became empty [-]
+  std::size_t points = 0;           ///< occupied voxel centres processed [-]
+  std::size_t triangles = 0;        ///< triangles of the reconstructed surfaces [-]
+  std::size_t polytopes_built = 0;  ///< polytopes of the rebuilt blocks [-]
+  std::size_t polytopes_total = 0;  ///< polytopes in the published snapshot [-]
+  std::size_t splits = 0;           ///< concavity splits performed [-]
+  double reconstruction_ms = 0.0;   ///< normals + greedy projection [ms]
+  double decomposition_ms = 0.0;    ///< components, hulls, splits [ms]
+  double time_ms = 0.0;             ///< whole update incl. voxel extraction and publication [ms]
+};
+
+/// Incremental block-wise convex-hull map with snapshot publication.
+class ConvexHullMap {
+ public:
+  /// @throws std::invalid_argument on a bad config, naming the field.
+  explicit ConvexHullMap(const ConvexHullMapConfig& config = ConvexHullMapConfig());
+  ~ConvexHullMap();
+  ConvexHullMap(const ConvexHullMap&) = delete;
+  ConvexHullMap& operator=(const ConvexHullMap&) = delete;
+
+  /**
+   * @brief Rebuilds the given blocks from the history's occupied voxels and publishes a new
+   * snapshot (when anything changed). Typical use: update(history, history.insert(...).changed_blocks).
+   * @throws std::invalid_argument if the history's resolution / block size differ from the config.
+   */
+  HullMapUpdateStats update(const ObservationHistory& history, const std::vector<BlockIndex>& blocks);
+
+  /// Rebuilds blocks from explicit points (map frame [m]; each block gets the given points,
+  /// which should lie inside it). An empty point list removes the block.
+  HullMapUpdateStats updateBlocks(const std::map<BlockIndex, std::vector<Eigen::Vector3d>>& block_points);
+
+  /// The latest published snapshot (never null). Thread-safe; the snapshot never changes.
+  std::shared_ptr<const MapSnapshot> snapshot() const;
+
+  /// Blocks rebuilt over the map's lifetime [-].
+  std::size_t totalBlocksRebuilt() const;
+  const ConvexHullMapConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/**
+ * @brief Convex polytopes of a point set by the same per-block pipeline (voxelised at
+ * config.resolution_m first). Used by the known map's `cloud` obstacle type.
+ * Non-finite points are ignored. @throws std::invalid_argument on a bad config.
+ */
+std::vector<ConvexPolytope> polytopesFromPoints(const std::vector<Eigen::Vector3d>& points_map,
+                                                const ConvexHullMapConfig& config);
+
+}  // namespace aquanav

@@ -1,0 +1,335 @@
+/**
+ * @file test_convex_hull_map.cpp
+ * @brief ConvexHullMap: polytopes of scanned obstacles contain the true surface and give the
+ * true body distance within ~one voxel; concave shapes are split; only touched blocks are
+ * rebuilt; snapshots are immutable and consistent under a concurrent writer;
+ * polytopesFromPoints; config errors.
+ */
+#include "aquanav_core/mapping/convex_hull_map.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_core/sim/camera_model.h"
+
+namespace aquanav {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Isometry3d pose(const Eigen::Vector3d& p, double yaw = 0.0, double pitch = 0.0) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
+                   .toRotationMatrix();
+  T.translation() = p;
+  return T;
+}
+
+Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Isometry3d& T) {
+  Obstacle o;
+  o.type = Obstacle::Type::Box;
+  o.name = name;
+  o.box_size_m = size;
+  o.T_map_obstacle = T;
+  return o;
+}
+
+Obstacle cylinder(const std::string& name, double r, double len, const Eigen::Isometry3d& T) {
+  Obstacle o;
+  o.type = Obstacle::Type::Cylinder;
+  o.name = name;
+  o.radius_m = r;
+  o.length_m = len;
+  o.T_map_obstacle = T;
+  return o;
+}
+
+/// Scans a scene with the simulated camera from the given body poses into history + hull map.
+/// Returns the (noise-free) hits, map frame.
+std::vector<Eigen::Vector3d> scan(const Scene& scene, const std::vector<Eigen::Isometry3d>& poses,
+                                  ObservationHistory* history, ConvexHullMap* map) {
+  CameraModel camera(scene);
+  std::vector<Eigen::Vector3d> hits;
+  for (const Eigen::Isometry3d& T_map_body : poses) {
+    const CameraFrame f = camera.capture(T_map_body);
+    const Eigen::Isometry3d T_map_camera = T_map_body * f.T_body_camera;
+    const InsertStats s = history->insert(f.points_camera, T_map_camera, f.no_return_camera);
+    map->update(*history, s.changed_blocks);
+    for (const auto& p : f.points_camera) hits.push_back(T_map_camera * p);
+  }
+  return hits;
+}
+
+/// Poses around a target, facing it, camera 40 deg down -> body above the target's level.
+std::vector<Eigen::Vector3d> aroundPositions(const Eigen::Vector3d& target, double dist,
+                                             const std::vector<double>& bearings_rad, double up) {
+  std::vector<Eigen::Vector3d> out;
+  for (double b : bearings_rad) {
+    out.push_back(target + Eigen::Vector3d(dist * std::cos(b), dist * std::sin(b), up));
+  }
+  return out;
+}
+std::vector<Eigen::Isometry3d> facing(const std::vector<Eigen::Vector3d>& positions,
+                                      const Eigen::Vector3d& target) {
+  std::vector<Eigen::Isometry3d> out;
+  for (const auto& p : positions) {
+    const Eigen::Vector3d d = target - p;
+    out.push_back(pose(p, std::atan2(d.y(), d.x()), 0.0));
+  }
+  return out;
+}
+
+/// Signed distance of a map point to the union of the polytopes (a 1 mm cube as the "body").
+double pointDistance(const CollisionWorld& world, const Eigen::Vector3d& p) {
+  return world.bodyDistance(pose(p)).distance_m + 0.0005 * std::sqrt(3.0);
+}
+
+struct Scanned {
+  ObservationHistory history;
+  ConvexHullMap map;
+  std::vector<Eigen::Vector3d> hits;
+};
+
+void expectPolytopesCoverTheSurfaceAndTrackTheDistance(const Obstacle& truth,
+                                                       const std::vector<Eigen::Isometry3d>& poses,
+                                                       const std::vector<Eigen::Isometry3d>& probes) {
+  Scene scene;
+  scene.obstacles.push_back(truth);
+  Scanned s;
+  s.hits = scan(scene, poses, &s.history, &s.map);
+  const auto snap = s.map.snapshot();
+  ASSERT_GT(snap->polytopes.size(), 0u);
+  ASSERT_GT(s.hits.size(), 500u);
+  const double res = s.map.config().resolution_m;
+
+  CollisionWorld points(Eigen::Vector3d::Constant(0.001));
+  points.addPolytopes(snap->polytopes);
+  std::size_t outside = 0;
+  for (std::size_t i = 0; i < s.hits.size(); i += 3) {
+    if (pointDistance(points, s.hits[i]) > 1e-3) ++outside;
+  }
+  EXPECT_EQ(outside, 0u) << "true surface points not covered by any polytope";
+
+  // No polytope reaches farther than ~two voxels from the obstacle (voxel centre + growth).
+  CollisionWorld truth_points(Eigen::Vector3d::Constant(0.001));
+  truth_points.addObstacle(truth);
+  double worst_vertex = 0.0;
+  for (const ConvexPolytope& p : snap->polytopes) {
+    for (const auto& v : p.vertices_map) worst_vertex = std::max(worst_vertex, pointDistance(truth_points, v));
+  }
+  EXPECT_LT(worst_vertex, 2.5 * res);
+
+  // Aqua2 body distances on the observed side: map vs ground truth.
+  CollisionWorld from_map, from_truth;
+  from_map.addPolytopes(snap->polytopes);
+  from_truth.addObstacle(truth);
+  for (const auto& T : probes) {
+    const double d_map = from_map.bodyDistance(T).distance_m;
+    const double d_true = from_truth.bodyDistance(T).distance_m;
+    EXPECT_NEAR(d_map, d_true, 1.5 * res) << "probe at " << T.translation().transpose();
+    EXPECT_LE(d_map, d_true + 0.02) << "map must not be optimistic, probe " << T.translation().transpose();
+  }
+}
+
+TEST(ConvexHullMap, ScannedBoxIsCoveredAndDistancesMatch) {
+  const Eigen::Vector3d c(3.0, 0.5, -2.0);
+  const Obstacle truth = box("box", {1.0, 0.8, 1.2}, pose(c, 0.4));
+  const auto positions = aroundPositions(c, 2.5, {kPi, 0.75 * kPi, 1.25 * kPi}, 1.8);
+  std::vector<Eigen::Isometry3d> probes;
+  for (const auto& p : aroundPositions(c, 1.6, {kPi, 0.8 * kPi, 1.2 * kPi}, 0.0)) probes.push_back(pose(p));
+  for (const auto& p : aroundPositions(c, 1.2, {kPi}, 0.8)) probes.push_back(pose(p, 0.3));
+  expectPolytopesCoverTheSurfaceAndTrackTheDistance(truth, facing(positions, c), probes);
+}
+
+TEST(ConvexHullMap, ScannedCylinderIsCoveredAndDistancesMatch) {
+  const Eigen::Vector3d c(2.5, -0.5, -2.5);
+  const Obstacle truth = cylinder("pillar", 0.4, 2.0, pose(c));
+  const auto positions = aroundPositions(c, 2.3, {kPi, 0.7 * kPi, 1.3 * kPi}, 1.5);
+  std::vector<Eigen::Isometry3d> probes;
+  for (const auto& p : aroundPositions(c, 1.3, {kPi, 0.8 * kPi, 1.2 * kPi}, 0.3)) probes.push_back(pose(p));
+  expectPolytopesCoverTheSurfaceAndTrackTheDistance(truth, facing(positions, c), probes);
+}
+
+TEST(ConvexHullMap, ConcaveCornerIsSplitSoItsFreeSpaceStaysFree) {
+  // Two walls meeting at a right angle, seen from inside the corner.
+  Scene scene;
+  scene.obstacles.push_back(box("wall_x", {0.1, 1.8, 1.8}, pose({3.0, 0.9, -2.0})));
+  scene.obstacles.push_back(box("wall_y", {1.8, 0.1, 1.8}, pose({2.1, 1.8, -2.0})));
+  const std::vector<Eigen::Isometry3d> poses = {pose({0.9, 0.0, -0.9}, 0.6), pose({1.2, 0.2, -0.8}, 0.9)};
+  const Eigen::Vector3d inside_corner(2.5, 1.3, -2.0);  // 0.45 m from each wall, open water
+
+  ConvexHullMapConfig split_cfg;
+  ObservationHistory h1;
+  ConvexHullMap split(split_cfg);
+  scan(scene, poses, &h1, &split);
+  ConvexHullMapConfig no_split_cfg;
+  no_split_cfg.concavity_tolerance_m = 100.0;
+  ObservationHistory h2;
+  ConvexHullMap whole(no_split_cfg);
+  scan(scene, poses, &h2, &whole);
+
+  CollisionWorld w_split(Eigen::Vector3d::Constant(0.001)), w_whole(Eigen::Vector3d::Constant(0.001));
+  w_split.addPolytopes(split.snapshot()->polytopes);
+  w_whole.addPolytopes(whole.snapshot()->polytopes);
+  EXPECT_LT(pointDistance(w_whole, inside_corner), 1e-3) << "control: the hull of an L fills its corner";
+  EXPECT_GT(pointDistance(w_split, inside_corner), 0.25);
+}
+
+TEST(ConvexHullMap, OnlyTouchedBlocksAreRebuilt) {
+  Scene scene;
+  scene.floor_z = -4.0;
+  scene.obstacles.push_back(box("a", {0.6, 0.6, 1.0}, pose({3.0, 1.0, -2.5})));
+  scene.obstacles.push_back(box("b", {0.6, 0.6, 1.0}, pose({3.0, -1.0, -2.5})));
+  ObservationHistory history;
+  ConvexHullMap map;
+  const std::vector<Eigen::Isometry3d> poses = {pose({0.5, 0.0, -1.5})};
+  scan(scene, poses, &history, &map);
+  const auto before = map.snapshot();
+  const std::size_t rebuilt_before = map.totalBlocksRebuilt();
+  ASSERT_GT(before->block_ranges.size(), 2u);
+
+  // The same view again: nothing changes, nothing is rebuilt, no new version.
+  CameraModel camera(scene);
+  const Eigen::Isometry3d T_map_camera = poses[0] * camera.T_body_camera();
+  CameraFrame f = camera.capture(poses[0]);
+  InsertStats ins = history.insert(f.points_camera, T_map_camera, f.no_return_camera);
+  HullMapUpdateStats up = map.update(history, ins.changed_blocks);
+  EXPECT_EQ(up.blocks_rebuilt, 0u);
+  EXPECT_EQ(map.snapshot()->version, before->version);
+
+  // A new object appears inside one block (x in [2, 4), y in [0, 2), z in [-2, 0)).
+  Scene with_new = scene;
+  with_new.obstacles.push_back(box("new", {0.3, 0.3, 0.3}, pose({2.5, 0.5, -1.8})));
+  CameraModel camera2(with_new);
+  f = camera2.capture(poses[0]);
+  ins = history.insert(f.points_camera, T_map_camera, f.no_return_camera);
+  up = map.update(history, ins.changed_blocks);
+  const BlockIndex new_block{1, 0, -1};
+  ASSERT_EQ(ins.changed_blocks.size(), 1u);
+  EXPECT_EQ(ins.changed_blocks[0], new_block);
+  EXPECT_EQ(up.blocks_rebuilt, 1u);
+  EXPECT_EQ(map.totalBlocksRebuilt(), rebuilt_before + 1);
+  const auto after = map.snapshot();
+  EXPECT_EQ(after->version, before->version + 1);
+  // Every other block kept exactly its polytopes.
+  for (const auto& kv : before->block_ranges) {
+    if (kv.first == new_block) continue;
+    ASSERT_EQ(after->block_ranges.count(kv.first), 1u);
+    const auto [b0, n0] = kv.second;
+    const auto [b1, n1] = after->block_ranges.at(kv.first);
+    ASSERT_EQ(n0, n1);
+    for (std::size_t k = 0; k < n0; ++k) {
+      EXPECT_EQ(before->polytopes[b0 + k].vertices_map, after->polytopes[b1 + k].vertices_map);
+    }
+  }
+}
+
+TEST(ConvexHullMap, SnapshotsAreImmutableAndConsistentUnderAConcurrentWriter) {
+  ConvexHullMap map;
+  auto blob = [](const Eigen::Vector3d& c) {
+    std::vector<Eigen::Vector3d> pts;
+    for (int i = -3; i <= 3; ++i) {
+      for (int j = -3; j <= 3; ++j) pts.push_back(c + Eigen::Vector3d(0.1 * i, 0.1 * j, 0.02 * (i * i + j * j)));
+    }
+    return pts;
+  };
+  map.updateBlocks({{BlockIndex{0, 0, -1}, blob({1.05, 1.05, -1.05})}});
+  const std::shared_ptr<const MapSnapshot> old = map.snapshot();
+  const MapSnapshot copy = *old;  // deep copy
+  ASSERT_EQ(old->version, 1u);
+  ASSERT_FALSE(old->polytopes.empty());
+
+  std::atomic<bool> stop{false};
+  std::atomic<int> inconsistent{0};
+  std::atomic<int> reads{0};
+  std::thread reader([&] {
+    std::uint64_t last = 0;
+    while (!stop.load()) {
+      const auto s = map.snapshot();
+      std::size_t n = 0;
+      for (const auto& kv : s->block_ranges) {
+        if (kv.second.first != n) ++inconsistent;
+        n += kv.second.second;
+      }
+      if (n != s->polytopes.size() || s->version < last) ++inconsistent;
+      last = s->version;
+      ++reads;
+    }
+  });
+  for (int k = 1; k <= 20; ++k) {
+    map.updateBlocks({{BlockIndex{k, 0, -1}, blob({2.0 * k + 1.05, 1.05, -1.05})}});
+  }
+  map.updateBlocks({{BlockIndex{0, 0, -1}, {}}});  // remove the first block
+  stop = true;
+  reader.join();
+  EXPECT_EQ(inconsistent.load(), 0);
+  EXPECT_GT(reads.load(), 0);
+
+  // The old snapshot did not change.
+  EXPECT_EQ(old->version, copy.version);
+  ASSERT_EQ(old->polytopes.size(), copy.polytopes.size());
+  for (std::size_t i = 0; i < copy.polytopes.size(); ++i) {
+    EXPECT_EQ(old->polytopes[i].vertices_map, copy.polytopes[i].vertices_map);
+    EXPECT_EQ(old->polytopes[i].name, copy.polytopes[i].name);
+  }
+  EXPECT_EQ(old->block_ranges, copy.block_ranges);
+  const auto now = map.snapshot();
+  EXPECT_EQ(now->version, 22u);
+  EXPECT_EQ(now->block_ranges.count(BlockIndex{0, 0, -1}), 0u);
+  EXPECT_EQ(now->block_ranges.size(), 20u);
+}
+
+TEST(ConvexHullMap, PolytopesFromPointsCoverACloud) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int i = 0; i < 40; ++i) {      // a sphere of radius 0.8 m around (1, 1, -1): 4 blocks
+    for (int j = 0; j < 80; ++j) {
+      const double th = kPi * (i + 0.5) / 40.0, ph = 2.0 * kPi * j / 80.0;
+      pts.emplace_back(1.0 + 0.8 * std::sin(th) * std::cos(ph), 1.0 + 0.8 * std::sin(th) * std::sin(ph),
+                       -1.0 + 0.8 * std::cos(th));
+    }
+  }
+  pts.emplace_back(std::nan(""), 0.0, 0.0);
+  const ConvexHullMapConfig cfg;
+  const auto polytopes = polytopesFromPoints(pts, cfg);
+  ASSERT_FALSE(polytopes.empty());
+  CollisionWorld world(Eigen::Vector3d::Constant(0.001));
+  world.addPolytopes(polytopes);
+  for (std::size_t i = 0; i + 1 < pts.size(); i += 7) {
+    ASSERT_LE(pointDistance(world, pts[i]), 1e-3) << i;
+  }
+  // The centre of the (convex) ball is inside too: one block's hull pieces are solid.
+  EXPECT_LT(pointDistance(world, Eigen::Vector3d(1.2, 1.2, -1.2)), 0.0);
+  // A few points: the small-cluster fast path gives one grown box.
+  const auto tiny = polytopesFromPoints({{0.33, 0.33, -0.33}, {0.41, 0.36, -0.35}}, cfg);
+  ASSERT_EQ(tiny.size(), 1u);
+  EXPECT_EQ(tiny[0].vertices_map.size(), 8u);
+  EXPECT_TRUE(polytopesFromPoints({}, cfg).empty());
+}
+
+TEST(ConvexHullMap, BadConfigAndMismatchedHistoryAreClearErrors) {
+  ConvexHullMapConfig cfg;
+  cfg.gp3_mu = 0.5;
+  try {
+    ConvexHullMap map(cfg);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("gp3_mu"), std::string::npos);
+  }
+  ObservationHistoryConfig hcfg;
+  hcfg.resolution_m = 0.2;
+  ObservationHistory history(hcfg);
+  ConvexHullMap map;
+  EXPECT_THROW(map.update(history, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace aquanav
