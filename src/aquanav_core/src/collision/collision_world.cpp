@@ -397,6 +397,23 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
 
     QueryShape q;
     bool is_hull = false;
+    if (!nearest_only) {
+      // Cull before building the hull (qhull costs ~0.1 ms): the hull's vertices are a subset
+      // of these corners, so their AABB and lowest z bound the hull exactly.
+      QueryShape bound;
+      bound.vertices_map = corners_a;
+      bound.vertices_map.insert(bound.vertices_map.end(), corners_b.begin(), corners_b.end());
+      for (const auto& v : bound.vertices_map) bound.aabb_map.extend(v);
+      bool floor_near = false;
+      if (floor_index >= 0) {
+        const fcl::Halfspaced& floor = *obstacles[floor_index]->floor;
+        for (const auto& v : bound.vertices_map) floor_near |= floor.signedDistance(v) < radius_m;
+      }
+      if (!floor_near && candidates(bound, radius_m).empty()) {
+        Ta = Tb;
+        continue;
+      }
+    }
     if (translation < 1e-9 && angle < 1e-9) {
       q = bodyQuery(Ta);
     } else {
@@ -567,17 +584,42 @@ bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clear
   box.min().array() -= pad;
   box.max().array() += pad;
   fcl::CollisionObjectd query = makeAabbQueryObject(box);
+  // Exact prefilters for clearance > 0 (boolean FCL collision is much cheaper than signed
+  // distance): the body box grown by the clearance on every side contains every point within
+  // clearance_m of the body, so no contact with it means "clear of this obstacle"; a contact
+  // of the body itself means distance <= 0 < clearance_m.
   struct ClearData {
     const Impl* impl;
     const QueryShape* q;
     double clearance_m;
+    std::shared_ptr<fcl::Boxd> grown_box;
+    fcl::Transform3d T_map_body;
     bool clear = true;
-  } data{impl_.get(), &q, clearance_m};
+  } data{impl_.get(), &q, clearance_m, nullptr, fcl::Transform3d(T_map_body.matrix())};
+  if (clearance_m > 0.0) {
+    const Eigen::Vector3d grown = impl_->body_size_m + Eigen::Vector3d::Constant(2.0 * clearance_m);
+    data.grown_box = std::make_shared<fcl::Boxd>(grown.x(), grown.y(), grown.z());
+  }
   auto callback = [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) -> bool {
     auto* d = static_cast<ClearData*>(cdata);
     auto* e1 = static_cast<const ObstacleEntry*>(o1->getUserData());
     const ObstacleEntry* entry =
         e1 != nullptr ? e1 : static_cast<const ObstacleEntry*>(o2->getUserData());
+    if (d->grown_box) {
+      fcl::CollisionRequestd request;
+      request.gjk_solver_type = fcl::GST_LIBCCD;
+      fcl::CollisionResultd grown_result;
+      fcl::collide(d->grown_box.get(), d->T_map_body, entry->geometry.get(),
+                   entry->T_map_obstacle, request, grown_result);
+      if (!grown_result.isCollision()) return false;  // farther than clearance_m: next
+      fcl::CollisionResultd body_result;
+      fcl::collide(d->impl->body_box.get(), d->T_map_body, entry->geometry.get(),
+                   entry->T_map_obstacle, request, body_result);
+      if (body_result.isCollision()) {
+        d->clear = false;
+        return true;
+      }
+    }
     Eigen::Vector3d a, b, c;
     if (d->impl->pairDistanceValue(*d->q, *entry, &a, &b, &c) < d->clearance_m) {
       d->clear = false;
