@@ -2,7 +2,7 @@
 """Generate scenes/meshes/wreck.stl: an open, broken ship hull for scenes/wreck.yaml.
 
 Run from anywhere with Debian's Python:  /usr/bin/python3 scenes/meshes/make_wreck.py
-Writes a binary STL next to this script (about 60 kB). Deterministic: no randomness.
+Writes a binary STL next to this script (about 13 kB). Deterministic: no randomness.
 
 Hull frame (metres): x from the stern (x = 0) to the bow (x = LENGTH), y to port/starboard
 (beam 2 * HALF_BEAM), z from the keel (z = 0) up to the deck line (z = HEIGHT).
@@ -29,10 +29,14 @@ BILGE_Z = 1.0
 KEEL_HALF_WIDTH = 1.8
 TAPER_START = 12.0
 FORECASTLE_START = 14.0
-STATION_STEP = 0.5          # along x
-SIDE_ROW_STEP = 0.5         # along z on the vertical sides
 HOLE_X = (4.5, 8.5)
 HOLE_Z = (1.5, 4.5)
+# Few, large triangles keep FCL distance queries cheap: stations only where the shape changes
+# (hole edges, taper, forecastle) and every 0.5 m along the curved bow; side rows only at the
+# hole's top and bottom edges.
+STATIONS = [0.0, 1.5, 3.0, HOLE_X[0], 6.5, HOLE_X[1], 10.25, TAPER_START, 13.0,
+            FORECASTLE_START, 15.0, 16.0, 17.0, 17.5, LENGTH]
+SIDE_ROWS_Z = [HEIGHT, HOLE_Z[1], HOLE_Z[0], BILGE_Z]  # deck line down to the chine
 
 
 def beam_factor(x):
@@ -44,9 +48,9 @@ def beam_factor(x):
 
 
 def section_points():
-    """Cross-section polyline from the port deck edge round the keel to the starboard deck edge,
-    as (y, z, is_side) with y for a unit beam factor; is_side marks vertical-side panels' start."""
-    side_z = np.arange(HEIGHT, BILGE_Z - 1e-9, -SIDE_ROW_STEP)  # HEIGHT ... BILGE_Z
+    """Cross-section polyline from the -y deck edge round the keel to the +y deck edge, as (y, z)
+    for a unit beam factor."""
+    side_z = SIDE_ROWS_Z
     port = [(-HALF_BEAM, z) for z in side_z]
     keel = [(-KEEL_HALF_WIDTH, 0.0), (KEEL_HALF_WIDTH, 0.0)]
     starboard = [(HALF_BEAM, z) for z in side_z[::-1]]
@@ -60,7 +64,7 @@ def in_hole(x0, x1, za, zb, on_side):
 
 def build():
     section = section_points()
-    stations = np.arange(0.0, LENGTH + 1e-9, STATION_STEP)
+    stations = STATIONS
     tris = []
 
     def point(x, y, z):

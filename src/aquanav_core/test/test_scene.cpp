@@ -245,6 +245,16 @@ TEST(SceneErrors, YamlSyntaxError) {
   EXPECT_EQ(msg.find('\n'), std::string::npos);
 }
 
+TEST(SceneErrors, SecondDocumentOrStrayCharacter) {
+  expectError(join(kBase) + "---\nname: other\n", 22, "", "unexpected content after the YAML document");
+  // yaml-cpp's LoadAll would allocate documents without end on this input.
+  std::vector<std::string> lines = kBase;
+  lines.insert(lines.begin(), "- 1");
+  lines[1] = ",";
+  const std::string msg = errorOf(join(lines));
+  EXPECT_EQ(msg.rfind(kLabel + ":2: ", 0), 0u) << msg;
+}
+
 TEST(SceneErrors, EmptyFileAndNotAMapping) {
   const std::string msg = errorOf("");
   EXPECT_EQ(msg.rfind(kLabel + ": ", 0), 0u) << msg;

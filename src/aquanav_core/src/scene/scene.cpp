@@ -6,6 +6,7 @@
  * yaml-cpp's Mark, 1-based; omitted when unknown). The parser reads every mapping through a
  * KeyedMap that rejects duplicate and unknown keys, so that a typo never silently drops data.
  */
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -559,18 +560,48 @@ Scene parseRoot(const Context& ctx, const YAML::Node& root) {
   return scene;
 }
 
+/// Counts documents and remembers where the second one starts (events are otherwise ignored).
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  int documents = 0;
+  YAML::Mark second_start = YAML::Mark::null_mark();
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents == 2) second_start = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 Scene parseWithContext(const std::string& yaml_text, const Context& ctx) {
-  std::vector<YAML::Node> docs;
+  // Not YAML::LoadAll: yaml-cpp 0.7 produces empty documents without end (until bad_alloc) after
+  // a stray ',' at the start of a line. Stop at the second document instead.
+  YAML::Node root;
   try {
-    docs = YAML::LoadAll(yaml_text);
+    std::istringstream in(yaml_text);
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    while (counter.documents < 2 && parser.HandleNextDocument(counter)) {
+    }
+    if (counter.documents > 1) {
+      ctx.fail(counter.second_start, "",
+               "unexpected content after the YAML document (a second document or a stray "
+               "character; a scene file holds one mapping)");
+    }
+    root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
     ctx.fail(e.mark, "", "YAML syntax error: " + e.msg);
   }
-  if (docs.size() > 1) {
-    ctx.fail(docs[1].Mark(), "", "more than one YAML document (a scene file holds one)");
-  }
   try {
-    return parseRoot(ctx, docs.empty() ? YAML::Node() : docs.front());
+    return parseRoot(ctx, root);
   } catch (const SceneError&) {
     throw;
   } catch (const YAML::Exception& e) {  // defensive: a yaml-cpp call we did not anticipate
