@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "aquanav_core/collision/collision_world.h"
@@ -83,6 +84,10 @@ Eigen::Matrix3d randomRotation(std::mt19937& rng, double max_angle = M_PI) {
   std::uniform_real_distribution<double> u(0.0, max_angle);
   const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
   return Eigen::AngleAxisd(u(rng), axis).toRotationMatrix();
+}
+
+Eigen::Matrix3d yawRotation(double rad) {
+  return Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
 Eigen::Vector3d randomUnit(std::mt19937& rng) {
@@ -297,6 +302,20 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
     if (d_box > 1e-3) {
       EXPECT_NEAR(d_mesh, d_box, 1e-4);
       EXPECT_NEAR(d_poly, d_box, 1e-4);
+      const Eigen::Vector3d n_box = box_world.bodyDistance(T).normal_map;
+      EXPECT_GT(mesh_world.bodyDistance(T).normal_map.dot(n_box), 0.99);
+      EXPECT_GT(poly_world.bodyDistance(T).normal_map.dot(n_box), 0.99);
+      // Swept hulls (fcl::Convex) against the mesh: same values and normals as against the box.
+      const Eigen::Isometry3d T1 =
+          pose(T.translation() + Eigen::Vector3d(0.2, -0.1, 0.1), T.linear() * yawRotation(0.1));
+      const DistanceResult s_box = box_world.sweptDistance(T, T1);
+      const DistanceResult s_mesh = mesh_world.sweptDistance(T, T1);
+      if (s_box.distance_m > 1e-3) {
+        EXPECT_NEAR(s_mesh.distance_m, s_box.distance_m, 1e-4);
+        EXPECT_GT(s_mesh.normal_map.dot(s_box.normal_map), 0.99);
+      } else {
+        EXPECT_LT(s_mesh.distance_m, 1e-3);
+      }
       ++separated;
     } else if (d_box < -1e-3 && d_box > -0.3) {
       EXPECT_NEAR(d_poly, d_box, 1e-3);
@@ -317,6 +336,48 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
   }
   EXPECT_GT(separated, 50);
   EXPECT_GT(touching, 10);
+}
+
+TEST(CollisionWorld, MeshPenetrationIsNegativeWithOutwardNormal) {
+  CollisionWorld world(kBody);
+  world.addObstacle(meshCube("crate", 1.0, Eigen::Vector3d::Zero()));
+  // Body front face 3 cm inside the crate's -x face (x = -0.5).
+  const DistanceResult r = world.bodyDistance(pose({-0.5 - kHalf.x() + 0.03, 0.1, 0.05}));
+  EXPECT_LE(r.distance_m, -0.01);
+  EXPECT_GE(r.distance_m, -0.05);
+  EXPECT_GT(r.normal_map.dot(-Eigen::Vector3d::UnitX()), 0.9) << r.normal_map.transpose();
+  EXPECT_FALSE(world.bodyClear(pose({-0.5 - kHalf.x() + 0.03, 0.1, 0.05}), 0.0));
+  // Separated by 5 cm: exact positive distance, normal -x.
+  const DistanceResult s = world.bodyDistance(pose({-0.5 - kHalf.x() - 0.05, 0.1, 0.05}));
+  EXPECT_NEAR(s.distance_m, 0.05, 1e-6);
+  EXPECT_GT(s.normal_map.dot(-Eigen::Vector3d::UnitX()), 0.999);
+}
+
+TEST(CollisionWorld, ConstQueriesAreThreadSafe) {
+  Scene scene;
+  scene.floor_z = -2.0;
+  scene.obstacles = {box("wall", {2.0, 0.2, 1.5}, {0, 1.0, 0}), sphere("ball", 0.4, {1.2, -0.8, 0.3}),
+                     cylinder("pillar", 0.15, 3.0, {-1.0, -0.5, 0}), meshCube("crate", 0.6, {-1.2, 1.0, -0.8})};
+  const CollisionWorld world(scene);
+  std::mt19937 rng(10);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i < 200; ++i) poses.push_back(pose(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng, 0.5)));
+  auto run = [&](std::vector<double>* out) {
+    for (size_t i = 0; i + 1 < poses.size(); ++i) {
+      out->push_back(world.bodyDistance(poses[i]).distance_m);
+      out->push_back(world.bodyClear(poses[i], 0.3) ? 1.0 : 0.0);
+      out->push_back(world.sweptDistance(poses[i], poses[i + 1]).distance_m);
+      out->push_back(static_cast<double>(world.sweptDistances(poses[i], poses[i + 1], 0.5).size()));
+    }
+  };
+  std::vector<double> serial;
+  run(&serial);
+  std::vector<std::vector<double>> parallel(3);
+  std::vector<std::thread> threads;
+  for (auto& p : parallel) threads.emplace_back(run, &p);
+  for (auto& t : threads) t.join();
+  for (const auto& p : parallel) EXPECT_EQ(p, serial);
 }
 
 // ================================================================== (c) normals and witnesses
@@ -382,6 +443,10 @@ TEST(CollisionWorld, BodyClearAgreesWithBodyDistanceAndBodyDistancesCulls) {
         pose(Eigen::Vector3d(u(rng), u(rng), 0.5 * u(rng)), randomRotation(rng));
     const double c = uc(rng);
     const double d = world.bodyDistance(T).distance_m;
+    // The broadphase nearest query finds the true minimum over all obstacles.
+    double d_min_single = std::numeric_limits<double>::infinity();
+    for (const auto& single : singles) d_min_single = std::min(d_min_single, single->bodyDistance(T).distance_m);
+    EXPECT_NEAR(d, d_min_single, 1e-9);
     const bool is_clear = world.bodyClear(T, c);
     if (std::abs(d - c) > 1e-9) {
       EXPECT_EQ(is_clear, d >= c) << "d " << d << " c " << c;

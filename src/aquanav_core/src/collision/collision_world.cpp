@@ -150,17 +150,27 @@ double CollisionWorld::Impl::pairDistanceValue(const QueryShape& q, const Obstac
 
   const fcl::DistanceRequestd request = detail::makeSignedDistanceRequest();
   fcl::DistanceResultd result;
-  fcl::distance(q.geometry.get(), q.T_map_shape, obs.geometry.get(), obs.T_map_obstacle, request,
-                result);
+  const bool is_mesh = obs.kind == ObstacleEntry::Kind::Mesh;
+  if (is_mesh) {
+    // Mesh first: FCL 0.7 returns the nearest points of a (shape, BVH) query in swapped order
+    // (measured; test_collision_world checks the normal), those of (BVH, shape) correctly.
+    fcl::distance(obs.geometry.get(), obs.T_map_obstacle, q.geometry.get(), q.T_map_shape,
+                  request, result);
+    *p_obs = result.nearest_points[0];
+    *p_body = result.nearest_points[1];
+  } else {
+    fcl::distance(q.geometry.get(), q.T_map_shape, obs.geometry.get(), obs.T_map_obstacle,
+                  request, result);
+    *p_body = result.nearest_points[0];
+    *p_obs = result.nearest_points[1];
+  }
   double d = result.min_distance;
-  *p_body = result.nearest_points[0];
-  *p_obs = result.nearest_points[1];
 
-  if (obs.kind == ObstacleEntry::Kind::Mesh && d <= detail::kMeshContactThreshold_m) {
+  if (is_mesh && d <= detail::kMeshContactThreshold_m) {
     fcl::CollisionRequestd creq(64, true);
     creq.gjk_solver_type = fcl::GST_LIBCCD;
     fcl::CollisionResultd cres;
-    fcl::collide(q.geometry.get(), q.T_map_shape, obs.geometry.get(), obs.T_map_obstacle, creq,
+    fcl::collide(obs.geometry.get(), obs.T_map_obstacle, q.geometry.get(), q.T_map_shape, creq,
                  cres);
     if (cres.isCollision()) {
       double depth = 0.0;
@@ -170,7 +180,7 @@ double CollisionWorld::Impl::pairDistanceValue(const QueryShape& q, const Obstac
           depth = c.penetration_depth;
           *p_body = c.pos;
           *p_obs = c.pos;
-          *contact_normal = -c.normal;  // FCL: normal points from o1 (body) to o2 (obstacle)
+          *contact_normal = c.normal;  // FCL: from o1 (mesh) to o2 (body), checked in tests
         }
       }
       d = std::min(-depth, detail::kMeshContactDistance_m);
