@@ -19,7 +19,7 @@ AQUANAV_DEBS=(
   python3-actionlib libdiagnostic-updater-dev
   libpcl-dev libpcl-conversions-dev libpcl-ros-dev libopenmpi-dev
   libompl-dev ompl-demos libfcl-dev libeigen3-dev liboctomap-dev libmrpt-dev libyaml-cpp-dev
-  libassimp-dev libgtest-dev libbenchmark-dev libcereal-dev libqhull-dev
+  libassimp-dev libgtest-dev libbenchmark-dev libcereal-dev libqhull-dev nlohmann-json3-dev
   rviz xvfb x11-apps imagemagick python3-matplotlib python3-numpy python3-yaml python3-pip
   build-essential cmake
 )

@@ -32,6 +32,7 @@ find_package(MPI QUIET COMPONENTS C)
 find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search filters features surface segmentation)
 find_package(octomap REQUIRED)
 find_package(mrpt-poses REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # JSON lines of aquanav_plan (Debian nlohmann-json3-dev)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -99,11 +100,12 @@ target_link_libraries(aquanav_sim PUBLIC aquanav_scene)
 # ---------------------------------------------------------------- command-line tools (no ROS)
 add_executable(aquanav_plan apps/plan_main.cpp apps/cli_common.cpp)
 target_compile_options(aquanav_plan PRIVATE ${AQUANAV_WARNINGS})
-target_link_libraries(aquanav_plan aquanav_planning aquanav_mapping)
+target_link_libraries(aquanav_plan aquanav_planning aquanav_mapping nlohmann_json::nlohmann_json yaml-cpp)
 add_executable(aquanav_bench apps/bench_main.cpp apps/cli_common.cpp)
 target_compile_options(aquanav_bench PRIVATE ${AQUANAV_WARNINGS})
 target_include_directories(aquanav_bench SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(aquanav_bench aquanav_planning aquanav_mapping ${OMPL_LIBRARIES})
+target_link_libraries(aquanav_bench aquanav_planning aquanav_mapping ${OMPL_LIBRARIES}
+  nlohmann_json::nlohmann_json yaml-cpp)
 set_target_properties(aquanav_plan aquanav_bench PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -122,6 +124,10 @@ if(CATKIN_ENABLE_TESTING)
   aquanav_gtest(test_ompl_planners aquanav_planning)
   aquanav_gtest(test_trajectory_optimizer aquanav_planning)
   aquanav_gtest(test_every_planner aquanav_planning)
+  aquanav_gtest(test_bench_log aquanav_planning)
+  add_dependencies(test_bench_log aquanav_bench)
+  target_compile_definitions(test_bench_log PRIVATE
+    AQUANAV_BENCH_BIN="$<TARGET_FILE:aquanav_bench>")
   aquanav_gtest(test_convex_hull_map aquanav_mapping aquanav_sim)
   aquanav_gtest(test_observation_history aquanav_mapping)
   aquanav_gtest(test_camera_model aquanav_sim)

@@ -20,5 +20,6 @@
   <depend>octomap</depend>
   <depend>mrpt2</depend>
   <depend>assimp</depend>
+  <build_depend>nlohmann-json-dev</build_depend>
   <test_depend>gtest</test_depend>
 </package>

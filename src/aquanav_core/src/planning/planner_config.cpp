@@ -68,7 +68,9 @@ const std::vector<Entry>& table() {
       {"correction_time_s", &PlannerConfig::correction_time_s, "time budget of one correction [s]"},
       {"ompl_range_m", &PlannerConfig::ompl_range_m, "RRT-family extension range [m]"},
       {"ompl_motion_resolution", &PlannerConfig::ompl_motion_resolution,
-       "motion check resolution, fraction of the space extent"},
+       "motion check resolution, fraction of the space extent (upper bound)"},
+      {"ompl_check_step_m", &PlannerConfig::ompl_check_step_m,
+       "largest body-point displacement between OMPL motion checks [m]"},
       {"ompl_goal_bias", &PlannerConfig::ompl_goal_bias, "RRT-family goal bias"},
       {"bitrrt_temp_change_factor", &PlannerConfig::bitrrt_temp_change_factor,
        "BiT-RRT temperature change factor"},
@@ -151,6 +153,8 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
   }
   if (name == "d_min" && config.d_min <= 0) throw std::invalid_argument(where + "must be > 0");
   if (name == "waypoint_spacing_m" && config.waypoint_spacing_m <= 0)
+    throw std::invalid_argument(where + "must be > 0");
+  if (name == "ompl_check_step_m" && config.ompl_check_step_m <= 0)
     throw std::invalid_argument(where + "must be > 0");
   if (name == "min_waypoints" && config.min_waypoints < 2)
     throw std::invalid_argument(where + "must be >= 2");

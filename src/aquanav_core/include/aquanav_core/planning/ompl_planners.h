@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "aquanav_core/planning/planner.h"
 #include "aquanav_core/planning/planner_config.h"
 #include "aquanav_core/scene/scene.h"
 
@@ -30,6 +31,10 @@ struct OmplQuery {
   std::function<bool(const Eigen::Isometry3d&)> is_valid;
   /// Run OMPL's path simplification on the solution.
   bool simplify = true;
+  /// Optional signed clearance of the body at a pose [m]. When set, BiT-RRT plans on the
+  /// clearance costmap c(x) = 1 / max(clearance, 0.01 m) [1/m] (T-RRT transition test on
+  /// mechanical work, Jaillet et al. 2010); when empty BiT-RRT uses OMPL's default objective.
+  std::function<double(const Eigen::Isometry3d&)> clearance_m;
 };
 
 struct OmplResult {
@@ -38,6 +43,36 @@ struct OmplResult {
   double time_ms = 0.0;           ///< planning + simplification wall time
   std::string reason;             ///< "" when solved
 };
+
+/**
+ * @brief Goal attitude used when the query leaves it free: level (roll = pitch = 0) with yaw
+ * along start->goal (horizontal projection; start yaw when start and goal are vertically
+ * aligned); if that pose is invalid, yaw offsets of +-15, +-30, ... +-180 deg are tried in turn.
+ * Returns the query's own orientation when it has one (valid or not), and nullopt when no level
+ * attitude is valid.
+ */
+std::optional<Eigen::Quaterniond> chooseGoalOrientation(const OmplQuery& query);
+
+/// Routes OMPL's console output to stderr (never stdout) and sets OMPL's log level to warnings.
+/// Idempotent; solveOmpl() calls it.
+void configureOmplLogging();
+
+/**
+ * @brief Seeds OMPL's process-global seed sequence (ompl::RNG::setSeed). Only the first call
+ * before any OMPL random generator exists has an effect. solveOmpl() seeds the samplers,
+ * planners and simplifier it creates from OmplQuery::seed itself; the global seed only matters
+ * for generators OMPL keeps private (BIT*'s implicit graph and informed sampler).
+ */
+void setOmplGlobalSeed(unsigned long seed);
+
+/**
+ * @brief The state validity rule of the OMPL baselines: position inside scene.bounds, every body
+ * corner at least ompl_check_step_m / 2 below surface_z (covers a corner's rise between two
+ * motion checks), and body clearance >= d_min (CollisionWorld::bodyClear). Keeps the context's
+ * shared pointers alive.
+ */
+std::function<bool(const Eigen::Isometry3d&)> makeBaselineValidity(const PlanningContext& context,
+                                                                   const PlannerConfig& config);
 
 /// Names accepted by solveOmpl: "bitrrt", "rrtconnect", "rrtstar", "bitstar".
 std::vector<std::string> omplPlannerNames();

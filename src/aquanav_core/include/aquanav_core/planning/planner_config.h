@@ -88,8 +88,13 @@ struct PlannerConfig {
   // ---------------------------------------------------------------- OMPL baselines
   /// Tree extension range of RRT-family planners [m].
   double ompl_range_m = 1.0;
-  /// State validity / motion check resolution as a fraction of the space extent.
+  /// State validity / motion check resolution as a fraction of the space extent (upper bound:
+  /// the effective resolution is also limited by ompl_check_step_m).
   double ompl_motion_resolution = 0.002;
+  /// Largest displacement of any body point between two state checks along an OMPL motion [m]
+  /// (converted to an SE(3) step using the body's circumradius), so the clearance between two
+  /// checks is at most half of it below d_min (the validator's tolerance is 0.01 m).
+  double ompl_check_step_m = 0.015;
   /// Goal bias of RRT-family planners.
   double ompl_goal_bias = 0.05;
   /// BiT-RRT temperature change factor.
