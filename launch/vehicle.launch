@@ -1,0 +1,39 @@
+<!-- AquaNav on the vehicle (paper Fig. 2): planner + waypoint controller + primitive estimator,
+     loaded into one nodelet manager. Odometry for the controller comes from `odom_topic`:
+     estimator/odom (primitive estimator), odom (simulator ground truth) or an external SVIn topic. -->
+<launch>
+  <arg name="scene" doc="scene file of the known map (INTERFACES.md section 1)"/>
+  <arg name="planner" default="aquanav" doc="aquanav | trajopt | bitrrt | rrtconnect | rrtstar | bitstar"/>
+  <arg name="odom_topic" default="estimator/odom" doc="odometry the controller follows"/>
+  <arg name="estimator" default="true" doc="run the primitive estimator"/>
+  <arg name="estimator_tf" default="true" doc="the estimator publishes tf odom -> base_link"/>
+  <arg name="planner_params" default="" doc="YAML file of planner parameters (PlannerConfig names)"/>
+  <arg name="plan_on_start" default="false" doc="plan to the scene goal once the scene is loaded"/>
+  <arg name="time_limit_s" default="1.0" doc="planning time limit [s]"/>
+  <arg name="manager" default="aquanav_manager"/>
+  <arg name="start_manager" default="true" doc="false when an enclosing launch file starts it"/>
+
+  <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager"
+        output="screen" required="true"/>
+
+  <node pkg="nodelet" type="nodelet" name="planner" output="screen"
+        args="load aquanav_ros/PlannerNodelet $(arg manager)">
+    <param name="scene_file" value="$(arg scene)"/>
+    <param name="planner" value="$(arg planner)"/>
+    <param name="plan_on_start" value="$(arg plan_on_start)"/>
+    <param name="time_limit_s" value="$(arg time_limit_s)"/>
+    <rosparam if="$(eval arg('planner_params') != '')" command="load" file="$(arg planner_params)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="controller" output="screen"
+        args="load aquanav_ros/ControllerNodelet $(arg manager)">
+    <param name="odom_topic" value="$(arg odom_topic)"/>
+    <param name="rate_hz" value="15.0"/>
+  </node>
+
+  <node if="$(arg estimator)" pkg="nodelet" type="nodelet" name="estimator" output="screen"
+        args="load aquanav_ros/EstimatorNodelet $(arg manager)">
+    <param name="scene_file" value="$(arg scene)"/>
+    <param name="publish_tf" value="$(arg estimator_tf)"/>
+  </node>
+</launch>

@@ -1,0 +1,115 @@
+/**
+ * @file params.h
+ * @brief The one place where ROS parameters are mapped onto the core's Config structs (and the
+ * nodelets' own settings). Parameter names are the Config field names; defaults are the structs'
+ * in-class defaults, so code, YAML, dynamic_reconfigure and docs cannot drift apart.
+ */
+#pragma once
+
+#include <ros/node_handle.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <string>
+
+#include "aquanav_core/control/waypoint_controller.h"
+#include "aquanav_core/estimation/primitive_estimator.h"
+#include "aquanav_core/planning/planner_config.h"
+#include "aquanav_core/sim/swimmer_model.h"
+
+namespace aquanav_ros {
+
+/// Frames of REP-105 used by every nodelet.
+struct FrameParams {
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_link";
+};
+
+/// PlannerNodelet settings (besides aquanav::PlannerConfig).
+struct PlannerNodeParams {
+  FrameParams frames;
+  /// Scene file of the known map (INTERFACES.md section 1). Required.
+  std::string scene_file;
+  /// Planner name for aquanav::makePlanner (aquanav, trajopt, bitrrt, rrtconnect, ...).
+  std::string planner = "aquanav";
+  /// Planning time limit per request [s].
+  double time_limit_s = 1.0;
+  /// Seed of the randomised planners.
+  int seed = 0;
+  /// Plan from the current pose to the scene's goal as soon as the scene is loaded.
+  bool plan_on_start = false;
+  /// How long to wait for the start pose (tf map -> base_link), wall time [s].
+  double tf_timeout_s = 15.0;
+  /// Interpolated body boxes drawn per path segment in the swept-volume markers.
+  int swept_samples_per_segment = 4;
+};
+
+/// ControllerNodelet settings (besides aquanav::WaypointControllerConfig).
+struct ControllerNodeParams {
+  FrameParams frames;
+  /// Odometry topic: sim ground truth ("odom"), the estimator ("estimator/odom") or SVIn.
+  std::string odom_topic = "odom";
+  /// Command rate [Hz] (10-20 per the paper's autopilot).
+  double rate_hz = 15.0;
+  /// Executed-trail sample spacing [m].
+  double trail_min_step_m = 0.05;
+};
+
+/// SwimmerNodelet settings (besides aquanav::SwimmerModelConfig).
+struct SwimmerNodeParams {
+  FrameParams frames;
+  /// Scene file: start pose and ground-truth clearance. Required.
+  std::string scene_file;
+  /// Simulated seconds per wall second.
+  double rate = 1.0;
+  /// Simulated time per tick (one /clock message, one odometry message) [s].
+  double step_s = 0.05;
+  /// Publish /clock (the swimmer is the time source of the simulation).
+  bool publish_clock = true;
+  /// Publish tf odom -> base_link from ground truth (false when an estimator does it).
+  bool publish_tf = true;
+  /// A command older than this is replaced by hold [s].
+  double command_timeout_s = 1.0;
+  /// Camera frame published as a static transform from base_link.
+  std::string camera_frame = "camera";
+  /// Camera position in base_link [m] (front of the Aqua2 body).
+  Eigen::Vector3d camera_xyz_m{0.3, 0.0, 0.0};
+  /// Camera orientation in base_link, roll/pitch/yaw [rad] (R = Rz Ry Rx): optical frame with
+  /// z forward, x right, y down.
+  Eigen::Vector3d camera_rpy_rad{-M_PI / 2, 0.0, -M_PI / 2};
+};
+
+/// EstimatorNodelet settings (besides aquanav::PrimitiveEstimatorConfig).
+struct EstimatorNodeParams {
+  FrameParams frames;
+  /// Scene file: the initial pose is the scene's start (odom coincides with map at start).
+  std::string scene_file;
+  /// Output rate [Hz].
+  double rate_hz = 20.0;
+  /// Publish tf odom -> base_link.
+  bool publish_tf = true;
+  /// Time constant of the gait's speed response, used to turn the commanded speed into the
+  /// expected one [s].
+  double speed_time_constant_s = 0.5;
+};
+
+FrameParams loadFrameParams(const ros::NodeHandle& nh);
+PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh);
+ControllerNodeParams loadControllerNodeParams(const ros::NodeHandle& nh);
+SwimmerNodeParams loadSwimmerNodeParams(const ros::NodeHandle& nh);
+EstimatorNodeParams loadEstimatorNodeParams(const ros::NodeHandle& nh);
+
+/**
+ * @brief Applies every PlannerConfig parameter present on `nh` (by its table name, e.g. ~d_min)
+ * onto `config` through aquanav::setPlannerParam. Throws std::invalid_argument naming the
+ * parameter on a bad value.
+ */
+void applyPlannerParams(const ros::NodeHandle& nh, aquanav::PlannerConfig& config);
+
+aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh);
+aquanav::SwimmerModelConfig loadSwimmerConfig(const ros::NodeHandle& nh);
+aquanav::PrimitiveEstimatorConfig loadEstimatorConfig(const ros::NodeHandle& nh);
+
+}  // namespace aquanav_ros

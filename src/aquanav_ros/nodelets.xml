@@ -1,0 +1,18 @@
+<library path="lib/libaquanav_ros_nodelets">
+  <class name="aquanav_ros/PlannerNodelet" type="aquanav_ros::PlannerNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Plans on the known map (scene file); NavigateTo action, nav_msgs/Path, markers.</description>
+  </class>
+  <class name="aquanav_ros/ControllerNodelet" type="aquanav_ros::ControllerNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Waypoint-seeking controller: path + odometry to aquanav_msgs/Command.</description>
+  </class>
+  <class name="aquanav_ros/SwimmerNodelet" type="aquanav_ros::SwimmerNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Simulated Aqua2: integrates commands, publishes ground truth, IMU, depth, /clock.</description>
+  </class>
+  <class name="aquanav_ros/EstimatorNodelet" type="aquanav_ros::EstimatorNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Primitive dead-reckoning estimator: IMU, depth, expected speed to odometry.</description>
+  </class>
+</library>

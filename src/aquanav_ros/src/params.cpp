@@ -1,0 +1,161 @@
+#include "aquanav_ros/params.h"
+
+#include <XmlRpcValue.h>
+
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace aquanav_ros {
+namespace {
+
+template <typename T>
+void get(const ros::NodeHandle& nh, const std::string& name, T& value) {
+  nh.param(name, value, value);  // keeps the in-class default when the parameter is absent
+}
+
+void get(const ros::NodeHandle& nh, const std::string& name, unsigned int& value) {
+  int v = static_cast<int>(value);
+  nh.param(name, v, v);
+  if (v < 0) throw std::invalid_argument("parameter '" + name + "' must be >= 0");
+  value = static_cast<unsigned int>(v);
+}
+
+void get(const ros::NodeHandle& nh, const std::string& name, Eigen::Vector3d& value) {
+  std::vector<double> v;
+  if (!nh.getParam(name, v)) return;
+  if (v.size() != 3) throw std::invalid_argument("parameter '" + name + "' must be [x, y, z]");
+  value = Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+/// Text of a parameter value as setPlannerParam expects it ("" if absent or of another type).
+std::string paramText(const ros::NodeHandle& nh, const std::string& name) {
+  XmlRpc::XmlRpcValue v;
+  if (!nh.getParam(name, v)) return "";
+  std::ostringstream os;
+  os.precision(17);
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return static_cast<bool>(v) ? "true" : "false";
+    case XmlRpc::XmlRpcValue::TypeInt: os << static_cast<int>(v); return os.str();
+    case XmlRpc::XmlRpcValue::TypeDouble: os << static_cast<double>(v); return os.str();
+    case XmlRpc::XmlRpcValue::TypeString: return static_cast<std::string>(v);
+    default: throw std::invalid_argument("parameter '" + name + "': not a number or bool");
+  }
+}
+
+}  // namespace
+
+FrameParams loadFrameParams(const ros::NodeHandle& nh) {
+  FrameParams p;
+  get(nh, "map_frame", p.map_frame);
+  get(nh, "odom_frame", p.odom_frame);
+  get(nh, "base_frame", p.base_frame);
+  return p;
+}
+
+PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh) {
+  PlannerNodeParams p;
+  p.frames = loadFrameParams(nh);
+  get(nh, "scene_file", p.scene_file);
+  get(nh, "planner", p.planner);
+  get(nh, "time_limit_s", p.time_limit_s);
+  get(nh, "seed", p.seed);
+  get(nh, "plan_on_start", p.plan_on_start);
+  get(nh, "tf_timeout_s", p.tf_timeout_s);
+  get(nh, "swept_samples_per_segment", p.swept_samples_per_segment);
+  return p;
+}
+
+ControllerNodeParams loadControllerNodeParams(const ros::NodeHandle& nh) {
+  ControllerNodeParams p;
+  p.frames = loadFrameParams(nh);
+  get(nh, "odom_topic", p.odom_topic);
+  get(nh, "rate_hz", p.rate_hz);
+  get(nh, "trail_min_step_m", p.trail_min_step_m);
+  if (!(p.rate_hz > 0.0)) throw std::invalid_argument("parameter 'rate_hz' must be > 0");
+  return p;
+}
+
+SwimmerNodeParams loadSwimmerNodeParams(const ros::NodeHandle& nh) {
+  SwimmerNodeParams p;
+  p.frames = loadFrameParams(nh);
+  get(nh, "scene_file", p.scene_file);
+  get(nh, "rate", p.rate);
+  get(nh, "step_s", p.step_s);
+  get(nh, "publish_clock", p.publish_clock);
+  get(nh, "publish_tf", p.publish_tf);
+  get(nh, "command_timeout_s", p.command_timeout_s);
+  get(nh, "camera_frame", p.camera_frame);
+  get(nh, "camera_xyz_m", p.camera_xyz_m);
+  get(nh, "camera_rpy_rad", p.camera_rpy_rad);
+  if (!(p.rate > 0.0)) throw std::invalid_argument("parameter 'rate' must be > 0");
+  if (!(p.step_s > 0.0)) throw std::invalid_argument("parameter 'step_s' must be > 0");
+  return p;
+}
+
+EstimatorNodeParams loadEstimatorNodeParams(const ros::NodeHandle& nh) {
+  EstimatorNodeParams p;
+  p.frames = loadFrameParams(nh);
+  get(nh, "scene_file", p.scene_file);
+  get(nh, "rate_hz", p.rate_hz);
+  get(nh, "publish_tf", p.publish_tf);
+  get(nh, "speed_time_constant_s", p.speed_time_constant_s);
+  if (!(p.rate_hz > 0.0)) throw std::invalid_argument("parameter 'rate_hz' must be > 0");
+  return p;
+}
+
+void applyPlannerParams(const ros::NodeHandle& nh, aquanav::PlannerConfig& config) {
+  for (const auto& info : aquanav::plannerParamInfo()) {
+    const std::string text = paramText(nh, info.name);
+    if (!text.empty()) aquanav::setPlannerParam(config, info.name, text);
+  }
+}
+
+aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh) {
+  aquanav::WaypointControllerConfig c;
+  get(nh, "cruise_speed_mps", c.cruise_speed_mps);
+  get(nh, "min_speed_mps", c.min_speed_mps);
+  get(nh, "slow_down_radius_m", c.slow_down_radius_m);
+  get(nh, "turn_in_place_rad", c.turn_in_place_rad);
+  get(nh, "d_reached_m", c.d_reached_m);
+  get(nh, "shrink_epsilon_m", c.shrink_epsilon_m);
+  get(nh, "goal_tolerance_m", c.goal_tolerance_m);
+  get(nh, "stale_odom_s", c.stale_odom_s);
+  get(nh, "kp_depth", c.kp_depth);
+  get(nh, "kd_depth", c.kd_depth);
+  get(nh, "max_heave_mps", c.max_heave_mps);
+  get(nh, "follow_path_attitude", c.follow_path_attitude);
+  get(nh, "min_bearing_distance_m", c.min_bearing_distance_m);
+  return c;
+}
+
+aquanav::SwimmerModelConfig loadSwimmerConfig(const ros::NodeHandle& nh) {
+  aquanav::SwimmerModelConfig c;
+  get(nh, "speed_time_constant_s", c.speed_time_constant_s);
+  get(nh, "heave_time_constant_s", c.heave_time_constant_s);
+  get(nh, "attitude_time_constant_s", c.attitude_time_constant_s);
+  get(nh, "max_speed_mps", c.max_speed_mps);
+  get(nh, "max_heave_mps", c.max_heave_mps);
+  get(nh, "max_roll_rate_radps", c.max_roll_rate_radps);
+  get(nh, "max_pitch_rate_radps", c.max_pitch_rate_radps);
+  get(nh, "max_yaw_rate_radps", c.max_yaw_rate_radps);
+  get(nh, "hold_depth_gain", c.hold_depth_gain);
+  get(nh, "current_map_mps", c.current_map_mps);
+  get(nh, "velocity_noise_std_mps", c.velocity_noise_std_mps);
+  get(nh, "seed", c.seed);
+  return c;
+}
+
+aquanav::PrimitiveEstimatorConfig loadEstimatorConfig(const ros::NodeHandle& nh) {
+  aquanav::PrimitiveEstimatorConfig c;
+  get(nh, "speed_noise_std_mps", c.speed_noise_std_mps);
+  get(nh, "drift_noise_std_mps", c.drift_noise_std_mps);
+  get(nh, "attitude_noise_std_radps", c.attitude_noise_std_radps);
+  get(nh, "imu_roll_pitch_std_rad", c.imu_roll_pitch_std_rad);
+  get(nh, "imu_yaw_std_rad", c.imu_yaw_std_rad);
+  get(nh, "depth_std_m", c.depth_std_m);
+  get(nh, "max_step_s", c.max_step_s);
+  return c;
+}
+
+}  // namespace aquanav_ros

@@ -1,0 +1,737 @@
+/**
+ * @file planner_nodelet.cpp
+ * @brief PlannerNodelet: plans SE(3) paths on the known map (paper section III, Fig. 2 "path
+ * planner") and hands them to the waypoint controller.
+ *
+ * Inputs: NavigateTo action `navigate_to` and geometry_msgs/PoseStamped `goal` (RViz); start pose
+ * from tf map -> base_link; controller progress on `controller/status`.
+ * Outputs (latched): nav_msgs/Path `plan`, aquanav_msgs/PlanStatus `plan_status`,
+ * visualization_msgs/MarkerArray `plan_markers` (swept volumes coloured by clearance, virtual
+ * obstacles of the correction, goal) and `obstacles`.
+ * Planning runs in one worker thread; callbacks only queue requests. A plan is published only if
+ * the independent PathValidator accepts it.
+ */
+#include <actionlib/server/simple_action_server.h>
+#include <aquanav_msgs/ControllerStatus.h>
+#include <aquanav_msgs/NavigateToAction.h>
+#include <aquanav_msgs/PlanStatus.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/Config.h>
+#include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/Path.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <boost/any.hpp>
+
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <thread>
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/collision/path_validator.h"
+#include "aquanav_core/planning/planner.h"
+#include "aquanav_core/scene/scene.h"
+#include "aquanav_ros/PlannerReconfigureConfig.h"
+#include "aquanav_ros/conversions.h"
+#include "aquanav_ros/params.h"
+
+namespace aquanav_ros {
+
+namespace {
+
+std_msgs::ColorRGBA rgba(float r, float g, float b, float a) {
+  std_msgs::ColorRGBA c;
+  c.r = r;
+  c.g = g;
+  c.b = b;
+  c.a = a;
+  return c;
+}
+
+/// Red (touching) -> yellow (at d_min) -> green (2 d_min and beyond).
+std_msgs::ColorRGBA clearanceColor(double clearance_m, double d_min_m, float alpha) {
+  const double d = std::max(d_min_m, 1e-3);
+  const double s = std::clamp(clearance_m / (2.0 * d), 0.0, 1.0);
+  return s < 0.5 ? rgba(1.0f, static_cast<float>(2 * s), 0.0f, alpha)
+                 : rgba(static_cast<float>(2 * (1 - s)), 1.0f, 0.0f, alpha);
+}
+
+}  // namespace
+
+class PlannerNodelet : public nodelet::Nodelet {
+ public:
+  ~PlannerNodelet() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      shutdown_ = true;
+    }
+    cv_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+
+ private:
+  using ActionServer = actionlib::SimpleActionServer<aquanav_msgs::NavigateToAction>;
+  using ReconfigureServer = dynamic_reconfigure::Server<PlannerReconfigureConfig>;
+
+  /// One goal to plan for.
+  struct Request {
+    Eigen::Vector3d position_map = Eigen::Vector3d::Zero();
+    std::optional<Eigen::Quaterniond> orientation_map;
+    bool from_action = false;
+    std::string source;  ///< "action", "topic" or "scene"
+  };
+
+  void onInit() override {
+    nh_ = getNodeHandle();
+    pnh_ = getPrivateNodeHandle();
+    params_ = loadPlannerNodeParams(pnh_);
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
+
+    path_pub_ = nh_.advertise<nav_msgs::Path>("plan", 1, true);
+    status_pub_ = nh_.advertise<aquanav_msgs::PlanStatus>("plan_status", 10, true);
+    markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("plan_markers", 1, true);
+    obstacles_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("obstacles", 1, true);
+
+    diagnostics_.setHardwareID("aquanav_planner");
+    diagnostics_.add("planner", this, &PlannerNodelet::diagnose);
+    diagnostics_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+      diagnostics_.update();
+    });
+
+    reconfigure_ = std::make_unique<ReconfigureServer>(reconfigure_mutex_, pnh_);
+    reconfigure_->setCallback(
+        [this](PlannerReconfigureConfig& c, uint32_t level) { onReconfigure(c, level); });
+
+    action_ = std::make_unique<ActionServer>(nh_, "navigate_to", false);
+    action_->registerGoalCallback([this] { onActionGoal(); });
+    action_->registerPreemptCallback([this] { onActionPreempt(); });
+    action_->start();
+
+    worker_ = std::thread(&PlannerNodelet::run, this);
+
+    // Subscribers last.
+    goal_sub_ = nh_.subscribe("goal", 1, &PlannerNodelet::onGoalTopic, this);
+    controller_sub_ = nh_.subscribe("controller/status", 10, &PlannerNodelet::onControllerStatus, this);
+  }
+
+  // ------------------------------------------------------------------ callbacks (never plan here)
+  void onReconfigure(PlannerReconfigureConfig& c, uint32_t /*level*/) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!reconfigure_seen_) {
+      // First call at start-up carries the .cfg defaults: the effective configuration comes from
+      // PlannerConfig defaults, the scene's overrides and ROS parameters instead.
+      reconfigure_seen_ = true;
+      last_reconfigure_ = c;
+      return;
+    }
+    for (const auto& d : PlannerReconfigureConfig::__getParamDescriptions__()) {
+      boost::any now_value, old_value;
+      d->getValue(c, now_value);
+      d->getValue(last_reconfigure_, old_value);
+      std::string text;
+      if (d->type == "double") {
+        if (boost::any_cast<double>(now_value) == boost::any_cast<double>(old_value)) continue;
+        std::ostringstream os;
+        os.precision(17);
+        os << boost::any_cast<double>(now_value);
+        text = os.str();
+      } else if (d->type == "int") {
+        if (boost::any_cast<int>(now_value) == boost::any_cast<int>(old_value)) continue;
+        text = std::to_string(boost::any_cast<int>(now_value));
+      } else if (d->type == "bool") {
+        if (boost::any_cast<bool>(now_value) == boost::any_cast<bool>(old_value)) continue;
+        text = boost::any_cast<bool>(now_value) ? "true" : "false";
+      } else {
+        continue;
+      }
+      try {
+        aquanav::setPlannerParam(config_, d->name, text);
+        NODELET_INFO("planner parameter %s = %s", d->name.c_str(), text.c_str());
+      } catch (const std::exception& e) {
+        NODELET_ERROR("dynamic_reconfigure: %s", e.what());
+      }
+    }
+    last_reconfigure_ = c;
+  }
+
+  void onActionGoal() {
+    if (action_->isActive()) {
+      aquanav_msgs::NavigateToResult result;
+      result.success = false;
+      result.reason = "preempted by a new goal";
+      action_->setPreempted(result, result.reason);
+    }
+    const auto goal = action_->acceptNewGoal();
+    if (!goal) return;
+    Request r;
+    tf2::fromMsg(goal->target.pose.position, r.position_map);
+    if (!goal->free_attitude) {
+      Eigen::Quaterniond q;
+      tf2::fromMsg(goal->target.pose.orientation, q);
+      if (q.norm() > 1e-6) r.orientation_map = q.normalized();
+    }
+    r.from_action = true;
+    r.source = "action";
+    if (!goal->target.header.frame_id.empty() &&
+        goal->target.header.frame_id != params_.frames.map_frame) {
+      aquanav_msgs::NavigateToResult result;
+      result.reason = "target frame '" + goal->target.header.frame_id + "' is not '" +
+                      params_.frames.map_frame + "'";
+      action_->setAborted(result, result.reason);
+      return;
+    }
+    enqueue(r);
+  }
+
+  void onActionPreempt() {
+    if (action_->isNewGoalAvailable()) return;  // handled by onActionGoal
+    aquanav_msgs::NavigateToResult result;
+    result.reason = "canceled";
+    action_->setPreempted(result, result.reason);
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++generation_;
+    pending_.reset();
+    publishEmptyPath();
+  }
+
+  void onGoalTopic(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+    if (!msg->header.frame_id.empty() && msg->header.frame_id != params_.frames.map_frame) {
+      NODELET_ERROR("goal: frame '%s' is not '%s', ignored", msg->header.frame_id.c_str(),
+                    params_.frames.map_frame.c_str());
+      return;
+    }
+    if (action_->isActive()) {
+      aquanav_msgs::NavigateToResult result;
+      result.reason = "preempted by a goal on topic 'goal'";
+      action_->setPreempted(result, result.reason);
+    }
+    Request r;
+    tf2::fromMsg(msg->pose.position, r.position_map);
+    Eigen::Quaterniond q;
+    tf2::fromMsg(msg->pose.orientation, q);
+    if (q.norm() > 1e-6) r.orientation_map = q.normalized();
+    r.source = "topic";
+    enqueue(r);
+  }
+
+  void onControllerStatus(const aquanav_msgs::ControllerStatus::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!active_path_stamp_ || msg->path_stamp != *active_path_stamp_) return;
+    if (active_from_action_ && action_->isActive()) {
+      aquanav_msgs::NavigateToFeedback feedback;
+      feedback.distance_to_goal_m = msg->distance_to_goal_m;
+      feedback.current_waypoint = msg->waypoint_index;
+      feedback.state = msg->state;
+      action_->publishFeedback(feedback);
+      if (msg->goal_reached) {
+        aquanav_msgs::NavigateToResult result;
+        result.success = true;
+        result.final_distance_m = msg->distance_to_goal_m;
+        action_->setSucceeded(result);
+      }
+    }
+    if (msg->goal_reached) {
+      NODELET_INFO("goal reached (%.2f m)", msg->distance_to_goal_m);
+      active_path_stamp_.reset();
+    }
+  }
+
+  void enqueue(const Request& r) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++generation_;
+      pending_ = r;
+      active_path_stamp_.reset();
+    }
+    cv_.notify_all();
+  }
+
+  // ------------------------------------------------------------------ worker thread
+  void run() {
+    loadWorld();
+    while (true) {
+      Request request;
+      unsigned long generation = 0;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [this] { return shutdown_ || pending_.has_value(); });
+        if (shutdown_) return;
+        request = *pending_;
+        pending_.reset();
+        generation = generation_;
+      }
+      process(request, generation);
+    }
+  }
+
+  void loadWorld() {
+    try {
+      if (params_.scene_file.empty()) throw aquanav::SceneError("scene_file: parameter not set");
+      auto scene = std::make_shared<aquanav::Scene>(aquanav::loadScene(params_.scene_file));
+      aquanav::PlannerConfig config;
+      for (const auto& [name, value] : scene->planner_params) {
+        aquanav::setPlannerParam(config, name, value);
+      }
+      applyPlannerParams(pnh_, config);
+      auto world = std::make_shared<aquanav::CollisionWorld>(*scene);
+      world->setMaxHullRotation(config.max_hull_rotation_rad);
+      auto validator = std::make_shared<aquanav::PathValidator>(*scene);
+      context_ = aquanav::PlanningContext{scene, world, validator};
+      // Fail early on an unknown planner name.
+      aquanav::makePlanner(params_.planner, context_, config);
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        config_ = config;
+        scene_ = scene;
+        scene_error_.clear();
+      }
+      syncReconfigure(config);
+      publishObstacles(*scene);
+      NODELET_INFO("scene '%s' loaded: %zu obstacles, planner '%s', d_min %.2f m",
+                   scene->name.c_str(), scene->obstacles.size(), params_.planner.c_str(),
+                   config.d_min);
+      if (params_.plan_on_start) {
+        Request r;
+        r.position_map = scene->goal.position_map;
+        r.orientation_map = scene->goal.orientation_map;
+        r.source = "scene";
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!pending_) {
+          pending_ = r;
+          ++generation_;
+        }
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      scene_error_ = std::string("scene: ") + e.what();
+      NODELET_ERROR("%s", scene_error_.c_str());
+    }
+  }
+
+  /// Shows the effective configuration (defaults + scene + ROS parameters) in the reconfigure
+  /// server, so rqt_reconfigure starts from what the planner really uses.
+  void syncReconfigure(const aquanav::PlannerConfig& config) {
+    dynamic_reconfigure::Config msg;
+    for (const auto& d : PlannerReconfigureConfig::__getParamDescriptions__()) {
+      try {
+        const std::string text = aquanav::getPlannerParam(config, d->name);
+        if (d->type == "double") {
+          dynamic_reconfigure::DoubleParameter v;
+          v.name = d->name;
+          v.value = std::stod(text);
+          msg.doubles.push_back(v);
+        } else if (d->type == "int") {
+          dynamic_reconfigure::IntParameter v;
+          v.name = d->name;
+          v.value = std::stoi(text);
+          msg.ints.push_back(v);
+        } else if (d->type == "bool") {
+          dynamic_reconfigure::BoolParameter v;
+          v.name = d->name;
+          v.value = text == "true" || text == "1";
+          msg.bools.push_back(v);
+        }
+      } catch (const std::exception& e) {
+        NODELET_ERROR("dynamic_reconfigure: %s", e.what());
+      }
+    }
+    PlannerReconfigureConfig c;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      c = last_reconfigure_;
+    }
+    c.__fromMessage__(msg);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_reconfigure_ = c;
+    }
+    reconfigure_->updateConfig(c);
+  }
+
+  void process(const Request& request, unsigned long generation) {
+    std::shared_ptr<const aquanav::Scene> scene;
+    aquanav::PlannerConfig config;
+    std::string scene_error;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      scene = scene_;
+      config = config_;
+      scene_error = scene_error_;
+    }
+    if (!scene) {
+      finish(request, generation, false, scene_error.empty() ? "scene not loaded" : scene_error);
+      return;
+    }
+    // Start pose from tf (map -> base_link). Waited for in wall time: with simulated time at a
+    // high rate a sim-time timeout would expire before the other nodes have started.
+    Eigen::Isometry3d T_map_base;
+    const ros::WallTime tf_deadline = ros::WallTime::now() + ros::WallDuration(params_.tf_timeout_s);
+    std::string tf_error;
+    while (!tf_buffer_->canTransform(params_.frames.map_frame, params_.frames.base_frame,
+                                     ros::Time(0), &tf_error)) {
+      if (ros::WallTime::now() > tf_deadline || !ros::ok()) {
+        finish(request, generation, false, "tf: no start pose " + params_.frames.map_frame +
+                                               " -> " + params_.frames.base_frame + ": " + tf_error);
+        return;
+      }
+      ros::WallDuration(0.05).sleep();
+      tf_error.clear();  // canTransform appends
+    }
+    try {
+      T_map_base = tf2::transformToEigen(tf_buffer_->lookupTransform(
+          params_.frames.map_frame, params_.frames.base_frame, ros::Time(0)));
+    } catch (const tf2::TransformException& e) {
+      finish(request, generation, false, std::string("tf: ") + e.what());
+      return;
+    }
+    // Same checks as scripts/plan (checkQuery): start/goal in collision, out of bounds, above the
+    // surface.
+    Eigen::Vector3d goal_map = request.position_map;
+    if (request.source == "topic" && goal_map.z() >= scene->surface_z - 1e-6) {
+      // RViz's goal tools click on z = 0, the water surface: swim to the scene goal's depth.
+      goal_map.z() = scene->goal.position_map.z();
+      NODELET_INFO("goal on the surface: using the scene goal's depth z = %.2f m", goal_map.z());
+    }
+    aquanav::Scene query = *scene;
+    query.start.position_map = T_map_base.translation();
+    query.start.orientation_map = Eigen::Quaterniond(T_map_base.rotation());
+    query.goal.position_map = goal_map;
+    query.goal.orientation_map = request.orientation_map;
+    const std::string query_error = aquanav::checkQuery(query, *context_.world);
+    if (!query_error.empty()) {
+      finish(request, generation, false, query_error);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (generation != generation_) return;  // superseded
+    }
+
+    aquanav::PlanRequest plan_request;
+    plan_request.start_map = T_map_base;
+    plan_request.goal_position_map = goal_map;
+    plan_request.goal_orientation_map = request.orientation_map;
+    plan_request.time_limit_s = params_.time_limit_s;
+    plan_request.seed = static_cast<unsigned long>(params_.seed + (plans_++));
+    aquanav::PlanResult result;
+    try {
+      auto planner = aquanav::makePlanner(params_.planner, context_, config);
+      result = planner->plan(plan_request);
+    } catch (const std::exception& e) {
+      result.success = false;
+      result.reason = std::string("planner error: ") + e.what();
+    }
+    // Never publish a plan the independent validator rejects.
+    if (result.success) {
+      const auto check = context_.validator->validate(result.waypoints_map, config.d_min);
+      result.min_clearance_m = check.min_clearance_m;
+      if (!check.valid) {
+        result.success = false;
+        result.reason = "validator rejected the plan: " + check.reason;
+      }
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (generation != generation_) return;  // a newer goal arrived while planning
+    }
+    publishStatus(result, config);
+    if (!result.success) {
+      finish(request, generation, false, "planning failed: " + result.reason);
+      return;
+    }
+    publishPlan(result, config, request);
+  }
+
+  void finish(const Request& request, unsigned long generation, bool success,
+              const std::string& reason) {
+    NODELET_WARN("goal (%s) at [%.2f %.2f %.2f]: %s", request.source.c_str(),
+                 request.position_map.x(), request.position_map.y(), request.position_map.z(),
+                 reason.c_str());
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_reason_ = reason;
+    if (generation != generation_) return;
+    if (request.from_action && action_->isActive()) {
+      aquanav_msgs::NavigateToResult result;
+      result.success = success;
+      result.reason = reason;
+      action_->setAborted(result, reason);
+    }
+  }
+
+  void publishStatus(const aquanav::PlanResult& result, const aquanav::PlannerConfig& config) {
+    aquanav_msgs::PlanStatus s;
+    s.header.stamp = ros::Time::now();
+    s.header.frame_id = params_.frames.map_frame;
+    s.success = result.success;
+    s.reason = result.reason;
+    s.planner = params_.planner;
+    s.time_ms = result.time_ms;
+    s.min_clearance_m = result.min_clearance_m;
+    s.d_min_m = config.d_min;
+    s.waypoints = static_cast<int>(result.waypoints_map.size());
+    s.corrections = result.corrections;
+    s.path_length_m = result.path_length_m;
+    status_pub_.publish(s);
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_status_ = s;
+    ++status_count_;
+    if (result.success) ++success_count_;
+  }
+
+  void publishPlan(const aquanav::PlanResult& result, const aquanav::PlannerConfig& config,
+                   const Request& request) {
+    nav_msgs::Path path;
+    path.header.stamp = ros::Time::now();
+    if (path.header.stamp.isZero()) path.header.stamp = ros::Time(0, 1);
+    path.header.frame_id = params_.frames.map_frame;
+    for (const auto& T : result.waypoints_map) {
+      geometry_msgs::PoseStamped p;
+      p.header = path.header;
+      p.pose = toPose(T);
+      path.poses.push_back(p);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      active_path_stamp_ = path.header.stamp;
+      active_from_action_ = request.from_action;
+      last_reason_.clear();
+    }
+    path_pub_.publish(path);
+    markers_pub_.publish(planMarkers(result, config, path.header));
+    NODELET_INFO("plan: %zu waypoints, %.2f m, %.1f ms, min clearance %.3f m, %d corrections",
+                 result.waypoints_map.size(), result.path_length_m, result.time_ms,
+                 result.min_clearance_m, result.corrections);
+  }
+
+  void publishEmptyPath() {
+    nav_msgs::Path path;
+    path.header.stamp = ros::Time::now();
+    path.header.frame_id = params_.frames.map_frame;
+    path_pub_.publish(path);
+  }
+
+  // ------------------------------------------------------------------ markers
+  visualization_msgs::MarkerArray planMarkers(const aquanav::PlanResult& result,
+                                              const aquanav::PlannerConfig& config,
+                                              const std_msgs::Header& header) const {
+    visualization_msgs::MarkerArray array;
+    visualization_msgs::Marker clear;
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    array.markers.push_back(clear);
+    const Eigen::Vector3d size = context_.scene->vehicle_size_m;
+    int id = 0;
+    const auto& wps = result.waypoints_map;
+    const int samples = std::max(1, params_.swept_samples_per_segment);
+    for (size_t i = 0; i + 1 < wps.size(); ++i) {
+      const double clearance_m = context_.world->sweptDistance(wps[i], wps[i + 1]).distance_m;
+      for (int k = 0; k < samples; ++k) {
+        const Eigen::Isometry3d T =
+            aquanav::interpolatePose(wps[i], wps[i + 1], static_cast<double>(k) / samples);
+        visualization_msgs::Marker m;
+        m.header = header;
+        m.ns = "swept_volume";
+        m.id = id++;
+        m.type = visualization_msgs::Marker::CUBE;
+        m.pose = toPose(T);
+        m.scale.x = size.x();
+        m.scale.y = size.y();
+        m.scale.z = size.z();
+        m.color = clearanceColor(clearance_m, config.d_min, 0.35f);
+        array.markers.push_back(m);
+      }
+    }
+    for (const auto& c : result.virtual_obstacles_map) {
+      visualization_msgs::Marker m;
+      m.header = header;
+      m.ns = "virtual_obstacles";
+      m.id = id++;
+      m.type = visualization_msgs::Marker::SPHERE;
+      m.pose.position = tf2::toMsg(c);
+      m.pose.orientation.w = 1.0;
+      const double r = config.d_min * config.virtual_obstacle_ratio;
+      m.scale.x = m.scale.y = m.scale.z = 2.0 * r;
+      m.color = rgba(0.6f, 0.2f, 0.9f, 0.4f);
+      array.markers.push_back(m);
+    }
+    if (!wps.empty()) {
+      visualization_msgs::Marker m;
+      m.header = header;
+      m.ns = "goal";
+      m.id = id++;
+      m.type = visualization_msgs::Marker::ARROW;
+      m.pose = toPose(wps.back());
+      m.scale.x = 0.6;
+      m.scale.y = 0.08;
+      m.scale.z = 0.08;
+      m.color = rgba(0.1f, 0.4f, 1.0f, 1.0f);
+      array.markers.push_back(m);
+    }
+    return array;
+  }
+
+  void publishObstacles(const aquanav::Scene& scene) {
+    visualization_msgs::MarkerArray array;
+    std_msgs::Header header;
+    header.frame_id = params_.frames.map_frame;
+    header.stamp = ros::Time::now();
+    int id = 0;
+    for (const auto& o : scene.obstacles) {
+      visualization_msgs::Marker m;
+      m.header = header;
+      m.ns = "obstacles";
+      m.id = id++;
+      m.pose = toPose(o.T_map_obstacle);
+      m.color = rgba(0.55f, 0.55f, 0.6f, 0.9f);
+      m.text = o.name;
+      switch (o.type) {
+        case aquanav::Obstacle::Type::Box:
+          m.type = visualization_msgs::Marker::CUBE;
+          m.scale.x = o.box_size_m.x();
+          m.scale.y = o.box_size_m.y();
+          m.scale.z = o.box_size_m.z();
+          break;
+        case aquanav::Obstacle::Type::Cylinder:
+          m.type = visualization_msgs::Marker::CYLINDER;
+          m.scale.x = m.scale.y = 2.0 * o.radius_m;
+          m.scale.z = o.length_m;
+          break;
+        case aquanav::Obstacle::Type::Sphere:
+          m.type = visualization_msgs::Marker::SPHERE;
+          m.scale.x = m.scale.y = m.scale.z = 2.0 * o.radius_m;
+          break;
+        case aquanav::Obstacle::Type::Mesh:
+          m.type = visualization_msgs::Marker::TRIANGLE_LIST;
+          m.scale.x = m.scale.y = m.scale.z = 1.0;
+          for (const auto& t : o.mesh_triangles) {
+            for (int k = 0; k < 3; ++k) m.points.push_back(tf2::toMsg(Eigen::Vector3d(o.mesh_vertices_obstacle[t[k]])));
+          }
+          break;
+        case aquanav::Obstacle::Type::Cloud:
+          m.type = visualization_msgs::Marker::POINTS;
+          m.pose = geometry_msgs::Pose();
+          m.pose.orientation.w = 1.0;
+          m.scale.x = m.scale.y = 0.03;
+          for (const auto& p : o.cloud_points_map) m.points.push_back(tf2::toMsg(Eigen::Vector3d(p)));
+          break;
+      }
+      array.markers.push_back(m);
+    }
+    if (scene.floor_z) {
+      visualization_msgs::Marker m;
+      m.header = header;
+      m.ns = "floor";
+      m.id = id++;
+      m.type = visualization_msgs::Marker::CUBE;
+      const Eigen::Vector3d c = scene.bounds.center();
+      const Eigen::Vector3d s = scene.bounds.sizes();
+      m.pose.position.x = c.x();
+      m.pose.position.y = c.y();
+      m.pose.position.z = *scene.floor_z - 0.05;
+      m.pose.orientation.w = 1.0;
+      m.scale.x = s.x();
+      m.scale.y = s.y();
+      m.scale.z = 0.1;
+      m.color = rgba(0.76f, 0.7f, 0.5f, 0.6f);
+      array.markers.push_back(m);
+    }
+    {
+      // Planning bounds as a wire box.
+      visualization_msgs::Marker m;
+      m.header = header;
+      m.ns = "bounds";
+      m.id = id++;
+      m.type = visualization_msgs::Marker::LINE_LIST;
+      m.pose.orientation.w = 1.0;
+      m.scale.x = 0.02;
+      m.color = rgba(0.3f, 0.6f, 1.0f, 0.5f);
+      const auto& b = scene.bounds;
+      for (int e = 0; e < 12; ++e) {
+        const int axis = e / 4, k = e % 4;
+        Eigen::Vector3d p0, p1;
+        for (int a = 0, bit = 0; a < 3; ++a) {
+          if (a == axis) {
+            p0[a] = b.min()[a];
+            p1[a] = b.max()[a];
+          } else {
+            const double v = ((k >> bit) & 1) ? b.max()[a] : b.min()[a];
+            p0[a] = p1[a] = v;
+            ++bit;
+          }
+        }
+        m.points.push_back(tf2::toMsg(p0));
+        m.points.push_back(tf2::toMsg(p1));
+      }
+      array.markers.push_back(m);
+    }
+    obstacles_pub_.publish(array);
+  }
+
+  // ------------------------------------------------------------------ diagnostics
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!scene_error_.empty()) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, scene_error_);
+    } else if (!scene_) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "loading scene");
+    } else if (!last_reason_.empty()) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, last_reason_);
+    } else {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "ready");
+    }
+    stat.add("scene", scene_ ? scene_->name : std::string());
+    stat.add("planner", params_.planner);
+    stat.add("plans", status_count_);
+    stat.add("successful plans", success_count_);
+    stat.add("last time_ms", last_status_.time_ms);
+    stat.add("last min_clearance_m", last_status_.min_clearance_m);
+    stat.add("d_min", config_.d_min);
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  PlannerNodeParams params_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Publisher path_pub_, status_pub_, markers_pub_, obstacles_pub_;
+  ros::Subscriber goal_sub_, controller_sub_;
+  ros::Timer diagnostics_timer_;
+  diagnostic_updater::Updater diagnostics_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<ReconfigureServer> reconfigure_;
+  std::unique_ptr<ActionServer> action_;
+
+  /// Guards everything below (and the request queue); the worker holds it only to copy state.
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool shutdown_ = false;
+  std::optional<Request> pending_;
+  unsigned long generation_ = 0;
+  std::thread worker_;
+  aquanav::PlanningContext context_;  ///< written once by the worker before scene_ is set
+  std::shared_ptr<const aquanav::Scene> scene_;
+  std::string scene_error_;
+  aquanav::PlannerConfig config_;
+  bool reconfigure_seen_ = false;
+  PlannerReconfigureConfig last_reconfigure_;
+  std::optional<ros::Time> active_path_stamp_;
+  bool active_from_action_ = false;
+  std::string last_reason_;
+  aquanav_msgs::PlanStatus last_status_;
+  int status_count_ = 0;
+  int success_count_ = 0;
+  std::atomic<int> plans_{0};
+};
+
+}  // namespace aquanav_ros
+
+PLUGINLIB_EXPORT_CLASS(aquanav_ros::PlannerNodelet, nodelet::Nodelet)

@@ -1,0 +1,1 @@
+"""AquaNav Python tools: simulation runner, run monitor, bag plots."""

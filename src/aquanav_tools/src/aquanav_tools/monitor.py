@@ -1,0 +1,191 @@
+"""RunMonitor: watches one closed-loop run and measures it (used by scripts/sim and rostests).
+
+Ground truth comes from the simulator: ``ground_truth/odom`` (pose) and
+``ground_truth/clearance`` (signed body-obstacle distance from the scene's CollisionWorld).
+e_t (paper eq. 4) is the distance of the true position to the line between the previous and the
+current waypoint of the plan being followed (the controller's ``controller/status`` names it).
+"""
+import math
+import statistics
+import threading
+import time
+
+import actionlib
+import numpy as np
+import rospy
+from actionlib_msgs.msg import GoalStatus
+from aquanav_msgs.msg import ControllerStatus, NavigateToAction, NavigateToGoal, PlanStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry, Path
+from std_msgs.msg import Float64
+
+BAD_INPUT_PREFIXES = ("scene:", "start:", "goal:")
+
+
+def tracking_error(p, a, b):
+    """Paper eq. 4: distance of p to the line through a and b [m]."""
+    ab = b - a
+    n = np.linalg.norm(ab)
+    if n < 1e-9:
+        return float(np.linalg.norm(p - a))
+    return float(np.linalg.norm(np.cross(p - a, ab)) / n)
+
+
+class RunMonitor:
+    def __init__(self, namespace=""):
+        ns = namespace.rstrip("/") + "/" if namespace else ""
+        self._lock = threading.Lock()
+        self.path = None  # Nx3 array of the plan being followed
+        self.path_stamp = None
+        self.plans = 0
+        self.plan_ms = []
+        self.map_ms = []
+        self.d_min = None
+        self.min_clearance = math.inf
+        self.max_e = 0.0
+        self.e_series = []  # (t, e_t)
+        self.arrivals = []  # t of each waypoint arrival
+        self.status = None
+        self.position = None
+        self.positions = []
+        self.holds = []  # (t, hold) from the commands, for fault tests
+        self.plan_reasons = []
+        self._subs = [
+            rospy.Subscriber(ns + "ground_truth/odom", Odometry, self._on_odom, queue_size=50),
+            rospy.Subscriber(ns + "ground_truth/clearance", Float64, self._on_clearance, queue_size=50),
+            rospy.Subscriber(ns + "plan", Path, self._on_plan, queue_size=5),
+            rospy.Subscriber(ns + "plan_status", PlanStatus, self._on_plan_status, queue_size=10),
+            rospy.Subscriber(ns + "controller/status", ControllerStatus, self._on_status, queue_size=50),
+            rospy.Subscriber(ns + "map/update_ms", Float64, self._on_map_ms, queue_size=10),
+        ]
+        self.client = actionlib.SimpleActionClient(ns + "navigate_to", NavigateToAction)
+
+    # ------------------------------------------------------------------ callbacks
+    def _on_odom(self, msg):
+        p = msg.pose.pose.position
+        pos = np.array([p.x, p.y, p.z])
+        t = msg.header.stamp.to_sec()
+        with self._lock:
+            self.position = pos
+            self.positions.append((t, pos))
+            st = self.status
+            if (self.path is not None and st is not None and st.state == "following"
+                    and st.path_stamp == self.path_stamp and 1 <= st.waypoint_index < len(self.path)):
+                e = tracking_error(pos, self.path[st.waypoint_index - 1], self.path[st.waypoint_index])
+                self.max_e = max(self.max_e, e)
+                self.e_series.append((t, e))
+
+    def _on_clearance(self, msg):
+        with self._lock:
+            self.min_clearance = min(self.min_clearance, msg.data)
+
+    def _on_plan(self, msg):
+        with self._lock:
+            if not msg.poses:
+                self.path = None
+                return
+            self.path = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z]
+                                  for q in msg.poses])
+            self.path_stamp = msg.header.stamp
+            self.plans += 1
+
+    def _on_plan_status(self, msg):
+        with self._lock:
+            self.plan_ms.append(msg.time_ms)
+            self.d_min = msg.d_min_m
+            if not msg.success:
+                self.plan_reasons.append(msg.reason)
+
+    def _on_status(self, msg):
+        with self._lock:
+            self.status = msg
+            if msg.waypoint_reached and msg.path_stamp == self.path_stamp:
+                self.arrivals.append(msg.header.stamp.to_sec())
+
+    def _on_map_ms(self, msg):
+        with self._lock:
+            self.map_ms.append(msg.data)
+
+    # ------------------------------------------------------------------ driving a run
+    def wait_for_pipeline(self, wall_timeout_s=60.0):
+        """Waits for the action server and for the simulated clock to run."""
+        deadline = time.time() + wall_timeout_s
+        while time.time() < deadline and not rospy.is_shutdown():
+            if self.client.wait_for_server(rospy.Duration(0.2)) and rospy.get_time() > 0:
+                with self._lock:
+                    if self.position is not None:
+                        return True
+            time.sleep(0.05)
+        return False
+
+    def send_goal(self, xyz, quat=None, done_cb=None):
+        goal = NavigateToGoal()
+        goal.target = PoseStamped()
+        goal.target.header.frame_id = "map"
+        goal.target.header.stamp = rospy.Time.now()
+        goal.target.pose.position.x, goal.target.pose.position.y, goal.target.pose.position.z = xyz
+        if quat is None:
+            goal.free_attitude = True
+            goal.target.pose.orientation.w = 1.0
+        else:
+            o = goal.target.pose.orientation
+            o.x, o.y, o.z, o.w = quat
+        self.goal_xyz = np.array(xyz, dtype=float)
+        self.goal_sent_time = rospy.get_time()
+        self.client.send_goal(goal, done_cb=done_cb)
+
+    def wait_for_result(self, timeout_sim_s, wall_timeout_s):
+        """Waits until the action finishes, the simulated timeout or the wall timeout."""
+        wall_deadline = time.time() + wall_timeout_s
+        while not rospy.is_shutdown():
+            state = self.client.get_state()
+            if state not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
+                return state
+            if rospy.get_time() - self.goal_sent_time > timeout_sim_s:
+                return "timeout"
+            if time.time() > wall_deadline:
+                return "wall_timeout"
+            time.sleep(0.02)
+        return "shutdown"
+
+    def report(self, scene_name, mode, outcome):
+        """Measurements as the JSON fields of INTERFACES.md section 3 (plus diagnostics)."""
+        result = self.client.get_result() if outcome == GoalStatus.SUCCEEDED or isinstance(outcome, int) else None
+        reason = ""
+        if isinstance(outcome, str):
+            reason = outcome
+        elif result is not None and not result.success:
+            reason = result.reason or self.client.get_goal_status_text()
+        elif outcome != GoalStatus.SUCCEEDED:
+            reason = self.client.get_goal_status_text()
+        with self._lock:
+            reached = outcome == GoalStatus.SUCCEEDED and result is not None and result.success
+            now = rospy.get_time()
+            sim_time = now - self.goal_sent_time
+            if reached and self.status is not None:
+                sim_time = self.status.header.stamp.to_sec() - self.goal_sent_time
+            final_distance = (float(np.linalg.norm(self.position - self.goal_xyz))
+                              if self.position is not None else None)
+            min_clear = self.min_clearance if math.isfinite(self.min_clearance) else None
+            moving_s = max(sim_time, 1e-9)
+            return {
+                "scene": scene_name,
+                "mode": mode,
+                "reached": bool(reached),
+                "collided": bool(min_clear is not None and min_clear < 0.0),
+                "sim_time_s": round(sim_time, 3),
+                "min_clearance_m": None if min_clear is None else round(min_clear, 4),
+                "max_tracking_error_m": round(self.max_e, 4),
+                "replans": self.plans,
+                "replan_hz": round(self.plans / moving_s, 4) if self.plans else 0.0,
+                "plan_ms_median": round(statistics.median(self.plan_ms), 3) if self.plan_ms else None,
+                "map_ms_median": round(statistics.median(self.map_ms), 3) if self.map_ms else None,
+                "d_min_m": self.d_min,
+                "final_distance_m": None if final_distance is None else round(final_distance, 3),
+                "waypoints_reached": len(self.arrivals),
+                "reason": "" if reached else reason,
+            }
+
+    @staticmethod
+    def is_bad_input(reason):
+        return any(reason.startswith(p) for p in BAD_INPUT_PREFIXES)
