@@ -63,6 +63,7 @@ PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh) {
   get(nh, "plan_on_start", p.plan_on_start);
   get(nh, "tf_timeout_s", p.tf_timeout_s);
   get(nh, "swept_samples_per_segment", p.swept_samples_per_segment);
+  get(nh, "validator_tolerance_m", p.validator_tolerance_m);
   return p;
 }
 

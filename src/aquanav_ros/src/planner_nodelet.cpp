@@ -434,7 +434,8 @@ class PlannerNodelet : public nodelet::Nodelet {
     }
     // Never publish a plan the independent validator rejects.
     if (result.success) {
-      const auto check = context_.validator->validate(result.waypoints_map, config.d_min);
+      const auto check = context_.validator->validate(result.waypoints_map, config.d_min,
+                                                       params_.validator_tolerance_m);
       result.min_clearance_m = check.min_clearance_m;
       if (!check.valid) {
         result.success = false;

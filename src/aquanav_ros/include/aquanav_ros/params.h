@@ -42,6 +42,9 @@ struct PlannerNodeParams {
   bool plan_on_start = false;
   /// How long to wait for the start pose (tf map -> base_link), wall time [s].
   double tf_timeout_s = 15.0;
+  /// Tolerance of the independent re-check of every plan before it is published (the same 1 cm
+  /// the planners and scripts/plan use) [m].
+  double validator_tolerance_m = 0.01;
   /// Interpolated body boxes drawn per path segment in the swept-volume markers.
   int swept_samples_per_segment = 4;
 };
