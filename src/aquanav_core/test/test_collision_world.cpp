@@ -181,6 +181,30 @@ TEST(CollisionWorld, EmptyWorldIsInfinitelyFar) {
   EXPECT_TRUE(std::isinf(world.sweptDistance(pose({0, 0, -1}), pose({1, 0, -1})).distance_m));
 }
 
+TEST(CollisionWorld, NonFinitePosesAreReportedAsCollisionWithoutReachingFcl) {
+  CollisionWorld world(kBody);
+  world.addSphere(Eigen::Vector3d(1, 0, 0), 0.2, "s");
+  Eigen::Isometry3d bad = pose({0, 0, 0});
+  bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(world.bodyDistance(bad).distance_m, -std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(world.bodyClear(bad, 0.0));
+  EXPECT_FALSE(world.bodyClear(pose({0, 0, 0}), std::numeric_limits<double>::quiet_NaN()));
+  ASSERT_EQ(world.bodyDistances(bad, 1.0).size(), 1u);
+  EXPECT_LT(world.sweptDistance(pose({0, 0, 0}), bad).distance_m, 0.0);
+  EXPECT_LT(world.sweptDistances(bad, pose({0, 0, 0}), 1.0).front().distance_m, 0.0);
+  EXPECT_THROW(world.addSphere(Eigen::Vector3d(0, 0, 0), -1.0, "neg"), std::invalid_argument);
+  EXPECT_THROW(world.setMaxHullRotation(0.0), std::invalid_argument);
+  Obstacle empty_mesh;
+  empty_mesh.type = Obstacle::Type::Mesh;
+  empty_mesh.name = "wreck";
+  try {
+    world.addObstacle(empty_mesh);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("obstacle 'wreck'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(CollisionWorld, AxisAlignedBoxMatchesAnalyticGapsAndOverlap) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.2, 1.2), usize(0.2, 1.2);

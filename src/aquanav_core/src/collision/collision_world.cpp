@@ -159,8 +159,21 @@ double CollisionWorld::Impl::pairDistanceValue(const QueryShape& q, const Obstac
     *p_obs = result.nearest_points[0];
     *p_body = result.nearest_points[1];
   } else {
-    fcl::distance(q.geometry.get(), q.T_map_shape, obs.geometry.get(), obs.T_map_obstacle,
-                  request, result);
+    try {
+      fcl::distance(q.geometry.get(), q.T_map_shape, obs.geometry.get(), obs.T_map_obstacle,
+                    request, result);
+    } catch (const std::exception&) {
+      // libccd's EPA can fail on degenerate contacts (FCL throws): fall back to the unsigned
+      // GJK distance when separated, else a boolean contact reported as kMeshContactDistance_m.
+      fcl::DistanceRequestd unsigned_request = request;
+      unsigned_request.enable_signed_distance = false;
+      result = fcl::DistanceResultd();
+      fcl::distance(q.geometry.get(), q.T_map_shape, obs.geometry.get(), obs.T_map_obstacle,
+                    unsigned_request, result);
+      if (result.min_distance <= detail::kMeshContactThreshold_m) {
+        result.min_distance = detail::kMeshContactDistance_m;
+      }
+    }
     *p_body = result.nearest_points[0];
     *p_obs = result.nearest_points[1];
   }
@@ -473,6 +486,16 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
 
 // ------------------------------------------------------------------------------ public API
 
+namespace {
+/// Result for a non-finite pose: reported as a collision (FCL's libccd asserts on NaN input).
+DistanceResult nonFiniteResult() {
+  DistanceResult r;
+  r.distance_m = -kInf;
+  r.obstacle_index = -1;
+  return r;
+}
+}  // namespace
+
 CollisionWorld::CollisionWorld(const Eigen::Vector3d& body_size_m)
     : impl_(std::make_unique<Impl>(body_size_m)) {}
 
@@ -573,6 +596,7 @@ const std::string& CollisionWorld::obstacleName(int index) const {
 const Eigen::Vector3d& CollisionWorld::bodySize() const { return impl_->body_size_m; }
 
 DistanceResult CollisionWorld::bodyDistance(const Eigen::Isometry3d& T_map_body) const {
+  if (!T_map_body.matrix().allFinite()) return nonFiniteResult();
   const QueryShape q = impl_->bodyQuery(T_map_body);
   DistanceResult r = impl_->nearest(q);
   if (r.obstacle_index >= 0) r.point_body_local = T_map_body.inverse() * r.point_body_map;
@@ -581,6 +605,7 @@ DistanceResult CollisionWorld::bodyDistance(const Eigen::Isometry3d& T_map_body)
 }
 
 bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clearance_m) const {
+  if (!T_map_body.matrix().allFinite() || std::isnan(clearance_m)) return false;
   const QueryShape q = impl_->bodyQuery(T_map_body);
   if (impl_->floor_index >= 0) {
     const fcl::Halfspaced& floor = *impl_->obstacles[impl_->floor_index]->floor;
@@ -643,6 +668,7 @@ bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clear
 
 std::vector<DistanceResult> CollisionWorld::bodyDistances(const Eigen::Isometry3d& T_map_body,
                                                           double query_radius_m) const {
+  if (!T_map_body.matrix().allFinite()) return {nonFiniteResult()};
   const QueryShape q = impl_->bodyQuery(T_map_body);
   std::vector<DistanceResult> out = impl_->within(q, query_radius_m);
   const Eigen::Isometry3d T_body_map = T_map_body.inverse();
@@ -655,6 +681,9 @@ std::vector<DistanceResult> CollisionWorld::bodyDistances(const Eigen::Isometry3
 
 DistanceResult CollisionWorld::sweptDistance(const Eigen::Isometry3d& T0_map_body,
                                              const Eigen::Isometry3d& T1_map_body) const {
+  if (!T0_map_body.matrix().allFinite() || !T1_map_body.matrix().allFinite()) {
+    return nonFiniteResult();
+  }
   std::vector<DistanceResult> r = impl_->swept(T0_map_body, T1_map_body, 0.0, true);
   if (r.empty()) {
     DistanceResult none;
@@ -667,6 +696,9 @@ DistanceResult CollisionWorld::sweptDistance(const Eigen::Isometry3d& T0_map_bod
 std::vector<DistanceResult> CollisionWorld::sweptDistances(const Eigen::Isometry3d& T0_map_body,
                                                            const Eigen::Isometry3d& T1_map_body,
                                                            double query_radius_m) const {
+  if (!T0_map_body.matrix().allFinite() || !T1_map_body.matrix().allFinite()) {
+    return {nonFiniteResult()};
+  }
   return impl_->swept(T0_map_body, T1_map_body, query_radius_m, false);
 }
 

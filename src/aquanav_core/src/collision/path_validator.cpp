@@ -105,8 +105,20 @@ struct PathValidator::Impl {
       const ValidatorObstacle& o = obstacles[i];
       if (aabbDistance(body_aabb, o.aabb_map) >= out.distance_m) continue;  // cannot be closer
       fcl::DistanceResultd result;
-      fcl::distance(body_box.get(), tf_body, o.geometry.get(), o.T_map_obstacle, request, result);
-      double d = result.min_distance;
+      double d = 0.0;
+      try {
+        fcl::distance(body_box.get(), tf_body, o.geometry.get(), o.T_map_obstacle, request, result);
+        d = result.min_distance;
+      } catch (const std::exception&) {
+        // EPA failure on a degenerate contact: unsigned GJK distance, contact = -1 cm.
+        fcl::DistanceRequestd unsigned_request = request;
+        unsigned_request.enable_signed_distance = false;
+        result = fcl::DistanceResultd();
+        fcl::distance(body_box.get(), tf_body, o.geometry.get(), o.T_map_obstacle,
+                      unsigned_request, result);
+        d = result.min_distance > detail::kMeshContactThreshold_m ? result.min_distance
+                                                                   : detail::kMeshContactDistance_m;
+      }
       if (o.is_mesh && d <= detail::kMeshContactThreshold_m) {
         // BVH distance is unsigned: estimate the penetration from contacts.
         fcl::CollisionRequestd creq(64, true);

@@ -9,6 +9,9 @@
  *
  * Thread safety: const methods may be called concurrently from several threads; mutating
  * methods (add*, clear*) must not run concurrently with anything else.
+ *
+ * Non-finite poses are reported as in collision (distance_m = -inf, obstacle_index = -1;
+ * bodyClear false) rather than passed to FCL, whose libccd code asserts on NaN.
  */
 #pragma once
 
