@@ -5,10 +5,11 @@
 # d_min = 0.6 m (PlannerConfig default); body bounding-sphere radius 0.40 m.
 #   * Two vertical pipes (r 0.1) at x = -3, y = +-1.75: 3.3 m between surfaces, 2.0 m needed in
 #     any attitude - the straight line passes between them with 1.65 - 0.225 = 1.4 m clearance.
-#   * A horizontal pipe (r 0.1) across the whole pool at x = 3, z = -3.0, on the start-goal line:
-#     0.9 m to the floor is less than the 1.33 m a level body needs, so the only way is over it
-#     (body centre z >= -2.235 level, >= -1.9 in any attitude; 2.9 m of water above the pipe).
-#   * Start and goal at z = -3 (0.94 m above the floor), 18 m apart.
+#   * A horizontal pipe (r 0.1) across the whole pool at x = 3, z = -3.0: 0.9 m to the floor is
+#     less than the 1.33 m a level body needs, so the only way is over it (body centre
+#     z >= -2.235 level, >= -1.9 in any attitude; 2.9 m of water above the pipe).
+#   * Start and goal at z = -2.6 (body 1.33 m above the floor), 18 m apart: the straight line
+#     passes 0.3 m above the pipe top, so it is blocked and the vehicle has to climb ~0.4 m.
 name: pool_a
 description: "Deep pool: between two vertical pipes, over a horizontal one (paper Fig. 5a)"
 surface_z: 0.0
@@ -18,8 +19,8 @@ bounds:
   max: [12.5, 7.5, 0.0]
 planner:
   d_min: 0.6
-start: {position: [-9.0, 0.0, -3.0], rpy_deg: [0, 0, 0]}
-goal:  {position: [9.0, 0.0, -3.0], rpy_deg: [0, 0, 0]}
+start: {position: [-9.0, 0.0, -2.6], rpy_deg: [0, 0, 0]}
+goal:  {position: [9.0, 0.0, -2.6], rpy_deg: [0, 0, 0]}
 obstacles:
   - {name: vertical_left,  type: cylinder, radius: 0.1, length: 4.4, position: [-3.0, 1.75, -2.0]}
   - {name: vertical_right, type: cylinder, radius: 0.1, length: 4.4, position: [-3.0, -1.75, -2.0]}

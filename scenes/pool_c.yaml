@@ -12,7 +12,8 @@
 #   * The pipes overlap in depth by 0.4 m (-2.2 vs -1.8), so no constant depth passes all three:
 #     the path must climb ~1 m between high_1 and low_2 and dive again before high_3
 #     (3.8 m horizontal clearance between consecutive pipes).
-#   * Start and goal at z = -3.0, 20 m apart.
+#   * Start and goal at z = -2.5, 20 m apart; the straight line clears the high pipes by 0.64 m
+#     but runs 0.3 m below the top of low_2.
 name: pool_c
 description: "Deep pool: under / over / under three horizontal pipes (paper Fig. 5c)"
 surface_z: 0.0
@@ -22,8 +23,8 @@ bounds:
   max: [12.5, 7.5, 0.0]
 planner:
   d_min: 0.6
-start: {position: [-10.0, 0.0, -3.0], rpy_deg: [0, 0, 0]}
-goal:  {position: [10.0, 0.0, -3.0], rpy_deg: [0, 0, 0]}
+start: {position: [-10.0, 0.0, -2.5], rpy_deg: [0, 0, 0]}
+goal:  {position: [10.0, 0.0, -2.5], rpy_deg: [0, 0, 0]}
 obstacles:
   # roll 90 deg: axis along map y, across the pool.
   - {name: high_1, type: cylinder, radius: 0.6, length: 15.4, position: [-5.0, 0.0, -1.2], rpy_deg: [90, 0, 0]}

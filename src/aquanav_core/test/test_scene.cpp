@@ -525,9 +525,10 @@ double distanceLowerBound(const Obstacle& ob, const Eigen::Vector3d& p_map) {
   return 0.0;
 }
 
+/// Every scene under scenes/, subdirectories (scenes/dynamic/) included.
 std::vector<std::string> bundledScenes() {
   std::vector<std::string> paths;
-  for (const auto& entry : std::filesystem::directory_iterator(AQUANAV_SCENES_DIR)) {
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(AQUANAV_SCENES_DIR)) {
     if (entry.path().extension() == ".yaml") paths.push_back(entry.path().string());
   }
   std::sort(paths.begin(), paths.end());
@@ -538,7 +539,7 @@ TEST(BundledScenes, AllExpectedScenesExist) {
   std::vector<std::string> names;
   for (const std::string& p : bundledScenes()) names.push_back(std::filesystem::path(p).stem());
   for (const char* expected : {"window", "cluttered", "pool_a", "pool_b", "pool_c", "pool_d",
-                               "pool_online_two_cylinders", "wreck"}) {
+                               "pool_online_two_cylinders", "wreck", "pool_diver"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
 }
@@ -570,6 +571,22 @@ TEST(BundledScenes, ParseAndQueryIsWellClear) {
             << ob.name << " too close to the query pose at line " << pose->line;
       }
     }
+  }
+}
+
+TEST(BundledScenes, DiverCrossesTheRoute) {
+  const Scene s = loadScene(std::string(AQUANAV_SCENES_DIR) + "/dynamic/pool_diver.yaml");
+  ASSERT_EQ(s.movers.size(), 1u);
+  const Mover& diver = s.movers[0];
+  // Somewhere along its loop the diver is on the start-goal line (y = 0) ...
+  double min_abs_y = 1e9;
+  for (double t = 0.0; t < 100.0; t += 0.5) {
+    min_abs_y = std::min(min_abs_y, std::abs(moverPositionAt(diver, t).y()));
+  }
+  EXPECT_LT(min_abs_y, 0.2);
+  // ... but not while waiting at its first waypoint, well clear of start and goal.
+  for (const QueryPose* pose : {&s.start, &s.goal}) {
+    EXPECT_GT((moverPositionAt(diver, 0.0) - pose->position_map).norm(), 3.0);
   }
 }
 
