@@ -106,7 +106,12 @@ target_compile_options(aquanav_bench PRIVATE ${AQUANAV_WARNINGS})
 target_include_directories(aquanav_bench SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(aquanav_bench aquanav_planning aquanav_mapping ${OMPL_LIBRARIES}
   nlohmann_json::nlohmann_json yaml-cpp)
-set_target_properties(aquanav_plan aquanav_bench PROPERTIES
+add_executable(aquanav_map_bench apps/map_bench_main.cpp)
+target_compile_options(aquanav_map_bench PRIVATE ${AQUANAV_WARNINGS})
+target_link_libraries(aquanav_map_bench aquanav_mapping aquanav_sim)
+target_compile_definitions(aquanav_map_bench PRIVATE
+  AQUANAV_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenes")
+set_target_properties(aquanav_plan aquanav_bench aquanav_map_bench PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------- tests: one gtest file per class
@@ -141,4 +146,4 @@ install(TARGETS aquanav_scene aquanav_collision aquanav_planning aquanav_mapping
                 aquanav_estimation aquanav_sim
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS aquanav_plan aquanav_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS aquanav_plan aquanav_bench aquanav_map_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -53,6 +53,18 @@ Obstacle cylinder(const std::string& name, double r, double len, const Eigen::Is
   return o;
 }
 
+/// 2 m blocks (the block indices of the tests below are for 2 m).
+ObservationHistoryConfig history2m() {
+  ObservationHistoryConfig c;
+  c.block_size_m = 2.0;
+  return c;
+}
+ConvexHullMapConfig hulls2m() {
+  ConvexHullMapConfig c;
+  c.block_size_m = 2.0;
+  return c;
+}
+
 /// Scans a scene with the simulated camera from the given body poses into history + hull map.
 /// Returns the (noise-free) hits, map frame.
 std::vector<Eigen::Vector3d> scan(const Scene& scene, const std::vector<Eigen::Isometry3d>& poses,
@@ -66,6 +78,7 @@ std::vector<Eigen::Vector3d> scan(const Scene& scene, const std::vector<Eigen::I
     map->update(*history, s.changed_blocks);
     for (const auto& p : f.points_camera) hits.push_back(T_map_camera * p);
   }
+  map->flush(*history);  // small deferred changes too: the map must match the history
   return hits;
 }
 
@@ -167,13 +180,13 @@ TEST(ConvexHullMap, ConcaveCornerIsSplitSoItsFreeSpaceStaysFree) {
   const std::vector<Eigen::Isometry3d> poses = {pose({0.9, 0.0, -0.9}, 0.6), pose({1.2, 0.2, -0.8}, 0.9)};
   const Eigen::Vector3d inside_corner(2.5, 1.3, -2.0);  // 0.45 m from each wall, open water
 
-  ConvexHullMapConfig split_cfg;
-  ObservationHistory h1;
+  const ConvexHullMapConfig split_cfg = hulls2m();  // the L lies within one 2 m block column
+  ObservationHistory h1(history2m());
   ConvexHullMap split(split_cfg);
   scan(scene, poses, &h1, &split);
-  ConvexHullMapConfig no_split_cfg;
+  ConvexHullMapConfig no_split_cfg = hulls2m();
   no_split_cfg.concavity_tolerance_m = 100.0;
-  ObservationHistory h2;
+  ObservationHistory h2(history2m());
   ConvexHullMap whole(no_split_cfg);
   scan(scene, poses, &h2, &whole);
 
@@ -189,8 +202,8 @@ TEST(ConvexHullMap, OnlyTouchedBlocksAreRebuilt) {
   scene.floor_z = -4.0;
   scene.obstacles.push_back(box("a", {0.6, 0.6, 1.0}, pose({3.0, 1.0, -2.5})));
   scene.obstacles.push_back(box("b", {0.6, 0.6, 1.0}, pose({3.0, -1.0, -2.5})));
-  ObservationHistory history;
-  ConvexHullMap map;
+  ObservationHistory history(history2m());
+  ConvexHullMap map(hulls2m());
   const std::vector<Eigen::Isometry3d> poses = {pose({0.5, 0.0, -1.5})};
   scan(scene, poses, &history, &map);
   const auto before = map.snapshot();
@@ -233,8 +246,54 @@ TEST(ConvexHullMap, OnlyTouchedBlocksAreRebuilt) {
   }
 }
 
+TEST(ConvexHullMap, SmallChangesAreDeferredForABoundedNumberOfUpdates) {
+  ConvexHullMapConfig cfg;  // 1 m blocks
+  cfg.rebuild_min_changed_voxels = 10;
+  cfg.rebuild_max_deferred_updates = 2;
+  ObservationHistory history;
+  ConvexHullMap map(cfg);
+  auto patch = [](double y0, double y1) {  // points on the plane x = 0.55 within block (0, 0, -1)
+    std::vector<Eigen::Vector3d> pts;
+    for (double y = y0; y < y1 - 1e-9; y += 0.1) {
+      for (double z = -0.95; z < -0.05; z += 0.1) pts.emplace_back(0.55, y, z);
+    }
+    return pts;
+  };
+  const Eigen::Vector3d origin(-1.5, 0.5, -0.5);
+  auto insert = [&](const std::vector<Eigen::Vector3d>& pts) {
+    return map.update(history, history.insert(pts, origin).changed_blocks);
+  };
+  HullMapUpdateStats s = insert(patch(0.05, 0.45));  // new block: immediate
+  EXPECT_EQ(s.blocks_rebuilt, 1u);
+  const std::uint64_t v1 = map.snapshot()->version;
+  auto grown = patch(0.05, 0.45);
+  grown.emplace_back(0.55, 0.55, -0.55);  // +3 voxels: a small change
+  grown.emplace_back(0.55, 0.55, -0.45);
+  grown.emplace_back(0.55, 0.55, -0.35);
+  s = insert(grown);
+  EXPECT_EQ(s.blocks_rebuilt, 0u);
+  EXPECT_EQ(s.blocks_deferred, 1u);
+  EXPECT_EQ(map.snapshot()->version, v1);
+  s = map.update(history, {});  // deferred once more
+  EXPECT_EQ(s.blocks_deferred, 1u);
+  s = map.update(history, {});  // limit reached: rebuilt
+  EXPECT_EQ(s.blocks_rebuilt, 1u);
+  EXPECT_EQ(map.snapshot()->version, v1 + 1);
+  // A large change (a second column of 9 voxels + more) is rebuilt at once.
+  s = insert(patch(0.05, 0.95));
+  EXPECT_EQ(s.blocks_rebuilt, 1u);
+  EXPECT_EQ(s.blocks_deferred, 0u);
+  // flush() rebuilds what is pending.
+  auto more = patch(0.05, 0.95);
+  more.emplace_back(0.45, 0.95, -0.95);
+  s = insert(more);
+  EXPECT_EQ(s.blocks_deferred, 1u);
+  EXPECT_EQ(map.flush(history).blocks_rebuilt, 1u);
+  EXPECT_EQ(map.flush(history).blocks_rebuilt, 0u);
+}
+
 TEST(ConvexHullMap, SnapshotsAreImmutableAndConsistentUnderAConcurrentWriter) {
-  ConvexHullMap map;
+  ConvexHullMap map(hulls2m());
   auto blob = [](const Eigen::Vector3d& c) {
     std::vector<Eigen::Vector3d> pts;
     for (int i = -3; i <= 3; ++i) {
@@ -306,8 +365,11 @@ TEST(ConvexHullMap, PolytopesFromPointsCoverACloud) {
   for (std::size_t i = 0; i + 1 < pts.size(); i += 7) {
     ASSERT_LE(pointDistance(world, pts[i]), 1e-3) << i;
   }
-  // The centre of the (convex) ball is inside too: one block's hull pieces are solid.
-  EXPECT_LT(pointDistance(world, Eigen::Vector3d(1.2, 1.2, -1.2)), 0.0);
+  // Nothing far outside the ball is covered (the hulls stay within ~a voxel of the surface).
+  for (const Eigen::Vector3d& d : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, -1, 0),
+                                   Eigen::Vector3d(0.6, 0.6, 0.5).normalized()}) {
+    EXPECT_GT(pointDistance(world, Eigen::Vector3d(1.0, 1.0, -1.0) + 1.1 * d), 0.1);
+  }
   // A few points: the small-cluster fast path gives one grown box.
   const auto tiny = polytopesFromPoints({{0.33, 0.33, -0.33}, {0.41, 0.36, -0.35}}, cfg);
   ASSERT_EQ(tiny.size(), 1u);

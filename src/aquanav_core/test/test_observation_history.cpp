@@ -131,7 +131,9 @@ TEST(ObservationHistory, HitsBeyondMaxRangeOnlyClearFreeSpace) {
 }
 
 TEST(ObservationHistory, ReportsExactlyTheBlocksWhoseOccupiedVoxelsChanged) {
-  ObservationHistory map;  // 2 m blocks
+  ObservationHistoryConfig cfg;
+  cfg.block_size_m = 2.0;
+  ObservationHistory map(cfg);
   // A wall crossing four blocks (y and z boundaries at 0 and -2).
   const auto pts = wall(3.0, -1.0, 1.0, -3.0, -1.0, 0.05);
   const InsertStats first = map.insert(pts, kOrigin);

@@ -68,8 +68,8 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toCloud(const std::vector<Eigen::Vector3d>& 
   return cloud;
 }
 
-/// Convex hull by qhull through pcl::ConvexHull, dimension 2 or 3. Returns false if qhull fails.
-/// With facets != nullptr, also the hull's triangles (indices into vertices; 2D: the polygon fanned).
+/// Convex hull by qhull through pcl::ConvexHull (dimension 3; 2 would fan the polygon). Returns
+/// false if qhull fails. With facets != nullptr, also the hull's triangles (indices into vertices).
 bool qhull(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud, int dimension,
            std::vector<Eigen::Vector3d>* vertices, std::vector<Eigen::Vector3i>* facets) {
   pcl::ConvexHull<pcl::PointXYZ> hull;
@@ -229,10 +229,25 @@ class BlockDecomposer {
       emitGrown({pts[lo], pts[hi]});
       return;
     }
-    // Planar patch (2D hull, fanned into triangles) or solid (3D hull).
-    const int dim = sd[0] < flat ? 2 : 3;
+    // Solid: 3D hull. Planar patch: 3D hull of the patch offset by +-1 mm along its normal (a
+    // thin prism; qhull's and PCL's 2D paths fail on exactly planar, axis-aligned voxel sets).
     std::vector<Eigen::Vector3i> facets;
-    if (!qhull(toCloud(pts, idx), dim, &vertices, &facets) || facets.empty()) {
+    bool ok = false;
+    if (sd[0] < flat) {
+      const Eigen::Vector3d normal = eig.eigenvectors().col(0) * 1e-3;
+      std::vector<Eigen::Vector3d> prism;
+      prism.reserve(2 * idx.size());
+      for (int i : idx) {
+        prism.push_back(pts[i] + normal);
+        prism.push_back(pts[i] - normal);
+      }
+      std::vector<int> all(prism.size());
+      std::iota(all.begin(), all.end(), 0);
+      ok = qhull(toCloud(prism, all), 3, &vertices, &facets);
+    } else {
+      ok = qhull(toCloud(pts, idx), 3, &vertices, &facets);
+    }
+    if (!ok || facets.empty()) {
       emitBox(idx);
       return;
     }
@@ -362,6 +377,8 @@ void validate(const ConvexHullMapConfig& c) {
   require(std::isfinite(c.concavity_tolerance_m) && c.concavity_tolerance_m > 0.0,
           "concavity_tolerance_m", "must be > 0");
   require(c.max_split_depth >= 0 && c.max_split_depth <= 20, "max_split_depth", "must be in [0, 20]");
+  require(c.rebuild_min_changed_voxels >= 1, "rebuild_min_changed_voxels", "must be >= 1");
+  require(c.rebuild_max_deferred_updates >= 0, "rebuild_max_deferred_updates", "must be >= 0");
 }
 
 }  // namespace
@@ -376,15 +393,68 @@ struct ConvexHullMap::Impl {
   mutable std::mutex snapshot_mutex;
   std::shared_ptr<const MapSnapshot> published = std::make_shared<const MapSnapshot>();
 
+  /// Per block: the sorted voxel centres its polytopes were built from (deferral test) and the
+  /// number of update() calls it has been deferred for. Guarded by update_mutex.
+  struct BlockState {
+    std::vector<Eigen::Vector3d> built_from;
+    int deferred = 0;
+  };
+  std::map<BlockIndex, BlockState> states;
+
+  static bool lexLess(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  }
+
+  /// |A xor B| for sorted sets, stopping once `limit` is reached.
+  static std::size_t symmetricDifference(const std::vector<Eigen::Vector3d>& a,
+                                         const std::vector<Eigen::Vector3d>& b, std::size_t limit) {
+    std::size_t i = 0, j = 0, n = 0;
+    while ((i < a.size() || j < b.size()) && n < limit) {
+      if (j == b.size() || (i < a.size() && lexLess(a[i], b[j]))) {
+        ++i;
+        ++n;
+      } else if (i == a.size() || lexLess(b[j], a[i])) {
+        ++j;
+        ++n;
+      } else {
+        ++i;
+        ++j;
+      }
+    }
+    return n;
+  }
+
   /// Rebuilds blocks (caller holds update_mutex) and publishes. `points_of(block)` gives points.
+  /// With `defer`, small changes of existing blocks wait (see the config).
   template <class PointsOf>
-  HullMapUpdateStats rebuild(const std::vector<BlockIndex>& which, PointsOf&& points_of) {
+  HullMapUpdateStats rebuild(const std::vector<BlockIndex>& which, PointsOf&& points_of, bool defer) {
     const auto t0 = Clock::now();
     HullMapUpdateStats stats;
     BlockDecomposer decomposer(config);
     bool changed = false;
-    for (const BlockIndex& b : which) {
-      const std::vector<Eigen::Vector3d> pts = points_of(b);
+    std::set<BlockIndex> todo(which.begin(), which.end());
+    if (defer) {
+      for (const auto& kv : states) {
+        if (kv.second.deferred > 0) todo.insert(kv.first);
+      }
+    }
+    for (const BlockIndex& b : todo) {
+      std::vector<Eigen::Vector3d> pts = points_of(b);
+      std::sort(pts.begin(), pts.end(), lexLess);
+      auto st = states.find(b);
+      if (defer && st != states.end() && !pts.empty()) {
+        const std::size_t limit = static_cast<std::size_t>(config.rebuild_min_changed_voxels);
+        const std::size_t diff = symmetricDifference(pts, st->second.built_from, limit);
+        if (diff == 0) {
+          st->second.deferred = 0;
+          continue;
+        }
+        if (diff < limit && st->second.deferred < config.rebuild_max_deferred_updates) {
+          ++st->second.deferred;
+          ++stats.blocks_deferred;
+          continue;
+        }
+      }
       ++stats.blocks_rebuilt;
       stats.points += pts.size();
       auto it = blocks.find(b);
@@ -393,6 +463,7 @@ struct ConvexHullMap::Impl {
           blocks.erase(it);
           changed = true;
         }
+        if (st != states.end()) states.erase(st);
         ++stats.blocks_removed;
         continue;
       }
@@ -403,6 +474,9 @@ struct ConvexHullMap::Impl {
       stats.decomposition_ms += r.decomposition_ms;
       stats.polytopes_built += r.polytopes.size();
       blocks[b] = std::make_shared<const std::vector<ConvexPolytope>>(std::move(r.polytopes));
+      BlockState& state = states[b];
+      state.built_from = std::move(pts);
+      state.deferred = 0;
       changed = true;
     }
     total_rebuilt += stats.blocks_rebuilt;
@@ -453,7 +527,18 @@ HullMapUpdateStats ConvexHullMap::update(const ObservationHistory& history,
   const std::set<BlockIndex> unique(blocks.begin(), blocks.end());
   std::lock_guard<std::mutex> lock(impl_->update_mutex);
   return impl_->rebuild(std::vector<BlockIndex>(unique.begin(), unique.end()),
-                        [&](const BlockIndex& b) { return history.occupiedVoxelsInBlock(b); });
+                        [&](const BlockIndex& b) { return history.occupiedVoxelsInBlock(b); },
+                        /*defer=*/true);
+}
+
+HullMapUpdateStats ConvexHullMap::flush(const ObservationHistory& history) {
+  std::lock_guard<std::mutex> lock(impl_->update_mutex);
+  std::vector<BlockIndex> pending;
+  for (const auto& kv : impl_->states) {
+    if (kv.second.deferred > 0) pending.push_back(kv.first);
+  }
+  return impl_->rebuild(pending, [&](const BlockIndex& b) { return history.occupiedVoxelsInBlock(b); },
+                        /*defer=*/false);
 }
 
 HullMapUpdateStats ConvexHullMap::updateBlocks(
@@ -467,7 +552,7 @@ HullMapUpdateStats ConvexHullMap::updateBlocks(
       if (p.allFinite()) pts.push_back(p);
     }
     return pts;
-  });
+  }, /*defer=*/false);
 }
 
 std::shared_ptr<const MapSnapshot> ConvexHullMap::snapshot() const { return impl_->snapshotCopy(); }

@@ -51,12 +51,14 @@
 
 namespace aquanav {
 
-/// Parameters of the convex-hull map. Defaults for 0.1 m voxels and 2 m blocks.
+/// Parameters of the convex-hull map. Defaults for 0.1 m voxels and 1 m blocks.
 struct ConvexHullMapConfig {
   /// Spacing of the input points: the observation history's voxel size [m].
   double resolution_m = 0.1;
-  /// Edge of the cubic blocks; must equal the observation history's block_size_m [m].
-  double block_size_m = 2.0;
+  /// Edge of the cubic blocks; must equal the observation history's block_size_m [m]. Rebuild
+  /// cost grows with the points per block: 1 m halves the steady-state update time of 2 m
+  /// blocks at 0.1 m voxels (aquanav_map_bench), at the price of ~50 % more polytopes.
+  double block_size_m = 1.0;
   /// Each hull is grown by this times resolution_m in every axis direction (0.5: the voxels'
   /// own extent) [-].
   double inflation_factor = 0.5;
@@ -84,6 +86,14 @@ struct ConvexHullMapConfig {
   double concavity_tolerance_m = 0.2;
   /// Maximum recursion depth of the splitting (at most 2^depth pieces per component) [-].
   int max_split_depth = 4;
+  /// update(): a block whose occupied voxels differ from those its polytopes were built from by
+  /// fewer than this many voxels (symmetric difference) is not rebuilt yet - the flicker of
+  /// single voxels seen at grazing angles would otherwise rebuild most blocks in view every
+  /// frame. 1 = rebuild on every change [-]. New blocks and emptied blocks are always immediate.
+  int rebuild_min_changed_voxels = 10;
+  /// update(): a deferred block is rebuilt anyway after this many further update() calls
+  /// (bounds the latency of small changes: 5 = 1 s at 5 Hz) [-].
+  int rebuild_max_deferred_updates = 5;
 };
 
 /// An immutable view of the map: every polytope, by block, with the map version.
@@ -99,6 +109,7 @@ struct MapSnapshot {
 /// What one update did.
 struct HullMapUpdateStats {
   std::size_t blocks_rebuilt = 0;   ///< blocks whose polytopes were recomputed [-]
+  std::size_t blocks_deferred = 0;  ///< changed blocks left for a later update (small change) [-]
   std::size_t blocks_removed = 0;   ///< rebuilt blocks that became empty [-]
   std::size_t points = 0;           ///< occupied voxel centres processed [-]
   std::size_t triangles = 0;        ///< triangles of the reconstructed surfaces [-]
@@ -120,14 +131,20 @@ class ConvexHullMap {
   ConvexHullMap& operator=(const ConvexHullMap&) = delete;
 
   /**
-   * @brief Rebuilds the given blocks from the history's occupied voxels and publishes a new
-   * snapshot (when anything changed). Typical use: update(history, history.insert(...).changed_blocks).
+   * @brief Rebuilds the given blocks (and earlier deferred ones) from the history's occupied
+   * voxels and publishes a new snapshot when anything changed; small changes of existing blocks
+   * are deferred (rebuild_min_changed_voxels, rebuild_max_deferred_updates).
+   * Typical use: update(history, history.insert(...).changed_blocks).
    * @throws std::invalid_argument if the history's resolution / block size differ from the config.
    */
   HullMapUpdateStats update(const ObservationHistory& history, const std::vector<BlockIndex>& blocks);
 
+  /// Rebuilds every deferred block now (e.g. before a final plan, or in tests that need the map
+  /// to match the history exactly) and publishes.
+  HullMapUpdateStats flush(const ObservationHistory& history);
+
   /// Rebuilds blocks from explicit points (map frame [m]; each block gets the given points,
-  /// which should lie inside it). An empty point list removes the block.
+  /// which should lie inside it), never deferred. An empty point list removes the block.
   HullMapUpdateStats updateBlocks(const std::map<BlockIndex, std::vector<Eigen::Vector3d>>& block_points);
 
   /// The latest published snapshot (never null). Thread-safe; the snapshot never changes.

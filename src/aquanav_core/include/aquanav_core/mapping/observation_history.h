@@ -37,8 +37,9 @@ struct ObservationHistoryConfig {
   /// Hits farther than this from the sensor are not inserted; their rays clear free space up to
   /// this range only [m].
   double max_range_m = 6.0;
-  /// Edge length of the cubic blocks of change detection; a multiple of resolution_m [m].
-  double block_size_m = 2.0;
+  /// Edge length of the cubic blocks of change detection; a multiple of resolution_m [m]
+  /// (the ConvexHullMap's block; see ConvexHullMapConfig::block_size_m).
+  double block_size_m = 1.0;
   /// Occupancy probability of a hit / a miss (octomap's sensor model) [-].
   double prob_hit = 0.7;
   double prob_miss = 0.4;

@@ -1,0 +1,265 @@
+/**
+ * @file map_bench_main.cpp
+ * @brief aquanav_map_bench: cost of the online map (ObservationHistory + ConvexHullMap) per
+ * camera cloud.
+ *
+ *  1. Update time per 100 x 75 camera cloud against the number of points accumulated in the map
+ *     (1k, 10k, 100k, 1M): the map is pre-filled with clouds from random poses in the scene, then
+ *     the next clouds are timed (median over --samples).
+ *  2. Steady state: the camera at 5 Hz along a swim through the scene (0.5 m/s along a
+ *     collision-free polyline through scenes/cluttered.yaml), median and p90 of the octomap
+ *     insertion, the hull rebuild and their sum - dense camera and sparse features mode.
+ *
+ * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size] [--samples N]
+ *                          [--resolution M] [--block M]
+ * Output: tables on stdout. Exit status 2 on bad input (one-line cause on stderr).
+ */
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "aquanav_core/mapping/convex_hull_map.h"
+#include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_core/scene/scene.h"
+#include "aquanav_core/sim/camera_model.h"
+
+#ifndef AQUANAV_SCENES_DIR
+#define AQUANAV_SCENES_DIR "scenes"
+#endif
+
+namespace {
+
+using namespace aquanav;
+
+struct Options {
+  std::string scene = std::string(AQUANAV_SCENES_DIR) + "/cluttered.yaml";
+  bool quick = false;
+  int samples = 15;
+  double resolution_m = 0.1;
+  double block_m = 2.0;
+  std::string only;  ///< "", "swim" or "size"
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+}
+
+Eigen::Isometry3d bodyPose(const Eigen::Vector3d& p, double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = p;
+  return T;
+}
+
+struct Mapper {
+  ObservationHistory history;
+  ConvexHullMap hulls;
+  Mapper(const ObservationHistoryConfig& h, const ConvexHullMapConfig& c) : history(h), hulls(c) {}
+};
+
+/// One camera frame into the map; returns {octomap ms, hull ms, blocks rebuilt}.
+struct StepTimes {
+  double octomap_ms = 0, hull_ms = 0, reconstruction_ms = 0, decomposition_ms = 0;
+  std::size_t blocks = 0, points = 0;
+};
+StepTimes step(Mapper& m, const CameraFrame& f, const Eigen::Isometry3d& T_map_body) {
+  StepTimes t;
+  const Eigen::Isometry3d T_map_camera = T_map_body * f.T_body_camera;
+  const InsertStats ins = m.history.insert(f.points_camera, T_map_camera, f.no_return_camera);
+  const HullMapUpdateStats up = m.hulls.update(m.history, ins.changed_blocks);
+  t.octomap_ms = ins.time_ms;
+  t.hull_ms = up.time_ms;
+  t.reconstruction_ms = up.reconstruction_ms;
+  t.decomposition_ms = up.decomposition_ms;
+  t.blocks = up.blocks_rebuilt;
+  t.points = f.points_camera.size();
+  return t;
+}
+
+Eigen::Isometry3d randomPose(const Scene& scene, std::mt19937_64& rng) {
+  const Eigen::Vector3d lo = scene.bounds.min(), hi = scene.bounds.max();
+  std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y());
+  std::uniform_real_distribution<double> uz(lo.z() + 0.2 * (hi.z() - lo.z()), hi.z() - 0.5);
+  std::uniform_real_distribution<double> yaw(-3.14159, 3.14159);
+  return bodyPose(Eigen::Vector3d(ux(rng), uy(rng), uz(rng)), yaw(rng));
+}
+
+void sizeTable(const Scene& scene, const Options& opt, const ObservationHistoryConfig& hc,
+               const ConvexHullMapConfig& cc) {
+  std::vector<std::size_t> sizes = {1000, 10000, 100000, 1000000};
+  if (opt.quick) sizes.pop_back();
+  std::printf("\n1) Map update per 100x75 camera cloud vs points accumulated (%s, res %.2f m, "
+              "blocks %.1f m, median of %d clouds)\n",
+              scene.name.c_str(), hc.resolution_m, hc.block_size_m, opt.samples);
+  std::printf("%10s %10s %9s %8s %9s | %11s %9s %9s %8s | %10s\n", "points", "occ.voxels", "nodes",
+              "mem MB", "polytopes", "octomap ms", "hull ms", "total ms", "blocks", "fill+build s");
+  CameraModel camera(scene);
+  for (std::size_t target : sizes) {
+    Mapper m(hc, cc);
+    std::mt19937_64 rng(42);
+    std::size_t accumulated = 0;
+    std::vector<BlockIndex> dirty;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (accumulated < target) {
+      const Eigen::Isometry3d T = randomPose(scene, rng);
+      CameraFrame f = camera.capture(T);
+      if (f.points_camera.empty()) continue;
+      const std::size_t keep = std::min(f.points_camera.size(), target - accumulated);
+      f.points_camera.resize(keep);
+      const InsertStats ins = m.history.insert(f.points_camera, T * f.T_body_camera, f.no_return_camera);
+      dirty.insert(dirty.end(), ins.changed_blocks.begin(), ins.changed_blocks.end());
+      accumulated += keep;
+    }
+    m.hulls.update(m.history, dirty);  // build the hull map of the pre-filled history once
+    const double fill_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::vector<double> oct, hull, total, blocks;
+    while (static_cast<int>(oct.size()) < opt.samples) {
+      const Eigen::Isometry3d T = randomPose(scene, rng);
+      const CameraFrame f = camera.capture(T);
+      if (f.points_camera.size() < 500) continue;  // time real clouds, not views of open water
+      const StepTimes s = step(m, f, T);
+      oct.push_back(s.octomap_ms);
+      hull.push_back(s.hull_ms);
+      total.push_back(s.octomap_ms + s.hull_ms);
+      blocks.push_back(static_cast<double>(s.blocks));
+    }
+    std::printf("%10zu %10zu %9zu %8.1f %9zu | %11.1f %9.1f %9.1f %8.0f | %10.1f\n", target,
+                m.history.numOccupiedVoxels(), m.history.numNodes(), m.history.memoryBytes() / 1e6,
+                m.hulls.snapshot()->polytopes.size(), percentile(oct, 0.5), percentile(hull, 0.5),
+                percentile(total, 0.5), percentile(blocks, 0.5), fill_s);
+  }
+}
+
+/// Collision-free swim through cluttered.yaml (the straight start-goal line crosses pillar_1 and
+/// the X braces); other scenes: the straight line from start to goal.
+std::vector<Eigen::Vector3d> swimPolyline(const Scene& scene) {
+  if (scene.name == "cluttered") {
+    return {{0.0, 0.0, -4.0},  {3.0, -1.3, -4.0}, {5.0, -1.3, -4.0}, {7.5, 0.0, -4.0},
+            {10.0, 0.0, -2.5}, {12.0, 0.0, -2.5}, {14.0, 0.0, -4.0}, {16.0, -3.0, -4.0},
+            {18.0, -3.0, -4.0}, {20.0, 0.0, -2.5}, {22.0, 0.0, -2.5}, {24.0, 0.0, -4.0}};
+  }
+  return {scene.start.position_map, scene.goal.position_map};
+}
+
+void swimTable(const Scene& scene, const Options& opt, const ObservationHistoryConfig& hc,
+               const ConvexHullMapConfig& cc) {
+  const double speed_mps = 0.5, rate_hz = 5.0;
+  const std::vector<Eigen::Vector3d> line = swimPolyline(scene);
+  std::vector<Eigen::Isometry3d> poses;
+  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+    const Eigen::Vector3d d = line[k + 1] - line[k];
+    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / (speed_mps / rate_hz))));
+    const double yaw = std::atan2(d.y(), d.x());
+    for (int i = 0; i < n; ++i) poses.push_back(bodyPose(line[k] + d * (static_cast<double>(i) / n), yaw));
+  }
+  if (opt.quick) poses.resize(std::min<std::size_t>(poses.size(), 80));
+  std::printf("\n2) Steady state: camera at %.0f Hz, %.1f m/s along a swim through %s (%zu frames)\n",
+              rate_hz, speed_mps, scene.name.c_str(), poses.size());
+  std::printf("%-9s %7s | %13s | %13s | %13s | %7s %7s | %9s %9s | %s\n", "camera", "pts/frm",
+              "octomap ms", "hull ms", "total ms", "blocks", "blk max", "polytopes", "capture ms",
+              "hull = gp3 + decomposition (medians)");
+  std::printf("%-9s %7s | %6s %6s | %6s %6s | %6s %6s | %7s %7s | %9s %9s |\n", "", "", "median",
+              "p90", "median", "p90", "median", "p90", "median", "", "final", "median");
+  for (bool features : {false, true}) {
+    CameraModelConfig camcfg;
+    camcfg.features_only = features;
+    CameraModel camera(scene, camcfg);
+    Mapper m(hc, cc);
+    std::vector<double> oct, hull, total, blocks, capture, pts, rec, dec;
+    double blocks_max = 0;
+    for (const Eigen::Isometry3d& T : poses) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const CameraFrame f = camera.capture(T);
+      capture.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      const StepTimes s = step(m, f, T);
+      oct.push_back(s.octomap_ms);
+      hull.push_back(s.hull_ms);
+      total.push_back(s.octomap_ms + s.hull_ms);
+      blocks.push_back(static_cast<double>(s.blocks));
+      blocks_max = std::max(blocks_max, static_cast<double>(s.blocks));
+      pts.push_back(static_cast<double>(s.points));
+      rec.push_back(s.reconstruction_ms);
+      dec.push_back(s.decomposition_ms);
+    }
+    std::printf("%-9s %7.0f | %6.1f %6.1f | %6.1f %6.1f | %6.1f %6.1f | %7.0f %7.0f | %9zu %9.2f | %.1f + %.1f\n",
+                features ? "features" : "dense", percentile(pts, 0.5), percentile(oct, 0.5),
+                percentile(oct, 0.9), percentile(hull, 0.5), percentile(hull, 0.9),
+                percentile(total, 0.5), percentile(total, 0.9), percentile(blocks, 0.5), blocks_max,
+                m.hulls.snapshot()->polytopes.size(), percentile(capture, 0.5), percentile(rec, 0.5),
+                percentile(dec, 0.5));
+  }
+}
+
+int usage(const char* why) {
+  std::fprintf(stderr, "aquanav_map_bench: %s\nusage: aquanav_map_bench [--scene FILE] [--quick] "
+                       "[--only swim|size] [--samples N] [--resolution M] [--block M]\n", why);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) -> const char* {
+      if (i + 1 >= argc) return nullptr;
+      (void)name;
+      return argv[++i];
+    };
+    if (a == "--quick") {
+      opt.quick = true;
+    } else if (a == "--only") {
+      const char* v = value("--only");
+      if (!v || (std::string(v) != "swim" && std::string(v) != "size")) return usage("--only needs swim or size");
+      opt.only = v;
+    } else if (a == "--scene") {
+      const char* v = value("--scene");
+      if (!v) return usage("--scene needs a file");
+      opt.scene = v;
+    } else if (a == "--samples" || a == "--resolution" || a == "--block") {
+      const char* v = value(a.c_str());
+      char* end = nullptr;
+      const double x = v ? std::strtod(v, &end) : 0.0;
+      if (!v || end == v || *end != '\0' || !(x > 0.0) || !std::isfinite(x)) {
+        return usage((a + ": needs a positive number").c_str());
+      }
+      if (a == "--samples") opt.samples = std::max(1, static_cast<int>(x));
+      if (a == "--resolution") opt.resolution_m = x;
+      if (a == "--block") opt.block_m = x;
+    } else {
+      return usage(("unknown option '" + a + "'").c_str());
+    }
+  }
+  try {
+    const Scene scene = loadScene(opt.scene);
+    ObservationHistoryConfig hc;
+    hc.resolution_m = opt.resolution_m;
+    hc.block_size_m = opt.block_m;
+    ConvexHullMapConfig cc;
+    cc.resolution_m = opt.resolution_m;
+    cc.block_size_m = opt.block_m;
+    ObservationHistory check(hc);  // validates the config before any work
+    ConvexHullMap check2(cc);
+    std::printf("aquanav_map_bench: scene %s (%zu obstacles), camera 100x75 rays, 120x90 deg, "
+                "tilt 40 deg, range 6 m\n", opt.scene.c_str(), scene.obstacles.size());
+    if (opt.only != "size") swimTable(scene, opt, hc, cc);
+    if (opt.only != "swim") sizeTable(scene, opt, hc, cc);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "aquanav_map_bench: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
