@@ -111,7 +111,10 @@ target_compile_options(aquanav_map_bench PRIVATE ${AQUANAV_WARNINGS})
 target_link_libraries(aquanav_map_bench aquanav_mapping aquanav_sim)
 target_compile_definitions(aquanav_map_bench PRIVATE
   AQUANAV_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenes")
-set_target_properties(aquanav_plan aquanav_bench aquanav_map_bench PROPERTIES
+add_executable(aquanav_optimizer_growth apps/optimizer_growth_main.cpp)
+target_compile_options(aquanav_optimizer_growth PRIVATE ${AQUANAV_WARNINGS})
+target_link_libraries(aquanav_optimizer_growth aquanav_planning)
+set_target_properties(aquanav_plan aquanav_bench aquanav_map_bench aquanav_optimizer_growth PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------- tests: one gtest file per class
@@ -128,6 +131,7 @@ if(CATKIN_ENABLE_TESTING)
   aquanav_gtest(test_path_validator aquanav_collision)
   aquanav_gtest(test_ompl_planners aquanav_planning)
   aquanav_gtest(test_trajectory_optimizer aquanav_planning)
+  aquanav_gtest(test_corrector aquanav_planning)
   aquanav_gtest(test_every_planner aquanav_planning)
   aquanav_gtest(test_bench_log aquanav_planning)
   add_dependencies(test_bench_log aquanav_bench)

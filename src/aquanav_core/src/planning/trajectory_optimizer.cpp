@@ -4,9 +4,13 @@
 // inner loop of trust-region trials judged by the ratio of true to model merit improvement.
 #include "aquanav_core/planning/trajectory_optimizer.h"
 
-#include <proxsuite/proxqp/dense/dense.hpp>
+#include <proxsuite/proxqp/sparse/sparse.hpp>
+
+#include <Eigen/SparseCore>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -18,8 +22,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-/// Upper bound used for "unbounded" slack variables in the QP box.
-constexpr double kBigBound = 1e9;
 
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -176,11 +178,12 @@ class SqpSolver {
   Clock::time_point t0_ = Clock::now();
   int distance_queries_ = 0;
   int qp_solves_ = 0;
-  // ProxQP workspace, reused (warm-started) while the padded dimensions do not change.
-  std::unique_ptr<proxsuite::proxqp::dense::QP<double>> qp_;
-  int qp_hinge_capacity_ = -1;
-  Eigen::MatrixXd qp_H_, qp_C_;
-  Eigen::VectorXd qp_g_, qp_l_, qp_u_, qp_lbox_, qp_ubox_;
+  double distance_ms_ = 0.0;
+  double qp_ms_ = 0.0;
+  // ProxQP (sparse backend) problem of the current linearisation, warm-started across
+  // trust-region trials.
+  std::unique_ptr<proxsuite::proxqp::sparse::QP<double, int>> qp_;
+  std::vector<int> active_hinges_;  ///< model hinges present in the QP
 };
 
 std::vector<Eigen::Isometry3d> SqpSolver::initialTrajectory() const {
@@ -227,7 +230,10 @@ Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj) {
     if (p_.swept_distances) {
       ++distance_queries_;
       auto& out = ev.segment_distances[k];
-      for (const auto& d : p_.swept_distances(traj[k], traj[k + 1], query_radius_m)) {
+      const auto tq = Clock::now();
+      const std::vector<DistanceResult> found = p_.swept_distances(traj[k], traj[k + 1], query_radius_m);
+      distance_ms_ += msSince(tq);
+      for (const auto& d : found) {
         if (!std::isfinite(d.distance_m) || !d.normal_map.allFinite() || d.obstacle_index < 0)
           continue;
         if (d.distance_m >= query_radius_m) continue;
@@ -365,82 +371,113 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
                         bool model_changed, double box_m, double box_rad, Eigen::VectorXd* dz) {
   namespace pq = proxsuite::proxqp;
   const int nv = layout_.num_vars;
-  const int nh = static_cast<int>(model.hinges.size());
-  // Hinges are padded up to a capacity so that the QP keeps its dimensions (and ProxQP can be
-  // warm-started) while the active (segment, obstacle) set changes; unused slots are inert.
-  bool reinit = false;
-  if (!qp_ || nh > qp_hinge_capacity_) {
-    qp_hinge_capacity_ = std::max(nh + 8, static_cast<int>(1.5 * nh));
-    reinit = true;
-  }
-  const int cap = qp_hinge_capacity_;
-  const int dim = nv + cap;
-  if (reinit || model_changed) {
-    qp_H_ = Eigen::MatrixXd::Zero(dim, dim);
-    qp_H_.topLeftCorner(nv, nv) = model.H;
-    qp_g_ = Eigen::VectorXd::Zero(dim);
-    qp_g_.head(nv) = model.g;
-    qp_C_ = Eigen::MatrixXd::Zero(cap, dim);
-    qp_l_ = Eigen::VectorXd::Constant(cap, -kBigBound);
-    qp_u_ = Eigen::VectorXd::Constant(cap, 1.0);
-    for (int i = 0; i < nh; ++i) {
-      const Hinge& h = model.hinges[i];
-      // a + c^T dz <= s  <=>  c^T dz - s <= -a
-      for (const auto& [j, cj] : h.coeffs) qp_C_(i, j) += cj;
-      qp_C_(i, nv + i) = -1.0;
-      qp_u_[i] = -h.a;
-      qp_g_[nv + i] = h.weight;
-    }
-  }
-  qp_lbox_ = Eigen::VectorXd::Zero(dim);
-  qp_ubox_ = Eigen::VectorXd::Zero(dim);
+
+  // Trust box intersected with the bounds (positions), +-box_rad (rotations).
+  Eigen::VectorXd lbox_x = Eigen::VectorXd::Zero(nv), ubox_x = Eigen::VectorXd::Zero(nv);
   const int n = static_cast<int>(traj.size());
   for (int k = 0; k < n; ++k) {
     if (layout_.pos[k] >= 0) {
       const Eigen::Vector3d x = traj[k].translation();
       for (int i = 0; i < 3; ++i) {
-        const double lo = std::max(-box_m, lower_[i] - x[i]);
-        const double hi = std::min(box_m, upper_[i] - x[i]);
-        // x is inside the bounds (clamped), so lo <= 0 <= hi up to rounding: keep dz = 0 feasible.
-        qp_lbox_[layout_.pos[k] + i] = std::min(lo, 0.0);
-        qp_ubox_[layout_.pos[k] + i] = std::max(hi, 0.0);
+        // x is inside the bounds (clamped), so lo <= 0 <= hi up to rounding: dz = 0 feasible.
+        lbox_x[layout_.pos[k] + i] = std::min(std::max(-box_m, lower_[i] - x[i]), 0.0);
+        ubox_x[layout_.pos[k] + i] = std::max(std::min(box_m, upper_[i] - x[i]), 0.0);
       }
     }
     if (layout_.rot[k] >= 0) {
-      qp_lbox_.segment<3>(layout_.rot[k]).setConstant(-box_rad);
-      qp_ubox_.segment<3>(layout_.rot[k]).setConstant(box_rad);
+      lbox_x.segment<3>(layout_.rot[k]).setConstant(-box_rad);
+      ubox_x.segment<3>(layout_.rot[k]).setConstant(box_rad);
     }
   }
-  for (int i = 0; i < nh; ++i) qp_ubox_[nv + i] = kBigBound;  // used slacks s in [0, big]
+  // Within the trust box a hinge's argument is at most a + reach, reach = sum |c_j| |box_j|.
+  auto reachOf = [&](const Hinge& h) {
+    double reach = 0.0;
+    for (const auto& [j, cj] : h.coeffs) reach += std::abs(cj) * std::max(-lbox_x[j], ubox_x[j]);
+    return reach;
+  };
+  if (model_changed || !qp_) {
+    // Hinges that cannot become positive inside the box are exactly zero there: leave them out
+    // (most depth / surface hinges and distant obstacles), which keeps the QP small. The box only
+    // shrinks until the next linearisation, so the set stays valid for the re-solves.
+    active_hinges_.clear();
+    for (int i = 0; i < static_cast<int>(model.hinges.size()); ++i) {
+      if (model.hinges[i].a + reachOf(model.hinges[i]) > 0.0) active_hinges_.push_back(i);
+    }
+  }
+  const int nh = static_cast<int>(active_hinges_.size());
+  const int dim = nv + nh;    // [dz, one slack per active hinge]
+  const int n_in = nh + dim;  // hinge rows, then the trust box / bounds as identity rows
+  Eigen::VectorXd lbox = Eigen::VectorXd::Zero(dim), ubox = Eigen::VectorXd::Zero(dim);
+  lbox.head(nv) = lbox_x;
+  ubox.head(nv) = ubox_x;
+  // Finite, tight bounds (ProxQP's equilibration and infeasibility detection dislike huge ones).
+  Eigen::VectorXd l(n_in), u(n_in);
+  for (int i = 0; i < nh; ++i) {
+    const Hinge& h = model.hinges[active_hinges_[i]];
+    const double reach = reachOf(h);
+    const double s_max = std::max(0.0, h.a + reach) + 1.0;
+    ubox[nv + i] = s_max;
+    // a + c^T dz <= s  <=>  c^T dz - s <= -a
+    l[i] = -reach - s_max - 1.0;
+    u[i] = -h.a;
+  }
+  l.tail(dim) = lbox;
+  u.tail(dim) = ubox;
 
-  if (reinit) {
-    qp_ = std::make_unique<pq::dense::QP<double>>(dim, 0, cap, true);
-    qp_->settings.eps_abs = 1e-7;
-    qp_->settings.eps_rel = 0.0;
-    qp_->settings.max_iter = 2000;
-    qp_->settings.verbose = false;
-    qp_->settings.initial_guess = pq::InitialGuessStatus::NO_INITIAL_GUESS;
-    qp_->init(qp_H_, qp_g_, proxsuite::nullopt, proxsuite::nullopt, qp_C_, qp_l_, qp_u_, qp_lbox_, qp_ubox_);
-  } else {
-    // Warm start from the previous solution and duals (Trajopt re-solves after each box change).
-    qp_->settings.initial_guess = pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
-    if (model_changed) {
-      qp_->update(qp_H_, qp_g_, proxsuite::nullopt, proxsuite::nullopt, qp_C_, qp_l_, qp_u_, qp_lbox_, qp_ubox_,
-                  true);
-    } else {
-      qp_->update(proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt,
-                  proxsuite::nullopt, qp_lbox_, qp_ubox_, false);
+  if (model_changed || !qp_) {
+    // New linearisation: new sparsity pattern, so a new sparse ProxQP problem, warm-started at
+    // the feasible point dz = 0 with the slacks at their hinge values.
+    // The objective is scaled to O(1) entries (this does not change the minimiser): ProxQP
+    // converges much faster on well-scaled problems.
+    double scale = 1e-9;
+    for (int i : active_hinges_) scale = std::max(scale, model.hinges[i].weight);
+    if (nv > 0) scale = std::max(scale, model.H.cwiseAbs().maxCoeff());
+    std::vector<Eigen::Triplet<double>> h_trip, c_trip;
+    for (int r = 0; r < nv; ++r) {
+      for (int c = 0; c < nv; ++c) {
+        if (model.H(r, c) != 0.0) h_trip.emplace_back(r, c, model.H(r, c) / scale);
+      }
     }
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(dim);
+    g.head(nv) = model.g / scale;
+    Eigen::VectorXd x0 = Eigen::VectorXd::Zero(dim);
+    for (int i = 0; i < nh; ++i) {
+      const Hinge& h = model.hinges[active_hinges_[i]];
+      for (const auto& [j, cj] : h.coeffs) c_trip.emplace_back(i, j, cj);
+      c_trip.emplace_back(i, nv + i, -1.0);
+      g[nv + i] = h.weight / scale;
+      x0[nv + i] = std::max(0.0, h.a);
+    }
+    for (int j = 0; j < dim; ++j) c_trip.emplace_back(nh + j, j, 1.0);
+    Eigen::SparseMatrix<double> H(dim, dim), C(n_in, dim);
+    H.setFromTriplets(h_trip.begin(), h_trip.end());  // duplicates are summed
+    C.setFromTriplets(c_trip.begin(), c_trip.end());
+    qp_ = std::make_unique<pq::sparse::QP<double, int>>(dim, 0, n_in);
+    qp_->settings.eps_abs = 1e-6;
+    qp_->settings.eps_rel = 0.0;
+    qp_->settings.max_iter = 300;
+    qp_->settings.verbose = false;
+    qp_->init(H, g, proxsuite::nullopt, proxsuite::nullopt, C, l, u);
+    Eigen::VectorXd z0 = Eigen::VectorXd::Zero(n_in);
+    qp_->solve(x0, proxsuite::nullopt, z0);
+  } else {
+    // Same linearisation, new trust box: warm start from the previous solution and duals.
+    qp_->settings.initial_guess = pq::InitialGuessStatus::WARM_START_WITH_PREVIOUS_RESULT;
+    qp_->update(proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt, proxsuite::nullopt,
+                proxsuite::nullopt, l, u, false);
+    qp_->solve();
   }
-  qp_->solve();
   ++qp_solves_;
   const auto status = qp_->results.info.status;
-  if (status != pq::QPSolverOutput::PROXQP_SOLVED &&
-      status != pq::QPSolverOutput::PROXQP_MAX_ITER_REACHED) {
-    return false;
+  if (std::getenv("AQUANAV_QP_DEBUG")) {
+    std::fprintf(stderr, "qp dim %d n_in %d status %d iter %d\n", dim, n_in,
+                 static_cast<int>(status), static_cast<int>(qp_->results.info.iter));
   }
+  // Any finite answer is usable: the step is judged by the exact model value and the ratio test
+  // (ProxQP's infeasibility detection can misfire on these always-feasible LP-like problems).
+  if (status == pq::QPSolverOutput::PROXQP_NOT_RUN) return false;
   if (!qp_->results.x.allFinite()) return false;
-  *dz = qp_->results.x.head(nv).cwiseMax(qp_lbox_.head(nv)).cwiseMin(qp_ubox_.head(nv));
+  *dz = qp_->results.x.head(nv).cwiseMax(lbox.head(nv)).cwiseMin(ubox.head(nv));
   return true;
 }
 
@@ -505,7 +542,10 @@ OptimizerResult SqpSolver::run() {
       bool model_changed = true;
       while (true) {  // trust-region trials
         Eigen::VectorXd dz;
-        if (!solveQp(traj, model, model_changed, box_m, box_rad, &dz)) {
+        const auto tq = Clock::now();
+        const bool qp_ok = solveQp(traj, model, model_changed, box_m, box_rad, &dz);
+        qp_ms_ += msSince(tq);
+        if (!qp_ok) {
           box_m *= c_.trust_shrink_ratio;
           box_rad *= c_.trust_shrink_ratio;
           model_changed = true;
@@ -591,6 +631,8 @@ OptimizerResult SqpSolver::run() {
   }
   result.waypoints_map = std::move(traj);
   result.time_ms = msSince(t0_);
+  result.distance_ms = distance_ms_;
+  result.qp_ms = qp_ms_;
   return result;
 }
 

@@ -84,6 +84,8 @@ struct OptimizerResult {
   std::vector<double> merit_history;
   std::vector<int> penalty_round_of_merit;
   double time_ms = 0.0;  ///< wall time [ms]
+  double distance_ms = 0.0;  ///< part of time_ms spent in the swept-distance oracle [ms]
+  double qp_ms = 0.0;        ///< part of time_ms spent building and solving QPs [ms]
 };
 
 /**

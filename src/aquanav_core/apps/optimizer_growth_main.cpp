@@ -1,0 +1,193 @@
+// aquanav_optimizer_growth: how the SE(3) optimiser's time grows with the number of waypoints
+// (10..80, via waypoint_spacing_m) and with the number of obstacles (10..1000 random vertical
+// pillars), and a per-scene profile (oracle / QP / validator split).
+//
+//   aquanav_optimizer_growth [--runs N] [--seed S]        growth tables
+//   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)
+//
+// Tables go to stdout; nothing is written to disk.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <time.h>
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/collision/path_validator.h"
+#include "aquanav_core/planning/planner.h"
+#include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/scene/scene.h"
+
+namespace {
+
+using namespace aquanav;
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// CPU time of this thread [ms] (independent of other processes' load on a shared machine).
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// A 40 m x 20 m x 6 m volume with `count` random vertical pillars (radius 0.1..0.3 m), none
+/// within 2 m of the start (0, 0, -3) or the goal (30, 0, -3).
+Scene pillarScene(int count, unsigned seed) {
+  Scene s;
+  s.name = "pillars_" + std::to_string(count);
+  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -10, -6), Eigen::Vector3d(35, 10, 0));
+  s.floor_z = -6.0;
+  s.start.position_map = Eigen::Vector3d(0, 0, -3);
+  s.start.orientation_map = Eigen::Quaterniond::Identity();
+  s.goal.position_map = Eigen::Vector3d(30, 0, -3);
+  s.goal.orientation_map = Eigen::Quaterniond::Identity();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(-5, 35), uy(-10, 10), ur(0.1, 0.3);
+  while (static_cast<int>(s.obstacles.size()) < count) {
+    const Eigen::Vector3d c(ux(rng), uy(rng), -3.0);
+    if ((c - s.start.position_map).norm() < 2.0 || (c - s.goal.position_map).norm() < 2.0) continue;
+    Obstacle o;
+    o.type = Obstacle::Type::Cylinder;
+    o.name = "pillar_" + std::to_string(s.obstacles.size());
+    o.radius_m = ur(rng);
+    o.length_m = 6.4;
+    o.T_map_obstacle = Eigen::Isometry3d::Identity();
+    o.T_map_obstacle.translation() = c;
+    s.obstacles.push_back(o);
+  }
+  return s;
+}
+
+struct Row {
+  std::vector<double> total_ms, cpu_ms, opt_ms, dist_ms, qp_ms, val_ms, iters, qps, queries;
+  int successes = 0;
+  std::string last_status;
+  double last_clearance_m = 0.0;
+};
+
+/// Runs the optimiser from the straight line, then the validator, `runs` times.
+Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
+  CollisionWorld world(scene);
+  PathValidator validator(scene);
+  Row row;
+  for (int r = 0; r < runs; ++r) {
+    const auto t0 = Clock::now();
+    const double cpu0 = threadCpuMs();
+    Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+    start.linear() = scene.start.orientation_map->toRotationMatrix();
+    start.translation() = scene.start.position_map;
+    const int n = waypointCount((scene.goal.position_map - scene.start.position_map).norm(), config);
+    OptimizerProblem p;
+    p.initial_map = straightLineTrajectory(start, scene.goal.position_map, scene.goal.orientation_map, n);
+    p.goal_position_map = scene.goal.position_map;
+    p.goal_orientation_map = scene.goal.orientation_map;
+    p.bounds_map = scene.bounds;
+    p.surface_z = scene.surface_z;
+    p.body_size_m = world.bodySize();
+    p.swept_distances = [&world](const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                                 double radius_m) { return world.sweptDistances(T0, T1, radius_m); };
+    p.time_limit_s = 10.0;
+    const OptimizerResult o = TrajectoryOptimizer(config).optimize(p);
+    const auto tv = Clock::now();
+    const ValidationResult v = validator.validate(o.waypoints_map, config.d_min, 0.01);
+    row.val_ms.push_back(msSince(tv));
+    row.total_ms.push_back(msSince(t0));
+    row.cpu_ms.push_back(threadCpuMs() - cpu0);
+    row.last_status = o.status;
+    row.last_clearance_m = v.min_clearance_m;
+    row.opt_ms.push_back(o.time_ms);
+    row.dist_ms.push_back(o.distance_ms);
+    row.qp_ms.push_back(o.qp_ms);
+    row.iters.push_back(o.iterations);
+    row.qps.push_back(o.qp_solves);
+    row.queries.push_back(o.distance_queries);
+    if (v.valid) ++row.successes;
+  }
+  return row;
+}
+
+void header(const char* first) {
+  std::printf("%-10s %9s %9s %9s %9s %9s %9s %6s %6s %8s %7s  %s\n", first, "total_ms", "cpu_ms",
+              "optim_ms", "dist_ms", "qp_ms", "valid_ms", "iters", "QPs", "queries", "valid",
+              "last status, clearance");
+}
+
+void print(const std::string& first, const Row& r, int runs) {
+  std::printf("%-10s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %6.0f %6.0f %8.0f %4d/%-2d  %s, %.3f m\n",
+              first.c_str(), median(r.total_ms), median(r.cpu_ms), median(r.opt_ms),
+              median(r.dist_ms), median(r.qp_ms), median(r.val_ms), median(r.iters),
+              median(r.qps), median(r.queries), r.successes, runs, r.last_status.c_str(),
+              r.last_clearance_m);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int runs = 5;
+  unsigned seed = 1;
+  std::string scene_file;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--runs" && i + 1 < argc) {
+      runs = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--seed" && i + 1 < argc) {
+      seed = static_cast<unsigned>(std::atoi(argv[++i]));
+    } else if (a == "--scene" && i + 1 < argc) {
+      scene_file = argv[++i];
+    } else {
+      std::cerr << "aquanav_optimizer_growth: unknown option '" << a
+                << "' (usage: [--runs N] [--seed S] [--scene FILE.yaml])\n";
+      return 2;
+    }
+  }
+  try {
+    if (!scene_file.empty()) {
+      const Scene scene = loadScene(scene_file);
+      PlannerConfig config;
+      for (const auto& [name, value] : scene.planner_params) setPlannerParam(config, name, value);
+      std::printf("scene %s, optimiser from the straight line, median of %d runs\n",
+                  scene.name.c_str(), runs);
+      header("scene");
+      print(scene.name, profile(scene, config, runs), runs);
+      return 0;
+    }
+    std::printf("time vs waypoint count: 30 m, 20 random pillars, d_min 0.6 m, median of %d runs\n",
+                runs);
+    header("waypoints");
+    const Scene scene20 = pillarScene(20, seed);
+    for (int n : {10, 20, 40, 80}) {
+      PlannerConfig config;
+      config.max_waypoints = 200;
+      config.waypoint_spacing_m = 30.0 / (n - 1);
+      print(std::to_string(n), profile(scene20, config, runs), runs);
+    }
+    std::printf("\ntime vs obstacle count: 30 m, 21 waypoints, d_min 0.6 m, median of %d runs\n",
+                runs);
+    header("pillars");
+    for (int count : {10, 30, 100, 300, 1000}) {
+      PlannerConfig config;
+      print(std::to_string(count), profile(pillarScene(count, seed), config, runs), runs);
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "aquanav_optimizer_growth: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
