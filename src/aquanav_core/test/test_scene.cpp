@@ -385,6 +385,11 @@ TEST(SceneErrors, BadCloudFiles) {
               "no finite point");
   expectError(baseWith(19, "  - {type: cloud, file: garbage.stl}"), 19, "obstacles[4].file",
               "unsupported cloud format");
+  // PCL reads this header-only garbage as an empty cloud (or fails): either way an error.
+  const std::string msg = errorOf(baseWith(19, "  - {type: cloud, file: garbage.pcd}"));
+  EXPECT_EQ(msg.rfind(kLabel + ":19: obstacles[4].file: ", 0), 0u) << msg;
+  EXPECT_TRUE(msg.find("contains no points") != std::string::npos ||
+              msg.find("cannot read cloud file") != std::string::npos) << msg;
 }
 
 TEST(SceneErrors, StartGoalOutsideBounds) {

@@ -2,6 +2,7 @@
  * @file cloud_io.cpp
  * @brief Point-cloud loading for `type: cloud` obstacles with PCL's io module (PCD, PLY).
  */
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_cloud.h>
@@ -40,17 +41,26 @@ std::vector<Eigen::Vector3d> loadCloud(const std::string& path) {
 
   pcl::PointCloud<pcl::PointXYZ> cloud;
   int status = -1;
+  // PCL's readers print their own multi-line diagnostics; the caller reports one line instead.
+  const pcl::console::VERBOSITY_LEVEL previous_level = pcl::console::getVerbosityLevel();
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   try {
     status = (ext == ".pcd") ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
   } catch (const std::exception& e) {  // PCL throws pcl::IOException on some malformed headers
+    pcl::console::setVerbosityLevel(previous_level);
     std::string what = e.what();
     std::replace(what.begin(), what.end(), '\n', ' ');
     throw std::runtime_error("cannot read cloud file '" + path + "': " + what);
   }
+  pcl::console::setVerbosityLevel(previous_level);
   if (status < 0) {
     throw std::runtime_error("cannot read cloud file '" + path + "' (PCL " +
                              (ext == ".pcd" ? std::string("PCD") : std::string("PLY")) +
                              " reader failed)");
+  }
+  if (cloud.empty()) {
+    throw std::runtime_error("cloud file '" + path + "' contains no points (empty or not a valid " +
+                             (ext == ".pcd" ? std::string("PCD") : std::string("PLY")) + " file)");
   }
   std::vector<Eigen::Vector3d> points;
   points.reserve(cloud.size());
