@@ -493,7 +493,8 @@ TEST(Mover, PositionAlongPolyline) {
   EXPECT_TRUE(moverPositionAt(m, 6.0).isApprox(Eigen::Vector3d(4, 1, 0)));
   EXPECT_TRUE(moverPositionAt(m, 100.0).isApprox(Eigen::Vector3d(4, 3, 0))) << "stops at the end";
   m.loop = true;  // closed polyline of length 4 + 3 + 5 = 12 m
-  EXPECT_TRUE(moverPositionAt(m, 1.0 + 9.5).isApprox(Eigen::Vector3d(4 - 0.8 * 2.5, 3 - 0.6 * 2.5, 0)))
+  // 9.5 m along: 2.5 m into the closing segment (4, 3) -> (0, 0), direction (-0.8, -0.6).
+  EXPECT_TRUE(moverPositionAt(m, 1.0 + 9.5).isApprox(Eigen::Vector3d(2.0, 1.5, 0)))
       << "travels the closing segment back to the first waypoint";
   EXPECT_TRUE(moverPositionAt(m, 1.0 + 12.0 + 2.0).isApprox(Eigen::Vector3d(2, 0, 0)));
 }
@@ -504,7 +505,8 @@ TEST(Mover, PositionAlongPolyline) {
 /// capsule bound for cylinders, local bounding box for meshes, nearest point for clouds).
 double distanceLowerBound(const Obstacle& ob, const Eigen::Vector3d& p_map) {
   const Eigen::Vector3d p = ob.T_map_obstacle.inverse() * p_map;
-  auto boxDistance = [](const Eigen::Vector3d& q, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  auto boxDistance = [](const Eigen::Vector3d& q, const Eigen::Vector3d& lo,
+                        const Eigen::Vector3d& hi) {
     return (q.cwiseMax(lo).cwiseMin(hi) - q).norm();
   };
   switch (ob.type) {
@@ -600,7 +602,8 @@ TEST(BundledScenes, WindowStraightLineIsBlocked) {
   EXPECT_EQ(s.planner_params.at("d_min"), "1.0");
   bool blocked = false;
   for (int i = 0; i <= 1000 && !blocked; ++i) {
-    const Eigen::Vector3d p = s.start.position_map + (i / 1000.0) * (s.goal.position_map - s.start.position_map);
+    const Eigen::Vector3d p =
+        s.start.position_map + (i / 1000.0) * (s.goal.position_map - s.start.position_map);
     for (const Obstacle& ob : s.obstacles) blocked = blocked || distanceLowerBound(ob, p) <= 0.0;
   }
   EXPECT_TRUE(blocked) << "the straight start-goal line must hit the wall";

@@ -45,7 +45,8 @@ std::vector<Eigen::Vector3d> loadCloud(const std::string& path) {
   const pcl::console::VERBOSITY_LEVEL previous_level = pcl::console::getVerbosityLevel();
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   try {
-    status = (ext == ".pcd") ? pcl::io::loadPCDFile(path, cloud) : pcl::io::loadPLYFile(path, cloud);
+    status = (ext == ".pcd") ? pcl::io::loadPCDFile(path, cloud)
+                             : pcl::io::loadPLYFile(path, cloud);
   } catch (const std::exception& e) {  // PCL throws pcl::IOException on some malformed headers
     pcl::console::setVerbosityLevel(previous_level);
     std::string what = e.what();

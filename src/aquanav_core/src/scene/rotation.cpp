@@ -1,7 +1,7 @@
 /**
  * @file rotation.cpp
- * @brief Roll-pitch-yaw conversions of the scene format (INTERFACES.md: R = Rz(yaw) Ry(pitch) Rx(roll),
- * angles about the fixed map axes x, y, z).
+ * @brief Roll-pitch-yaw conversions of the scene format (INTERFACES.md:
+ * R = Rz(yaw) Ry(pitch) Rx(roll), angles about the fixed map axes x, y, z).
  */
 #include <cmath>
 

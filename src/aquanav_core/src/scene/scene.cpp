@@ -112,7 +112,7 @@ class KeyedMap {
     }
   }
 
-  /// Rejects keys not in `allowed`; `what` names the mapping kind in the message ("a box obstacle").
+  /// Rejects keys not in `allowed`; `what` names the mapping kind in messages ("a box obstacle").
   void checkKeys(const std::vector<std::string>& allowed, const std::string& what) const {
     for (const Entry& e : entries_) {
       if (std::find(allowed.begin(), allowed.end(), e.name) == allowed.end()) {
@@ -134,7 +134,9 @@ class KeyedMap {
     if (e == nullptr) ctx_.fail(node_, field(key), "missing required field");
     return e->value;
   }
-  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string field(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   const YAML::Node& node() const { return node_; }
   std::vector<std::string> keys() const {
     std::vector<std::string> out;
@@ -235,7 +237,9 @@ std::string readElementName(const Context& ctx, const KeyedMap& map, const std::
   if (!map.has("name")) return "";
   const std::string name =
       readString(ctx, map.get("name"), elementLabel(list, i, "") + ".name");
-  if (name.empty()) ctx.fail(map.get("name"), elementLabel(list, i, "") + ".name", "must not be empty");
+  if (name.empty()) {
+    ctx.fail(map.get("name"), elementLabel(list, i, "") + ".name", "must not be empty");
+  }
   return name;
 }
 
@@ -309,7 +313,8 @@ Obstacle readObstacle(const Context& ctx, const YAML::Node& node, std::size_t i)
     ob.type = Obstacle::Type::Cloud;
   } else {
     ctx.fail(type_node, map.field("type"),
-             "unknown obstacle type '" + type + "' (expected box, cylinder, sphere, mesh or cloud)");
+             "unknown obstacle type '" + type +
+                 "' (expected box, cylinder, sphere, mesh or cloud)");
   }
   map.checkKeys(withKeys({"type", "name", "position", "rpy_deg"}, typeKeys(ob.type)),
                 std::string("a ") + type + " obstacle");
@@ -322,7 +327,9 @@ Obstacle readObstacle(const Context& ctx, const YAML::Node& node, std::size_t i)
     position_map = readVec3(ctx, map.require("position"), map.field("position"));
   }
   Eigen::Matrix3d R_map_obstacle = Eigen::Matrix3d::Identity();
-  if (map.has("rpy_deg")) R_map_obstacle = readRpyDeg(ctx, map.get("rpy_deg"), map.field("rpy_deg"));
+  if (map.has("rpy_deg")) {
+    R_map_obstacle = readRpyDeg(ctx, map.get("rpy_deg"), map.field("rpy_deg"));
+  }
   ob.T_map_obstacle.linear() = R_map_obstacle;
   ob.T_map_obstacle.translation() = position_map;
 
@@ -386,7 +393,9 @@ Mover readMover(const Context& ctx, const YAML::Node& node, std::size_t i) {
 
   const YAML::Node wps = map.require("waypoints");
   const std::string wps_field = map.field("waypoints");
-  if (!wps.IsSequence()) ctx.fail(wps, wps_field, "expected a list of [x, y, z], got " + shown(wps));
+  if (!wps.IsSequence()) {
+    ctx.fail(wps, wps_field, "expected a list of [x, y, z], got " + shown(wps));
+  }
   if (wps.size() < 2) {
     ctx.fail(wps, wps_field, "needs at least 2 waypoints, got " + std::to_string(wps.size()));
   }
@@ -630,7 +639,9 @@ Eigen::Vector3d moverPositionAt(const Mover& mover, double t_s) {
   std::vector<Eigen::Vector3d> polyline = wps;
   if (mover.loop && wps.size() > 1) polyline.push_back(wps.front());
   double total_m = 0.0;
-  for (std::size_t k = 1; k < polyline.size(); ++k) total_m += (polyline[k] - polyline[k - 1]).norm();
+  for (std::size_t k = 1; k < polyline.size(); ++k) {
+    total_m += (polyline[k] - polyline[k - 1]).norm();
+  }
   double s_m = std::max(0.0, t_s - mover.start_time_s) * mover.speed_mps;
   if (total_m <= 0.0 || !std::isfinite(s_m)) return polyline.front();
   if (mover.loop) {
