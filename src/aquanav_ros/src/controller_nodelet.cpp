@@ -34,6 +34,15 @@ class ControllerNodelet : public nodelet::Nodelet {
   using ReconfigureServer = dynamic_reconfigure::Server<ControllerReconfigureConfig>;
 
   void onInit() override {
+    // Bad parameters must not take the nodelet manager down: one clear line, nodelet inactive.
+    try {
+      init();
+    } catch (const std::exception& e) {
+      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
+    }
+  }
+
+  void init() {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadControllerNodeParams(pnh_);

@@ -34,6 +34,15 @@ namespace aquanav_ros {
 class EstimatorNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
+    // Bad parameters must not take the nodelet manager down: one clear line, nodelet inactive.
+    try {
+      init();
+    } catch (const std::exception& e) {
+      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
+    }
+  }
+
+  void init() {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadEstimatorNodeParams(pnh_);

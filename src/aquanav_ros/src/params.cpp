@@ -105,11 +105,13 @@ EstimatorNodeParams loadEstimatorNodeParams(const ros::NodeHandle& nh) {
   return p;
 }
 
-void applyPlannerParams(const ros::NodeHandle& nh, aquanav::PlannerConfig& config) {
+std::map<std::string, std::string> readPlannerParams(const ros::NodeHandle& nh) {
+  std::map<std::string, std::string> values;
   for (const auto& info : aquanav::plannerParamInfo()) {
     const std::string text = paramText(nh, info.name);
-    if (!text.empty()) aquanav::setPlannerParam(config, info.name, text);
+    if (!text.empty()) values[info.name] = text;
   }
+  return values;
 }
 
 aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh) {

@@ -31,6 +31,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -92,9 +93,21 @@ class PlannerNodelet : public nodelet::Nodelet {
   };
 
   void onInit() override {
+    // Bad parameters must not take the nodelet manager down: one clear line, nodelet inactive.
+    try {
+      init();
+    } catch (const std::exception& e) {
+      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
+    }
+  }
+
+  void init() {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadPlannerNodeParams(pnh_);
+    // PlannerConfig parameters set on the parameter server, read before the reconfigure server
+    // writes its .cfg defaults there; applied over the scene's overrides when the scene loads.
+    ros_planner_params_ = readPlannerParams(pnh_);
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
 
@@ -283,7 +296,9 @@ class PlannerNodelet : public nodelet::Nodelet {
       for (const auto& [name, value] : scene->planner_params) {
         aquanav::setPlannerParam(config, name, value);
       }
-      applyPlannerParams(pnh_, config);
+      for (const auto& [name, value] : ros_planner_params_) {
+        aquanav::setPlannerParam(config, name, value);
+      }
       auto world = std::make_shared<aquanav::CollisionWorld>(*scene);
       world->setMaxHullRotation(config.max_hull_rotation_rad);
       auto validator = std::make_shared<aquanav::PathValidator>(*scene);
@@ -701,6 +716,7 @@ class PlannerNodelet : public nodelet::Nodelet {
 
   ros::NodeHandle nh_, pnh_;
   PlannerNodeParams params_;
+  std::map<std::string, std::string> ros_planner_params_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher path_pub_, status_pub_, markers_pub_, obstacles_pub_;

@@ -42,6 +42,15 @@ namespace aquanav_ros {
 class SwimmerNodelet : public nodelet::Nodelet {
  private:
   void onInit() override {
+    // Bad parameters must not take the nodelet manager down: one clear line, nodelet inactive.
+    try {
+      init();
+    } catch (const std::exception& e) {
+      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
+    }
+  }
+
+  void init() {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadSwimmerNodeParams(pnh_);
@@ -120,12 +129,24 @@ class SwimmerNodelet : public nodelet::Nodelet {
 
   void onTick(const ros::WallTimerEvent&) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!initialized_) {
-      if (failed_) return;
+    if (!initialized_ && !failed_) {
       initialized_ = initialize();
       failed_ = !initialized_;
-      if (!initialized_) return;
-    } else {
+    }
+    if (failed_) {
+      // No vehicle without a scene, but keep the clock running so the other nodes (and the
+      // planner's "scene: ..." abort) still work.
+      sim_time_s_ += params_.step_s;
+      if (params_.publish_clock) {
+        rosgraph_msgs::Clock clock;
+        clock.clock = ros::Time(sim_time_s_);
+        clock_pub_.publish(clock);
+      }
+      return;
+    }
+    if (!initialized_) {
+      return;
+    } else if (first_tick_done_) {
       aquanav::VehicleCommand cmd = command_;
       if (!has_command_ || sim_time_s_ - command_time_s_ > params_.command_timeout_s) {
         // No controller: hold where we are.
@@ -137,6 +158,7 @@ class SwimmerNodelet : public nodelet::Nodelet {
       model_->step(cmd, params_.step_s);
       sim_time_s_ += params_.step_s;
     }
+    first_tick_done_ = true;
     const ros::Time stamp(sim_time_s_ > 0 ? sim_time_s_ : 1e-6);
     if (params_.publish_clock) {
       rosgraph_msgs::Clock clock;
@@ -204,6 +226,7 @@ class SwimmerNodelet : public nodelet::Nodelet {
   double dropout_until_s_ = -1.0;
   bool initialized_ = false;
   bool failed_ = false;
+  bool first_tick_done_ = false;  ///< the first tick after loading publishes the start state
 };
 
 }  // namespace aquanav_ros

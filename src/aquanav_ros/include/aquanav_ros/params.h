@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "aquanav_core/control/waypoint_controller.h"
@@ -105,11 +106,10 @@ SwimmerNodeParams loadSwimmerNodeParams(const ros::NodeHandle& nh);
 EstimatorNodeParams loadEstimatorNodeParams(const ros::NodeHandle& nh);
 
 /**
- * @brief Applies every PlannerConfig parameter present on `nh` (by its table name, e.g. ~d_min)
- * onto `config` through aquanav::setPlannerParam. Throws std::invalid_argument naming the
- * parameter on a bad value.
+ * @brief Every PlannerConfig parameter present on `nh` (by its table name, e.g. ~d_min) as text,
+ * ready for aquanav::setPlannerParam (which validates names and values).
  */
-void applyPlannerParams(const ros::NodeHandle& nh, aquanav::PlannerConfig& config);
+std::map<std::string, std::string> readPlannerParams(const ros::NodeHandle& nh);
 
 aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh);
 aquanav::SwimmerModelConfig loadSwimmerConfig(const ros::NodeHandle& nh);

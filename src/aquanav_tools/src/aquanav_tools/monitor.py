@@ -107,13 +107,17 @@ class RunMonitor:
             self.map_ms.append(msg.data)
 
     # ------------------------------------------------------------------ driving a run
-    def wait_for_pipeline(self, wall_timeout_s=60.0):
-        """Waits for the action server and for the simulated clock to run."""
+    def wait_for_pipeline(self, wall_timeout_s=60.0, need_vehicle=True):
+        """Waits for the action server, the simulated clock and (need_vehicle) ground truth.
+
+        With need_vehicle=False a broken scene still gets its goal answered by the planner
+        ("scene: ..." abort), which the runner reports as bad input.
+        """
         deadline = time.time() + wall_timeout_s
         while time.time() < deadline and not rospy.is_shutdown():
             if self.client.wait_for_server(rospy.Duration(0.2)) and rospy.get_time() > 0:
                 with self._lock:
-                    if self.position is not None:
+                    if self.position is not None or not need_vehicle:
                         return True
             time.sleep(0.05)
         return False
