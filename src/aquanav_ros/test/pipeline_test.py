@@ -11,11 +11,12 @@ import sys
 import time
 import unittest
 
+import actionlib
 import numpy as np
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
-from aquanav_msgs.msg import Command
+from aquanav_msgs.msg import Command, NavigateToAction, NavigateToGoal
 from std_msgs.msg import Float64
 
 from aquanav_tools.monitor import RunMonitor
@@ -97,7 +98,17 @@ class PipelineTest(unittest.TestCase):
     def case_preempt(self):
         m = self.monitor
         states = []
-        m.send_goal(*self.scene["goal"], done_cb=lambda s, r: states.append((s, r)))
+        # The first goal through its own client: a SimpleActionClient forgets its previous goal
+        # when it sends a new one, so the preemption would not be observable on one client.
+        first = actionlib.SimpleActionClient("navigate_to", NavigateToAction)
+        self.assertTrue(first.wait_for_server(rospy.Duration(10)))
+        goal = NavigateToGoal()
+        goal.target.header.frame_id = "map"
+        goal.target.pose.position.x, goal.target.pose.position.y, goal.target.pose.position.z = \
+            self.scene["goal"][0]
+        goal.target.pose.orientation.w = 1.0
+        goal.free_attitude = True
+        first.send_goal(goal, done_cb=lambda s, r: states.append((s, r)))
         deadline = time.time() + 60
         while time.time() < deadline and m.plans < 1:
             time.sleep(0.02)
@@ -106,6 +117,7 @@ class PipelineTest(unittest.TestCase):
         second = (2.0, -2.0, -1.5)
         m.send_goal(second, None)
         outcome = m.wait_for_result(self.timeout_sim_s, 100.0)
+        self.assertTrue(first.wait_for_result(rospy.Duration(5)))
         self.assertEqual(len(states), 1, "first goal did not finish")
         self.assertEqual(states[0][0], GoalStatus.PREEMPTED)
         self.assertIn("preempted", states[0][1].reason)
