@@ -15,6 +15,15 @@
  * draw from OMPL's global seed sequence (setOmplGlobalSeed()); RRT* and BIT* run for the whole
  * time limit, so their result depends on how many iterations fit in it. RRT-Connect and BiT-RRT
  * stop at their first solution and are repeatable for a given seed.
+ *
+ * Objectives. RRT* and BIT* minimise path length (OMPL's default, threshold 0: never satisfied,
+ * so they refine until the time limit). BiT-RRT uses OMPL's default for T-RRT
+ * (MechanicalWorkOptimizationObjective, constant state cost, so the transition test never
+ * rejects) unless OmplQuery::clearance_m is set (PlannerConfig::bitrrt_clearance_cost), then the
+ * clearance costmap below. Simplification always shortcuts for path length.
+ *
+ * Free goal attitude: chooseGoalOrientation() (level, facing along start->goal, else the first
+ * valid level yaw in 15 deg steps) - one goal state, so every planner can connect to it exactly.
  */
 #include "aquanav_core/planning/ompl_planners.h"
 
@@ -187,9 +196,11 @@ class OmplPlanner : public Planner {
     query.seed = request.seed + static_cast<unsigned long>(config_.seed_offset);
     query.simplify = config_.ompl_simplify;
     query.is_valid = makeBaselineValidity(context_, config_);
-    query.clearance_m = [&world](const Eigen::Isometry3d& T_map_body) {
-      return world.bodyDistance(T_map_body).distance_m;
-    };
+    if (config_.bitrrt_clearance_cost) {
+      query.clearance_m = [&world](const Eigen::Isometry3d& T_map_body) {
+        return world.bodyDistance(T_map_body).distance_m;
+      };
+    }
 
     OmplResult ompl_result;
     try {

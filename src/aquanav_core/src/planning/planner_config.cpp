@@ -78,6 +78,8 @@ const std::vector<Entry>& table() {
        "BiT-RRT initial temperature"},
       {"bitrrt_frontier_threshold_m", &PlannerConfig::bitrrt_frontier_threshold_m,
        "BiT-RRT frontier threshold [m], 0 = OMPL default"},
+      {"bitrrt_clearance_cost", &PlannerConfig::bitrrt_clearance_cost,
+       "BiT-RRT on the clearance costmap 1/d instead of OMPL's default objective"},
       {"bitstar_samples_per_batch", &PlannerConfig::bitstar_samples_per_batch,
        "BIT* samples per batch"},
       {"ompl_simplify", &PlannerConfig::ompl_simplify, "simplify OMPL baseline solutions"},

@@ -33,7 +33,9 @@ struct OmplQuery {
   bool simplify = true;
   /// Optional signed clearance of the body at a pose [m]. When set, BiT-RRT plans on the
   /// clearance costmap c(x) = 1 / max(clearance, 0.01 m) [1/m] (T-RRT transition test on
-  /// mechanical work, Jaillet et al. 2010); when empty BiT-RRT uses OMPL's default objective.
+  /// mechanical work, Jaillet et al. 2010); when empty BiT-RRT uses OMPL's default objective
+  /// (MechanicalWorkOptimizationObjective with constant state cost). The baseline planner sets
+  /// it only with PlannerConfig::bitrrt_clearance_cost.
   std::function<double(const Eigen::Isometry3d&)> clearance_m;
 };
 

@@ -103,6 +103,10 @@ struct PlannerConfig {
   double bitrrt_init_temperature = 100.0;
   /// BiT-RRT frontier threshold [m] (0 = OMPL default).
   double bitrrt_frontier_threshold_m = 0.0;
+  /// BiT-RRT plans on the clearance costmap 1/max(clearance, 0.01 m) (T-RRT transition test)
+  /// instead of OMPL's default objective (constant state cost: every transition passes). Off by
+  /// default: on the bundled scenes it solved far fewer queries within 1 s (cluttered 1/6 vs 6/6).
+  bool bitrrt_clearance_cost = false;
   /// BiT* samples per batch.
   int bitstar_samples_per_batch = 100;
   /// Run OMPL's path simplification on baseline solutions.
