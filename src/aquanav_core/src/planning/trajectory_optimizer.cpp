@@ -23,6 +23,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+/// A collision hinge max(0, d_min - d) counts as satisfied below this [m]: half the 1 cm
+/// tolerance with which the planners' PathValidator check accepts a clearance.
+constexpr double kCollisionToleranceM = 5e-3;
+
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -518,7 +522,8 @@ OptimizerResult SqpSolver::run() {
   result.penalty_round_of_merit.push_back(round);
 
   auto constraintsOk = [&](const Evaluation& e) {
-    return e.violation() <= c_.cnt_tolerance && e.max_collision_hinge_m <= c_.cnt_tolerance;
+    return e.violation() <= c_.cnt_tolerance &&
+           e.max_collision_hinge_m <= kCollisionToleranceM;
   };
 
   while (status.empty()) {
@@ -568,6 +573,14 @@ OptimizerResult SqpSolver::run() {
         Evaluation ev_new = evaluate(candidate);
         const double exact_improve = merit_old - ev_new.merit(c_, w);
         const double ratio = exact_improve / approx_improve;
+        if (std::getenv("AQUANAV_SQP_DEBUG")) {
+          std::fprintf(stderr,
+                       "round %d iter %d box %.4f merit %.4f approx %.4f exact %.4f ratio %.3f "
+                       "hinge %.4f max %.4f viol %.4f hinges %zu\n",
+                       round, iterations, box_m, merit_old, approx_improve, exact_improve, ratio,
+                       ev_new.collision_hinge_m, ev_new.max_collision_hinge_m, ev_new.violation(),
+                       active_hinges_.size());
+        }
         if (ratio < c_.improve_ratio_threshold) {
           box_m *= c_.trust_shrink_ratio;
           box_rad *= c_.trust_shrink_ratio;
@@ -604,8 +617,10 @@ OptimizerResult SqpSolver::run() {
     ++round;
     w.mu *= c_.merit_coeff_increase_ratio;
     w.obstacle *= c_.merit_coeff_increase_ratio;
-    box_m = std::max(box_m, min_box_m / c_.trust_shrink_ratio * 1.5);
-    box_rad = std::max(box_rad, c_.trust_box_size_rad * c_.min_trust_box_ratio / c_.trust_shrink_ratio * 1.5);
+    // Trajopt keeps the trust region here; a region shrunk by the last round's rejected steps
+    // would make the new round crawl, so it is reopened to at least a tenth of the initial one.
+    box_m = std::max(box_m, 0.1 * c_.trust_box_size_m);
+    box_rad = std::max(box_rad, 0.1 * c_.trust_box_size_rad);
     qp_.reset();  // weights changed the problem scale: re-initialise ProxQP
     result.merit_history.push_back(ev.merit(c_, w));
     result.penalty_round_of_merit.push_back(round);
