@@ -23,7 +23,8 @@ namespace {
 const Eigen::Vector3d kBody(0.65, 0.45, 0.13);
 const Eigen::Vector3d kHalf = 0.5 * kBody;
 
-Eigen::Isometry3d pose(const Eigen::Vector3d& p, const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
+Eigen::Isometry3d pose(const Eigen::Vector3d& p,
+                       const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = R;
   T.translation() = p;
@@ -312,7 +313,8 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
   ConvexPolytope poly;
   poly.name = "hull";
   for (int i = 0; i < 8; ++i) {
-    poly.vertices_map.emplace_back((i & 1) ? 0.4 : -0.4, (i & 2) ? 0.4 : -0.4, (i & 4) ? 0.4 : -0.4);
+    poly.vertices_map.emplace_back((i & 1) ? 0.4 : -0.4, (i & 2) ? 0.4 : -0.4,
+                                   (i & 4) ? 0.4 : -0.4);
   }
   poly.vertices_map.emplace_back(0.1, 0.0, 0.2);  // interior point: must not matter
   poly_world.addPolytopes({poly});
@@ -380,13 +382,17 @@ TEST(CollisionWorld, MeshPenetrationIsNegativeWithOutwardNormal) {
 TEST(CollisionWorld, ConstQueriesAreThreadSafe) {
   Scene scene;
   scene.floor_z = -2.0;
-  scene.obstacles = {box("wall", {2.0, 0.2, 1.5}, {0, 1.0, 0}), sphere("ball", 0.4, {1.2, -0.8, 0.3}),
-                     cylinder("pillar", 0.15, 3.0, {-1.0, -0.5, 0}), meshCube("crate", 0.6, {-1.2, 1.0, -0.8})};
+  scene.obstacles = {box("wall", {2.0, 0.2, 1.5}, {0, 1.0, 0}),
+                     sphere("ball", 0.4, {1.2, -0.8, 0.3}),
+                     cylinder("pillar", 0.15, 3.0, {-1.0, -0.5, 0}),
+                     meshCube("crate", 0.6, {-1.2, 1.0, -0.8})};
   const CollisionWorld world(scene);
   std::mt19937 rng(10);
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   std::vector<Eigen::Isometry3d> poses;
-  for (int i = 0; i < 200; ++i) poses.push_back(pose(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng, 0.5)));
+  for (int i = 0; i < 200; ++i) {
+    poses.push_back(pose(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng, 0.5)));
+  }
   auto run = [&](std::vector<double>* out) {
     for (size_t i = 0; i + 1 < poses.size(); ++i) {
       out->push_back(world.bodyDistance(poses[i]).distance_m);
@@ -430,7 +436,8 @@ TEST(CollisionWorld, NormalIsDistanceGradientWrtBodyTranslation) {
     }
     if (std::abs(grad.norm() - 1.0) > 0.02) continue;  // non-smooth point (two features tie)
     EXPECT_GT(grad.normalized().dot(r.normal_map), 0.99)
-        << "d " << r.distance_m << " grad " << grad.transpose() << " n " << r.normal_map.transpose();
+        << "d " << r.distance_m << " grad " << grad.transpose() << " n "
+        << r.normal_map.transpose();
     // Witness on the body in the body frame.
     EXPECT_LT((T * r.point_body_local - r.point_body_map).norm(), 1e-9);
     EXPECT_LT(pointBoxSd(r.point_body_local, kHalf), 1e-4);
@@ -469,7 +476,9 @@ TEST(CollisionWorld, BodyClearAgreesWithBodyDistanceAndBodyDistancesCulls) {
     const double d = world.bodyDistance(T).distance_m;
     // The broadphase nearest query finds the true minimum over all obstacles.
     double d_min_single = std::numeric_limits<double>::infinity();
-    for (const auto& single : singles) d_min_single = std::min(d_min_single, single->bodyDistance(T).distance_m);
+    for (const auto& single : singles) {
+      d_min_single = std::min(d_min_single, single->bodyDistance(T).distance_m);
+    }
     EXPECT_NEAR(d, d_min_single, 1e-9);
     const bool is_clear = world.bodyClear(T, c);
     if (std::abs(d - c) > 1e-9) {
@@ -496,7 +505,7 @@ TEST(CollisionWorld, BodyClearAgreesWithBodyDistanceAndBodyDistancesCulls) {
   EXPECT_GT(blocked, 100);
 }
 
-// ================================================================== (b) swept distance vs brute force
+// ============================================================ (b) swept distance vs brute force
 
 enum class ObsKind { Sphere, Box, Cylinder };
 
@@ -590,7 +599,8 @@ TEST(CollisionWorld, SweptHullMatchesBruteForceSweptDistance) {
     } else if (kind == ObsKind::Box) {
       bf.obs_half = 0.5 * Eigen::Vector3d(usize(rng), usize(rng), usize(rng));
       bf.T_map_obs = pose(Eigen::Vector3d::Zero(), randomRotation(rng));
-      world.addObstacle(box("b", 2.0 * bf.obs_half, Eigen::Vector3d::Zero(), bf.T_map_obs.linear()));
+      world.addObstacle(
+          box("b", 2.0 * bf.obs_half, Eigen::Vector3d::Zero(), bf.T_map_obs.linear()));
       bf.obs_samples = boxEdgeSamples(bf.obs_half, 0.004);
       bf.body_samples = body_samples;
       obstacle_extent = bf.obs_half.minCoeff();
@@ -640,7 +650,7 @@ TEST(CollisionWorld, SweptHullMatchesBruteForceSweptDistance) {
 TEST(CollisionWorld, SweptWithoutMotionEqualsBodyDistanceAndSubdivisionHelps) {
   CollisionWorld world(kBody);
   world.addObstacle(box("b", {0.4, 0.4, 0.4}, {1.0, 0.0, 0.0}));
-  const Eigen::Isometry3d T = pose({0, 0, 0}, Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  const Eigen::Isometry3d T = pose({0, 0, 0}, yawRotation(0.3));
   EXPECT_NEAR(world.sweptDistance(T, T).distance_m, world.bodyDistance(T).distance_m, 1e-9);
   // Pure translation: the hull is the exact swept volume. Moving 0.5 m toward the box along x:
   // the body front (x = 0.325) reaches 0.825; the box face is at 0.8 -> -0.025.
@@ -651,7 +661,7 @@ TEST(CollisionWorld, SweptWithoutMotionEqualsBodyDistanceAndSubdivisionHelps) {
   // corners), missing the corners sweeping through x up to the half-diagonal (0.395 m).
   CollisionWorld near(kBody);
   near.addObstacle(box("b", {0.4, 0.4, 0.4}, {0.55, 0.0, 0.0}));  // face at x = 0.35
-  const Eigen::Isometry3d Tb = pose({0, 0, 0}, Eigen::AngleAxisd(M_PI - 1e-3, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  const Eigen::Isometry3d Tb = pose({0, 0, 0}, yawRotation(M_PI - 1e-3));
   const double half_diag = kHalf.head<2>().norm();
   EXPECT_NEAR(near.sweptDistance(pose({0, 0, 0}), Tb).distance_m, 0.35 - half_diag, 0.01);
   near.setMaxHullRotation(10.0);  // no subdivision: misses the sweep
@@ -693,7 +703,8 @@ TEST(CollisionWorld, SweptNormalAndSupportWeightsMatchFiniteDifferences) {
   const double h = 1e-5;
   int checked_rigid = 0, checked_ends = 0;
   for (int i = 0; i < 150; ++i) {
-    const Eigen::Isometry3d T0 = pose(Eigen::Vector3d(u(rng), 1.0 + 1.5 * u(rng), u(rng)), randomRotation(rng));
+    const Eigen::Isometry3d T0 =
+        pose(Eigen::Vector3d(u(rng), 1.0 + 1.5 * u(rng), u(rng)), randomRotation(rng));
     const Eigen::Isometry3d T1 =
         pose(T0.translation() + 0.6 * randomUnit(rng),
              Eigen::AngleAxisd(urot(rng), randomUnit(rng)) * T0.linear());
@@ -709,8 +720,9 @@ TEST(CollisionWorld, SweptNormalAndSupportWeightsMatchFiniteDifferences) {
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d e = h * Eigen::Vector3d::Unit(k);
       g_rigid[k] = (shifted(e, e) - shifted(-e, -e)) / (2 * h);
-      g0[k] = (shifted(e, Eigen::Vector3d::Zero()) - shifted(-e, Eigen::Vector3d::Zero())) / (2 * h);
-      g1[k] = (shifted(Eigen::Vector3d::Zero(), e) - shifted(Eigen::Vector3d::Zero(), -e)) / (2 * h);
+      const Eigen::Vector3d z = Eigen::Vector3d::Zero();
+      g0[k] = (shifted(e, z) - shifted(-e, z)) / (2 * h);
+      g1[k] = (shifted(z, e) - shifted(z, -e)) / (2 * h);
     }
     if (std::abs(g_rigid.norm() - 1.0) > 0.02) continue;  // tie between features
     // Rigid translation of the whole motion: the gradient is the normal.

@@ -20,15 +20,20 @@ namespace {
 const Eigen::Vector3d kBody(0.65, 0.45, 0.13);
 const Eigen::Vector3d kHalf = 0.5 * kBody;
 
-Eigen::Isometry3d pose(const Eigen::Vector3d& p, const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
+Eigen::Isometry3d pose(const Eigen::Vector3d& p,
+                       const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = R;
   T.translation() = p;
   return T;
 }
 
-Eigen::Matrix3d yaw(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-Eigen::Matrix3d roll(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d yaw(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+Eigen::Matrix3d roll(double a) {
+  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
 
 Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& p) {
   Obstacle o;
@@ -176,7 +181,8 @@ TEST(PathValidator, MultiSegmentPathsMatchDenseCollisionWorldSampling) {
                        angle * 0.5 * kBody.norm();
       const int n = std::max(1, static_cast<int>(std::ceil(L / 0.002)));
       for (int j = 0; j <= n; ++j) {
-        const DistanceResult d = world.bodyDistance(interpolatePose(path[i], path[i + 1], double(j) / n));
+        const DistanceResult d =
+            world.bodyDistance(interpolatePose(path[i], path[i + 1], double(j) / n));
         if (d.distance_m < reference) {
           reference = d.distance_m;
           reference_name = world.obstacleName(d.obstacle_index);
@@ -284,7 +290,8 @@ TEST(PathValidator, ExtraPolytopesCountAndValidateIsThreadSafe) {
   ConvexPolytope block;
   block.name = "map hull 7";
   for (int i = 0; i < 8; ++i) {
-    block.vertices_map.emplace_back((i & 1) ? 7.2 : 6.8, (i & 2) ? 0.2 : -0.2, (i & 4) ? -1.8 : -2.2);
+    block.vertices_map.emplace_back((i & 1) ? 7.2 : 6.8, (i & 2) ? 0.2 : -0.2,
+                                    (i & 4) ? -1.8 : -2.2);
   }
   PathValidator without(scene);
   PathValidator with(scene, {}, {block});

@@ -245,7 +245,8 @@ DistanceResult CollisionWorld::Impl::pairDistance(const QueryShape& q,
     } else {
       const Eigen::Vector3d centre_diff =
           q.aabb_map.center() - Eigen::Vector3d(obs.T_map_obstacle.translation());
-      r.normal_map = centre_diff.norm() > 1e-9 ? centre_diff.normalized() : Eigen::Vector3d::UnitZ();
+      r.normal_map =
+          centre_diff.norm() > 1e-9 ? centre_diff.normalized() : Eigen::Vector3d::UnitZ();
     }
   }
   return r;
@@ -806,8 +807,8 @@ extern "C" {
 namespace aquanav {
 namespace detail {
 
-int convexHull(const std::vector<Eigen::Vector3d>& points, std::vector<fcl::Vector3d>* hull_vertices,
-               std::vector<int>* faces) {
+int convexHull(const std::vector<Eigen::Vector3d>& points,
+               std::vector<fcl::Vector3d>* hull_vertices, std::vector<int>* faces) {
   hull_vertices->clear();
   faces->clear();
   if (points.size() < 4) return 0;

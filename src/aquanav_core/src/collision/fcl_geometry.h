@@ -47,8 +47,8 @@ inline fcl::DistanceRequestd makeSignedDistanceRequest() {
  * A flat set is joggled (qhull QJ) into a plate of negligible thickness.
  * Thread-safe (each call owns its qhull state).
  */
-int convexHull(const std::vector<Eigen::Vector3d>& points, std::vector<fcl::Vector3d>* hull_vertices,
-               std::vector<int>* faces);
+int convexHull(const std::vector<Eigen::Vector3d>& points,
+               std::vector<fcl::Vector3d>* hull_vertices, std::vector<int>* faces);
 
 /// A convex FCL geometry of a point set: vertices are expressed relative to their centroid and
 /// the returned transform T_map_convex places that centroid. nullptr when the hull is degenerate.
