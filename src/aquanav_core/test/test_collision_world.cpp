@@ -740,6 +740,43 @@ TEST(CollisionWorld, SweptNormalAndSupportWeightsMatchFiniteDifferences) {
   EXPECT_GT(checked_ends, 20);
 }
 
+TEST(CollisionWorld, SweptWitnessGivesRotationGradientAtTheSupportingEnd) {
+  // What the optimiser linearises: rotating the end pose the witness belongs to by a small body
+  // rotation dw changes the distance by dw . (point_body_local x R^T normal_map).
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  CollisionWorld world(kBody);
+  world.addObstacle(box("b", {0.5, 0.6, 0.4}, {0, 0, 0}, randomRotation(rng)));
+  const double h = 1e-5;
+  int checked = 0;
+  for (int i = 0; i < 200 && checked < 40; ++i) {
+    const Eigen::Isometry3d T0 = pose(0.9 * randomUnit(rng), randomRotation(rng));
+    const Eigen::Isometry3d T1 =
+        pose(T0.translation() + 0.4 * randomUnit(rng),
+             Eigen::AngleAxisd(0.04 * u(rng), randomUnit(rng)) * T0.linear());  // one hull
+    const DistanceResult r = world.sweptDistance(T0, T1);
+    if (r.distance_m < 0.01 || r.distance_m > 0.6 || (r.t > 1e-9 && r.t < 1.0 - 1e-9)) continue;
+    const bool at_start = r.t < 0.5;
+    const Eigen::Isometry3d& Tw = at_start ? T0 : T1;
+    const Eigen::Vector3d predicted =
+        r.point_body_local.cross(Tw.linear().transpose() * r.normal_map);
+    Eigen::Vector3d fd;
+    for (int k = 0; k < 3; ++k) {
+      auto rotated = [&](double sign) {
+        Eigen::Isometry3d A = T0, B = T1;
+        Eigen::Isometry3d& X = at_start ? A : B;
+        X.linear() = X.linear() * Eigen::AngleAxisd(sign * h, Eigen::Vector3d::Unit(k));
+        return world.sweptDistance(A, B).distance_m;
+      };
+      fd[k] = (rotated(1.0) - rotated(-1.0)) / (2 * h);
+    }
+    EXPECT_LT((fd - predicted).norm(), 0.02 + 0.05 * predicted.norm())
+        << "t " << r.t << " fd " << fd.transpose() << " predicted " << predicted.transpose();
+    ++checked;
+  }
+  EXPECT_GE(checked, 20);
+}
+
 // ================================================================== (f) checkQuery
 
 Scene queryScene() {
