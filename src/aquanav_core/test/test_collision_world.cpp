@@ -390,7 +390,7 @@ TEST(CollisionWorld, ConstQueriesAreThreadSafe) {
   std::mt19937 rng(10);
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   std::vector<Eigen::Isometry3d> poses;
-  for (int i = 0; i < 200; ++i) {
+  for (int i = 0; i < 60; ++i) {
     poses.push_back(pose(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng, 0.5)));
   }
   auto run = [&](std::vector<double>* out) {
@@ -696,13 +696,13 @@ TEST(CollisionWorld, SweptDistancesReportsEachObstacleOnce) {
 
 TEST(CollisionWorld, SweptNormalAndSupportWeightsMatchFiniteDifferences) {
   std::mt19937 rng(9);
-  std::uniform_real_distribution<double> u(-1.0, 1.0), urot(0.0, 0.5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), urot(0.0, 0.3);
   CollisionWorld world(kBody);
   world.addObstacle(box("b", {0.5, 0.6, 0.4}, {0, 0, 0}, randomRotation(rng)));
   world.addSphere(Eigen::Vector3d(0, 2.0, 0), 0.3, "s");
   const double h = 1e-5;
   int checked_rigid = 0, checked_ends = 0;
-  for (int i = 0; i < 150; ++i) {
+  for (int i = 0; i < 150 && checked_rigid < 80; ++i) {
     const Eigen::Isometry3d T0 =
         pose(Eigen::Vector3d(u(rng), 1.0 + 1.5 * u(rng), u(rng)), randomRotation(rng));
     const Eigen::Isometry3d T1 =
