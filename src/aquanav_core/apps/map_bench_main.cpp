@@ -9,6 +9,8 @@
  *  2. Steady state: the camera at 5 Hz along a swim through the scene (0.5 m/s along a
  *     collision-free polyline through scenes/cluttered.yaml), median and p90 of the octomap
  *     insertion, the hull rebuild and their sum - dense camera and sparse features mode.
+ *  Times are wall clock; "CPU ms" is the mapping thread's CPU time, which does not include
+ *  waiting for a core (the 2-core machine is shared) - compare both.
  *
  * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size] [--samples N]
  *                          [--resolution M] [--block M]
@@ -19,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <random>
 #include <string>
@@ -42,9 +45,16 @@ struct Options {
   bool quick = false;
   int samples = 15;
   double resolution_m = 0.1;
-  double block_m = 2.0;
+  double block_m = 1.0;
   std::string only;  ///< "", "swim" or "size"
 };
+
+/// CPU time of the calling thread [ms]: unaffected by other processes competing for the cores.
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
@@ -71,13 +81,18 @@ struct Mapper {
 /// One camera frame into the map; returns {octomap ms, hull ms, blocks rebuilt}.
 struct StepTimes {
   double octomap_ms = 0, hull_ms = 0, reconstruction_ms = 0, decomposition_ms = 0;
+  double cpu_ms = 0;      ///< thread CPU time of insertion + hull update
+  double cpu_oct_ms = 0;  ///< ... of the insertion alone
   std::size_t blocks = 0, points = 0;
 };
 StepTimes step(Mapper& m, const CameraFrame& f, const Eigen::Isometry3d& T_map_body) {
   StepTimes t;
   const Eigen::Isometry3d T_map_camera = T_map_body * f.T_body_camera;
+  const double cpu0 = threadCpuMs();
   const InsertStats ins = m.history.insert(f.points_camera, T_map_camera, f.no_return_camera);
+  t.cpu_oct_ms = threadCpuMs() - cpu0;
   const HullMapUpdateStats up = m.hulls.update(m.history, ins.changed_blocks);
+  t.cpu_ms = threadCpuMs() - cpu0;
   t.octomap_ms = ins.time_ms;
   t.hull_ms = up.time_ms;
   t.reconstruction_ms = up.reconstruction_ms;
@@ -100,10 +115,12 @@ void sizeTable(const Scene& scene, const Options& opt, const ObservationHistoryC
   std::vector<std::size_t> sizes = {1000, 10000, 100000, 1000000};
   if (opt.quick) sizes.pop_back();
   std::printf("\n1) Map update per 100x75 camera cloud vs points accumulated (%s, res %.2f m, "
-              "blocks %.1f m, median of %d clouds)\n",
+              "blocks %.1f m, median of %d clouds, times in ms)\n",
               scene.name.c_str(), hc.resolution_m, hc.block_size_m, opt.samples);
-  std::printf("%10s %10s %9s %8s %9s | %11s %9s %9s %8s | %10s\n", "points", "occ.voxels", "nodes",
-              "mem MB", "polytopes", "octomap ms", "hull ms", "total ms", "blocks", "fill+build s");
+  std::printf("(map columns: after the pre-fill, before the timed clouds, which add to the map)\n");
+  std::printf("%10s %10s %9s %8s %9s | %11s %9s %9s %9s %7s | %10s\n", "points", "occ.voxels",
+              "nodes", "mem MB", "polytopes", "octomap CPU", "hull CPU", "total CPU", "total wall",
+              "blocks", "fill+build s");
   CameraModel camera(scene);
   for (std::size_t target : sizes) {
     Mapper m(hc, cc);
@@ -122,23 +139,27 @@ void sizeTable(const Scene& scene, const Options& opt, const ObservationHistoryC
       accumulated += keep;
     }
     m.hulls.update(m.history, dirty);  // build the hull map of the pre-filled history once
+    m.hulls.flush(m.history);
     const double fill_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::vector<double> oct, hull, total, blocks;
+    const std::size_t occupied = m.history.numOccupiedVoxels(), nodes = m.history.numNodes();
+    const double mem_mb = m.history.memoryBytes() / 1e6;
+    const std::size_t polytopes = m.hulls.snapshot()->polytopes.size();
+    std::vector<double> oct, hull, total, blocks, cpu;
     while (static_cast<int>(oct.size()) < opt.samples) {
       const Eigen::Isometry3d T = randomPose(scene, rng);
       const CameraFrame f = camera.capture(T);
       if (f.points_camera.size() < 500) continue;  // time real clouds, not views of open water
       const StepTimes s = step(m, f, T);
-      oct.push_back(s.octomap_ms);
-      hull.push_back(s.hull_ms);
+      oct.push_back(s.cpu_oct_ms);
+      hull.push_back(s.cpu_ms - s.cpu_oct_ms);
       total.push_back(s.octomap_ms + s.hull_ms);
       blocks.push_back(static_cast<double>(s.blocks));
+      cpu.push_back(s.cpu_ms);
     }
-    std::printf("%10zu %10zu %9zu %8.1f %9zu | %11.1f %9.1f %9.1f %8.0f | %10.1f\n", target,
-                m.history.numOccupiedVoxels(), m.history.numNodes(), m.history.memoryBytes() / 1e6,
-                m.hulls.snapshot()->polytopes.size(), percentile(oct, 0.5), percentile(hull, 0.5),
-                percentile(total, 0.5), percentile(blocks, 0.5), fill_s);
+    std::printf("%10zu %10zu %9zu %8.1f %9zu | %11.1f %9.1f %9.1f %10.1f %7.0f | %10.1f\n", target,
+                occupied, nodes, mem_mb, polytopes, percentile(oct, 0.5), percentile(hull, 0.5),
+                percentile(cpu, 0.5), percentile(total, 0.5), percentile(blocks, 0.5), fill_s);
   }
 }
 
@@ -167,36 +188,40 @@ void swimTable(const Scene& scene, const Options& opt, const ObservationHistoryC
   if (opt.quick) poses.resize(std::min<std::size_t>(poses.size(), 80));
   std::printf("\n2) Steady state: camera at %.0f Hz, %.1f m/s along a swim through %s (%zu frames)\n",
               rate_hz, speed_mps, scene.name.c_str(), poses.size());
-  std::printf("%-9s %7s | %13s | %13s | %13s | %7s %7s | %9s %9s | %s\n", "camera", "pts/frm",
-              "octomap ms", "hull ms", "total ms", "blocks", "blk max", "polytopes", "capture ms",
-              "hull = gp3 + decomposition (medians)");
-  std::printf("%-9s %7s | %6s %6s | %6s %6s | %6s %6s | %7s %7s | %9s %9s |\n", "", "", "median",
-              "p90", "median", "p90", "median", "p90", "median", "", "final", "median");
+  std::printf("CPU = the mapping thread's CPU time; wall = elapsed (includes waiting for a core)\n");
+  std::printf("%-9s %7s | %13s | %13s | %13s | %13s | %7s %7s | %9s %9s | %s\n", "camera",
+              "pts/frm", "octomap CPU", "hull CPU", "total CPU ms", "total wall ms", "blocks",
+              "blk max", "polytopes", "capture ms", "hull wall = gp3 + decomposition (medians)");
+  std::printf("%-9s %7s | %6s %6s | %6s %6s | %6s %6s | %6s %6s | %7s %7s | %9s %9s |\n", "", "",
+              "median", "p90", "median", "p90", "median", "p90", "median", "p90", "median", "",
+              "final", "median");
   for (bool features : {false, true}) {
     CameraModelConfig camcfg;
     camcfg.features_only = features;
     CameraModel camera(scene, camcfg);
     Mapper m(hc, cc);
-    std::vector<double> oct, hull, total, blocks, capture, pts, rec, dec;
+    std::vector<double> oct, hull, total, blocks, capture, pts, rec, dec, cpu;
     double blocks_max = 0;
     for (const Eigen::Isometry3d& T : poses) {
       const auto t0 = std::chrono::steady_clock::now();
       const CameraFrame f = camera.capture(T);
       capture.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
       const StepTimes s = step(m, f, T);
-      oct.push_back(s.octomap_ms);
-      hull.push_back(s.hull_ms);
+      oct.push_back(s.cpu_oct_ms);
+      hull.push_back(s.cpu_ms - s.cpu_oct_ms);
       total.push_back(s.octomap_ms + s.hull_ms);
       blocks.push_back(static_cast<double>(s.blocks));
       blocks_max = std::max(blocks_max, static_cast<double>(s.blocks));
       pts.push_back(static_cast<double>(s.points));
       rec.push_back(s.reconstruction_ms);
+      cpu.push_back(s.cpu_ms);
       dec.push_back(s.decomposition_ms);
     }
-    std::printf("%-9s %7.0f | %6.1f %6.1f | %6.1f %6.1f | %6.1f %6.1f | %7.0f %7.0f | %9zu %9.2f | %.1f + %.1f\n",
+    std::printf("%-9s %7.0f | %6.1f %6.1f | %6.1f %6.1f | %6.1f %6.1f | %6.1f %6.1f | %7.0f %7.0f | %9zu %9.2f | %.1f + %.1f\n",
                 features ? "features" : "dense", percentile(pts, 0.5), percentile(oct, 0.5),
                 percentile(oct, 0.9), percentile(hull, 0.5), percentile(hull, 0.9),
-                percentile(total, 0.5), percentile(total, 0.9), percentile(blocks, 0.5), blocks_max,
+                percentile(cpu, 0.5), percentile(cpu, 0.9), percentile(total, 0.5),
+                percentile(total, 0.9), percentile(blocks, 0.5), blocks_max,
                 m.hulls.snapshot()->polytopes.size(), percentile(capture, 0.5), percentile(rec, 0.5),
                 percentile(dec, 0.5));
   }
