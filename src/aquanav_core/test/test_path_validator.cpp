@@ -198,6 +198,41 @@ TEST(PathValidator, MultiSegmentPathsMatchDenseCollisionWorldSampling) {
   }
 }
 
+TEST(PathValidator, AgreesWithSweptHullsOfCollisionWorld) {
+  // Two independent implementations of the same quantity: dense sampling here, convex hulls of
+  // the swept body there (within the hull's 1 cm error and the 1 cm sampling step).
+  std::mt19937 rng(14);
+  std::uniform_real_distribution<double> ux(0.0, 10.0), uy(-1.5, 1.5), uz(-3.0, -1.5),
+      ua(-1.0, 1.0);
+  Scene scene = baseScene();
+  scene.floor_z = -4.0;
+  scene.obstacles = {box("wall", {0.3, 2.0, 3.0}, {3, -1.5, -2}),
+                     sphere("ball", 0.4, {6, 1.5, -2.5}),
+                     cylinder("pillar", 0.2, 5.0, {8, -1.0, -2})};
+  PathValidator validator(scene);
+  CollisionWorld world(scene);
+  int compared = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    std::vector<Eigen::Isometry3d> path;
+    for (int k = 0; k < 4; ++k) {
+      path.push_back(pose(Eigen::Vector3d(ux(rng), uy(rng), uz(rng)),
+                          (Eigen::AngleAxisd(ua(rng), Eigen::Vector3d::UnitZ()) *
+                           Eigen::AngleAxisd(0.5 * ua(rng), Eigen::Vector3d::UnitX()))
+                              .toRotationMatrix()));
+    }
+    double swept = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i + 1 < path.size(); ++i) {
+      swept = std::min(swept, world.sweptDistance(path[i], path[i + 1]).distance_m);
+    }
+    const ValidationResult r = validator.validate(path, 0.0);
+    if (r.min_clearance_m < -0.05) continue;  // deep penetrations: depth definitions differ
+    EXPECT_LE(swept, r.min_clearance_m + 0.002) << "trial " << trial;
+    EXPECT_GE(swept, r.min_clearance_m - 0.01 - 0.01) << "trial " << trial;
+    ++compared;
+  }
+  EXPECT_GE(compared, 5);
+}
+
 TEST(PathValidator, ConservativeAdvancementDoesNotSkipASmallObstacle) {
   Scene scene = baseScene();
   // A 2 cm ball 5 cm beside the body's path after a long free run.
