@@ -212,7 +212,7 @@ TEST(PathValidator, AgreesWithSweptHullsOfCollisionWorld) {
   PathValidator validator(scene);
   CollisionWorld world(scene);
   int compared = 0;
-  for (int trial = 0; trial < 8; ++trial) {
+  for (int trial = 0; trial < 200 && compared < 8; ++trial) {
     std::vector<Eigen::Isometry3d> path;
     for (int k = 0; k < 4; ++k) {
       path.push_back(pose(Eigen::Vector3d(ux(rng), uy(rng), uz(rng)),
@@ -230,7 +230,7 @@ TEST(PathValidator, AgreesWithSweptHullsOfCollisionWorld) {
     EXPECT_GE(swept, r.min_clearance_m - 0.01 - 0.01) << "trial " << trial;
     ++compared;
   }
-  EXPECT_GE(compared, 5);
+  EXPECT_EQ(compared, 8);
 }
 
 TEST(PathValidator, ConservativeAdvancementDoesNotSkipASmallObstacle) {
