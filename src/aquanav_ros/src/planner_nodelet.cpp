@@ -239,24 +239,27 @@ class PlannerNodelet : public nodelet::Nodelet {
   }
 
   void onControllerStatus(const aquanav_msgs::ControllerStatus::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!active_path_stamp_ || msg->path_stamp != *active_path_stamp_) return;
-    if (active_from_action_ && action_->isActive()) {
-      aquanav_msgs::NavigateToFeedback feedback;
-      feedback.distance_to_goal_m = msg->distance_to_goal_m;
-      feedback.current_waypoint = msg->waypoint_index;
-      feedback.state = msg->state;
-      action_->publishFeedback(feedback);
-      if (msg->goal_reached) {
-        aquanav_msgs::NavigateToResult result;
-        result.success = true;
-        result.final_distance_m = msg->distance_to_goal_m;
-        action_->setSucceeded(result);
-      }
+    // Lock order: never call the action server while holding mutex_ (actionlib holds its own lock
+    // while it calls onActionGoal/onActionPreempt, which take mutex_).
+    bool for_action = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!active_path_stamp_ || msg->path_stamp != *active_path_stamp_) return;
+      for_action = active_from_action_;
+      if (msg->goal_reached) active_path_stamp_.reset();
     }
+    if (msg->goal_reached) NODELET_INFO("goal reached (%.2f m)", msg->distance_to_goal_m);
+    if (!for_action || !action_->isActive()) return;
+    aquanav_msgs::NavigateToFeedback feedback;
+    feedback.distance_to_goal_m = msg->distance_to_goal_m;
+    feedback.current_waypoint = msg->waypoint_index;
+    feedback.state = msg->state;
+    action_->publishFeedback(feedback);
     if (msg->goal_reached) {
-      NODELET_INFO("goal reached (%.2f m)", msg->distance_to_goal_m);
-      active_path_stamp_.reset();
+      aquanav_msgs::NavigateToResult result;
+      result.success = true;
+      result.final_distance_m = msg->distance_to_goal_m;
+      action_->setSucceeded(result);
     }
   }
 
@@ -474,13 +477,17 @@ class PlannerNodelet : public nodelet::Nodelet {
     NODELET_WARN("goal (%s) at [%.2f %.2f %.2f]: %s", request.source.c_str(),
                  request.position_map.x(), request.position_map.y(), request.position_map.z(),
                  reason.c_str());
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_reason_ = reason;
-    if (generation != generation_) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      last_reason_ = reason;
+      if (generation != generation_) return;  // superseded: the newer goal owns the action
+    }
+    // Outside mutex_ (lock order, see onControllerStatus).
     if (request.from_action && action_->isActive()) {
       aquanav_msgs::NavigateToResult result;
       result.success = success;
       result.reason = reason;
+      result.final_distance_m = -1.0;
       action_->setAborted(result, reason);
     }
   }

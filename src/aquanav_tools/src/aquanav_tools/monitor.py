@@ -142,9 +142,10 @@ class RunMonitor:
         """Waits until the action finishes, the simulated timeout or the wall timeout."""
         wall_deadline = time.time() + wall_timeout_s
         while not rospy.is_shutdown():
-            state = self.client.get_state()
-            if state not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
-                return state
+            # DONE only once the result message arrived (get_state() alone can report the
+            # terminal status from the status topic before the result is there).
+            if self.client.simple_state == actionlib.SimpleGoalState.DONE:
+                return self.client.get_state()
             if rospy.get_time() - self.goal_sent_time > timeout_sim_s:
                 return "timeout"
             if time.time() > wall_deadline:

@@ -1,0 +1,502 @@
+/**
+ * @file map_nodelet.cpp
+ * @brief MapNodelet: the online map of unknown space (paper section III-B1). Clouds in, convex
+ * polytopes out:
+ *  1. sensor_msgs/PointCloud2 `camera/points` (any SVIn-style xyz cloud, any frame with a tf
+ *     path to the map frame at the cloud's stamp); optional `camera/no_return` (free rays with the
+ *     same stamp, from the simulated camera);
+ *  2. in a worker thread (never in the callback): non-finite points dropped and counted, clouds
+ *     above max_points_per_cloud subsampled by a uniform stride (so a 1-million-point cloud costs
+ *     about as much as a normal one: it cannot stall the pipeline), pcl::VoxelGrid filter at
+ *     voxel_leaf_m, aquanav::ObservationHistory insertion (OctoMap hits and free-space clearing)
+ *     and aquanav::ConvexHullMap update of the touched blocks;
+ *  3. each changed map is published as an immutable snapshot aquanav_msgs/ConvexHullMap
+ *     `map/snapshot` (latched; a shared_ptr<const> inside the manager: zero copy), the time of the
+ *     update as std_msgs/Float64 `map/update_ms`, the hulls as visualization_msgs/MarkerArray
+ *     `map/hulls` (only when someone subscribes, at most every markers_period_s) and diagnostics.
+ *
+ * Only the latest cloud waits for the worker (one slot): a cloud arriving while the worker is busy
+ * replaces the waiting one (counted as "clouds skipped (busy)"). Clouds with no transform, empty
+ * clouds and clouds without a finite point change nothing but counters and throttled warnings.
+ * Memory is that of the octree and of the hull blocks: bounded by the explored volume.
+ *
+ * Parameters (private): frames, max_points_per_cloud (20000), voxel_leaf_m (0.1), tf_wait_s
+ * (0.1), markers_period_s (1.0), warn_throttle_s (5.0), use_no_return (true), and the map's
+ * Config fields: resolution_m, block_size_m, max_range_m (ObservationHistoryConfig) and
+ * concavity_tolerance_m, inflation_factor, rebuild_min_changed_voxels,
+ * rebuild_max_deferred_updates (ConvexHullMapConfig). resolution_m / block_size_m set both.
+ */
+#include <aquanav_msgs/ConvexHullMap.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <nodelet/nodelet.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/surface/convex_hull.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_msgs/Float64.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "aquanav_core/mapping/convex_hull_map.h"
+#include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_ros/params.h"
+
+namespace aquanav_ros {
+
+/// MapNodelet settings (besides the map's Config structs).
+struct MapNodeParams {
+  FrameParams frames;
+  /// Clouds with more points are subsampled by a uniform stride to at most this many before
+  /// filtering (bounds the cost of one update) [-].
+  int max_points_per_cloud = 20000;
+  /// Leaf of the pcl::VoxelGrid filter applied before insertion [m] (the octomap resolution:
+  /// one point per voxel is all the history needs).
+  double voxel_leaf_m = 0.1;
+  /// Wall time the worker waits for the transform map <- cloud frame at the cloud's stamp [s].
+  double tf_wait_s = 0.1;
+  /// Smallest period between two hull marker arrays [s] (markers are built only when
+  /// `map/hulls` has subscribers).
+  double markers_period_s = 1.0;
+  /// Period of the throttled warnings about bad clouds [s].
+  double warn_throttle_s = 5.0;
+  /// Use `camera/no_return` free rays (same stamp as the cloud) for free-space clearing.
+  bool use_no_return = true;
+};
+
+namespace {
+
+template <typename T>
+void getParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
+  nh.param(name, value, value);
+}
+
+/// Points of an xyz cloud, every `stride`-th point (row-major, rows of row_step bytes);
+/// non-finite ones counted, not returned. Returns false (and sets error) if the cloud has no
+/// FLOAT32 x, y, z fields or its data is shorter than its header says.
+bool readPoints(const sensor_msgs::PointCloud2& cloud, std::size_t max_points,
+                pcl::PointCloud<pcl::PointXYZ>& out, std::size_t& nonfinite, std::size_t& capped,
+                std::string& error) {
+  out.clear();
+  nonfinite = capped = 0;
+  int offset[3] = {-1, -1, -1};
+  for (const auto& f : cloud.fields) {
+    const int axis = f.name == "x" ? 0 : f.name == "y" ? 1 : f.name == "z" ? 2 : -1;
+    if (axis >= 0 && f.datatype == sensor_msgs::PointField::FLOAT32) {
+      offset[axis] = static_cast<int>(f.offset);
+    }
+  }
+  if (offset[0] < 0 || offset[1] < 0 || offset[2] < 0) {
+    error = "no FLOAT32 x, y, z fields";
+    return false;
+  }
+  if (cloud.is_bigendian) {
+    error = "big-endian data not supported";
+    return false;
+  }
+  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
+  if (n == 0) return true;
+  const std::size_t max_offset =
+      static_cast<std::size_t>(std::max({offset[0], offset[1], offset[2]})) + sizeof(float);
+  if (cloud.point_step < max_offset || cloud.row_step < cloud.width * cloud.point_step ||
+      cloud.data.size() < static_cast<std::size_t>(cloud.height - 1) * cloud.row_step +
+                              static_cast<std::size_t>(cloud.width) * cloud.point_step) {
+    error = "data shorter than its width, height, point_step and row_step say";
+    return false;
+  }
+  const std::size_t stride = max_points > 0 && n > max_points ? (n + max_points - 1) / max_points : 1;
+  capped = n - (n + stride - 1) / stride;
+  out.reserve(n / stride + 1);
+  for (std::size_t i = 0; i < n; i += stride) {
+    const std::size_t row = i / cloud.width, col = i % cloud.width;
+    const std::uint8_t* base = cloud.data.data() + row * cloud.row_step + col * cloud.point_step;
+    float p[3];
+    for (int a = 0; a < 3; ++a) std::memcpy(&p[a], base + offset[a], sizeof(float));
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) {
+      ++nonfinite;
+      continue;
+    }
+    out.push_back(pcl::PointXYZ(p[0], p[1], p[2]));
+  }
+  return true;
+}
+
+}  // namespace
+
+class MapNodelet : public nodelet::Nodelet {
+ public:
+  ~MapNodelet() override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      shutdown_ = true;
+    }
+    cv_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+
+ private:
+  void onInit() override {
+    try {
+      init();
+    } catch (const std::exception& e) {
+      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
+    }
+  }
+
+  void init() {
+    nh_ = getNodeHandle();
+    pnh_ = getPrivateNodeHandle();
+    params_.frames = loadFrameParams(pnh_);
+    getParam(pnh_, "max_points_per_cloud", params_.max_points_per_cloud);
+    getParam(pnh_, "voxel_leaf_m", params_.voxel_leaf_m);
+    getParam(pnh_, "tf_wait_s", params_.tf_wait_s);
+    getParam(pnh_, "markers_period_s", params_.markers_period_s);
+    getParam(pnh_, "warn_throttle_s", params_.warn_throttle_s);
+    getParam(pnh_, "use_no_return", params_.use_no_return);
+    if (params_.max_points_per_cloud < 1) {
+      throw std::invalid_argument("parameter 'max_points_per_cloud' must be >= 1");
+    }
+    aquanav::ObservationHistoryConfig history_config;
+    aquanav::ConvexHullMapConfig hull_config;
+    getParam(pnh_, "resolution_m", history_config.resolution_m);
+    getParam(pnh_, "block_size_m", history_config.block_size_m);
+    getParam(pnh_, "max_range_m", history_config.max_range_m);
+    hull_config.resolution_m = history_config.resolution_m;
+    hull_config.block_size_m = history_config.block_size_m;
+    getParam(pnh_, "concavity_tolerance_m", hull_config.concavity_tolerance_m);
+    getParam(pnh_, "inflation_factor", hull_config.inflation_factor);
+    getParam(pnh_, "rebuild_min_changed_voxels", hull_config.rebuild_min_changed_voxels);
+    getParam(pnh_, "rebuild_max_deferred_updates", hull_config.rebuild_max_deferred_updates);
+    history_ = std::make_unique<aquanav::ObservationHistory>(history_config);  // validates
+    hulls_ = std::make_unique<aquanav::ConvexHullMap>(hull_config);
+
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
+    snapshot_pub_ = nh_.advertise<aquanav_msgs::ConvexHullMap>("map/snapshot", 1, true);
+    update_ms_pub_ = nh_.advertise<std_msgs::Float64>("map/update_ms", 10);
+    markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("map/hulls", 1, true);
+    diagnostics_.setHardwareID("aquanav_map");
+    diagnostics_.add("map", this, &MapNodelet::diagnose);
+    diagnostics_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+      diagnostics_.update();
+    });
+    worker_ = std::thread(&MapNodelet::run, this);
+    // Subscribers last.
+    cloud_sub_ = nh_.subscribe("camera/points", 2, &MapNodelet::onCloud, this);
+    if (params_.use_no_return) {
+      no_return_sub_ = nh_.subscribe("camera/no_return", 2, &MapNodelet::onNoReturn, this);
+    }
+  }
+
+  // ------------------------------------------------------------------ callbacks (queue only)
+  void onCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++clouds_received_;
+      if (pending_) ++clouds_skipped_busy_;
+      pending_ = msg;
+    }
+    cv_.notify_all();
+  }
+
+  void onNoReturn(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    no_return_ = msg;
+  }
+
+  // ------------------------------------------------------------------ worker thread
+  void run() {
+    while (true) {
+      sensor_msgs::PointCloud2::ConstPtr cloud, no_return;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [this] { return shutdown_ || pending_; });
+        if (shutdown_) return;
+        cloud = pending_;
+        pending_.reset();
+        if (no_return_ && no_return_->header.stamp == cloud->header.stamp &&
+            no_return_->header.frame_id == cloud->header.frame_id) {
+          no_return = no_return_;
+        }
+      }
+      try {
+        integrate(*cloud, no_return);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++clouds_failed_;
+        NODELET_WARN_THROTTLE(params_.warn_throttle_s, "map: cloud not integrated: %s", e.what());
+      }
+    }
+  }
+
+  void integrate(const sensor_msgs::PointCloud2& cloud,
+                 const sensor_msgs::PointCloud2::ConstPtr& no_return) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string tf_error;
+    if (!tf_buffer_->canTransform(params_.frames.map_frame, cloud.header.frame_id,
+                                  cloud.header.stamp, ros::Duration(0.0), &tf_error)) {
+      // Wait a little in wall time (the tf may be a few milliseconds behind the cloud).
+      const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(params_.tf_wait_s);
+      bool ok = false;
+      while (ros::WallTime::now() < deadline && ros::ok()) {
+        ros::WallDuration(0.005).sleep();
+        tf_error.clear();
+        if (tf_buffer_->canTransform(params_.frames.map_frame, cloud.header.frame_id,
+                                     cloud.header.stamp, ros::Duration(0.0), &tf_error)) {
+          ok = true;
+          break;
+        }
+      }
+      if (!ok) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        ++clouds_missing_tf_;
+        NODELET_WARN_THROTTLE(params_.warn_throttle_s,
+                              "map: cloud in frame '%s' at t = %.3f ignored: no transform to '%s' "
+                              "(%lu so far): %s",
+                              cloud.header.frame_id.c_str(), cloud.header.stamp.toSec(),
+                              params_.frames.map_frame.c_str(), clouds_missing_tf_,
+                              tf_error.c_str());
+        return;
+      }
+    }
+    const Eigen::Isometry3d T_map_sensor = tf2::transformToEigen(tf_buffer_->lookupTransform(
+        params_.frames.map_frame, cloud.header.frame_id, cloud.header.stamp));
+
+    pcl::PointCloud<pcl::PointXYZ>::Ptr raw(new pcl::PointCloud<pcl::PointXYZ>);
+    std::size_t nonfinite = 0, capped = 0;
+    std::string error;
+    if (!readPoints(cloud, static_cast<std::size_t>(params_.max_points_per_cloud), *raw, nonfinite,
+                    capped, error)) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++clouds_malformed_;
+      NODELET_WARN_THROTTLE(params_.warn_throttle_s, "map: malformed cloud ignored: %s",
+                            error.c_str());
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      points_nonfinite_ += nonfinite;
+      points_capped_ += capped;
+      if (capped > 0) {
+        NODELET_WARN_THROTTLE(params_.warn_throttle_s,
+                              "map: cloud of %u points subsampled to %zu (max_points_per_cloud)",
+                              cloud.width * cloud.height, raw->size() + nonfinite);
+      }
+      if (raw->empty()) {
+        if (nonfinite > 0) {
+          ++clouds_all_nonfinite_;
+          NODELET_WARN_THROTTLE(params_.warn_throttle_s,
+                                "map: cloud without a finite point ignored (%lu so far)",
+                                clouds_all_nonfinite_);
+        } else {
+          ++clouds_empty_;
+          NODELET_WARN_THROTTLE(params_.warn_throttle_s, "map: empty cloud ignored (%lu so far)",
+                                clouds_empty_);
+        }
+        if (!no_return || no_return->width * no_return->height == 0) return;
+      }
+    }
+    // Voxel filter (PCL), sensor frame.
+    pcl::PointCloud<pcl::PointXYZ> filtered;
+    if (!raw->empty()) {
+      pcl::VoxelGrid<pcl::PointXYZ> grid;
+      grid.setInputCloud(raw);
+      const float leaf = static_cast<float>(params_.voxel_leaf_m);
+      grid.setLeafSize(leaf, leaf, leaf);
+      grid.filter(filtered);
+    }
+    std::vector<Eigen::Vector3d> points_sensor;
+    points_sensor.reserve(filtered.size());
+    for (const auto& p : filtered) points_sensor.emplace_back(p.x, p.y, p.z);
+    std::vector<Eigen::Vector3d> free_sensor;
+    if (no_return) {
+      pcl::PointCloud<pcl::PointXYZ> free_points;
+      std::size_t nf = 0, cp = 0;
+      std::string e;
+      if (readPoints(*no_return, static_cast<std::size_t>(params_.max_points_per_cloud),
+                     free_points, nf, cp, e)) {
+        free_sensor.reserve(free_points.size());
+        for (const auto& p : free_points) free_sensor.emplace_back(p.x, p.y, p.z);
+      }
+    }
+    const aquanav::InsertStats insert = history_->insert(points_sensor, T_map_sensor, free_sensor);
+    const aquanav::HullMapUpdateStats update = hulls_->update(*history_, insert.changed_blocks);
+    const std::shared_ptr<const aquanav::MapSnapshot> snapshot = hulls_->snapshot();
+    const double update_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++clouds_integrated_;
+      last_update_ms_ = update_ms;
+      last_insert_ms_ = insert.time_ms;
+      last_hull_ms_ = update.time_ms;
+      last_points_ = points_sensor.size();
+      polytopes_ = snapshot->polytopes.size();
+      octree_bytes_ = history_->memoryBytes();
+      occupied_voxels_ = history_->numOccupiedVoxels();
+    }
+    std_msgs::Float64 ms;
+    ms.data = update_ms;
+    update_ms_pub_.publish(ms);
+    if (snapshot->version != published_version_ || !published_once_) {
+      published_version_ = snapshot->version;
+      published_once_ = true;
+      publishSnapshot(*snapshot, cloud.header.stamp, update_ms);
+    }
+    if (markers_pub_.getNumSubscribers() > 0 &&
+        (ros::WallTime::now() - last_markers_).toSec() >= params_.markers_period_s &&
+        snapshot->version != markers_version_) {
+      markers_version_ = snapshot->version;
+      last_markers_ = ros::WallTime::now();
+      publishMarkers(*snapshot, cloud.header.stamp);
+    }
+  }
+
+  void publishSnapshot(const aquanav::MapSnapshot& snapshot, const ros::Time& stamp,
+                       double update_ms) {
+    aquanav_msgs::ConvexHullMapPtr msg(new aquanav_msgs::ConvexHullMap);
+    msg->header.stamp = stamp;
+    msg->header.frame_id = params_.frames.map_frame;
+    msg->version = snapshot.version;
+    msg->update_ms = update_ms;
+    msg->clouds_integrated = static_cast<uint32_t>(clouds_integrated_);
+    msg->polytopes.resize(snapshot.polytopes.size());
+    for (std::size_t i = 0; i < snapshot.polytopes.size(); ++i) {
+      const auto& src = snapshot.polytopes[i];
+      auto& dst = msg->polytopes[i];
+      dst.name = src.name;
+      dst.vertices.resize(src.vertices_map.size());
+      for (std::size_t k = 0; k < src.vertices_map.size(); ++k) {
+        dst.vertices[k].x = src.vertices_map[k].x();
+        dst.vertices[k].y = src.vertices_map[k].y();
+        dst.vertices[k].z = src.vertices_map[k].z();
+      }
+    }
+    snapshot_pub_.publish(aquanav_msgs::ConvexHullMapConstPtr(msg));
+  }
+
+  /// One TRIANGLE_LIST of every hull's faces (pcl::ConvexHull of its vertices).
+  void publishMarkers(const aquanav::MapSnapshot& snapshot, const ros::Time& stamp) {
+    visualization_msgs::MarkerArray array;
+    visualization_msgs::Marker clear;
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    array.markers.push_back(clear);
+    visualization_msgs::Marker m;
+    m.header.stamp = stamp;
+    m.header.frame_id = params_.frames.map_frame;
+    m.ns = "hulls";
+    m.id = 0;
+    m.type = visualization_msgs::Marker::TRIANGLE_LIST;
+    m.pose.orientation.w = 1.0;
+    m.scale.x = m.scale.y = m.scale.z = 1.0;
+    m.color.r = 0.95f;
+    m.color.g = 0.55f;
+    m.color.b = 0.1f;
+    m.color.a = 0.6f;
+    for (const auto& polytope : snapshot.polytopes) {
+      pcl::PointCloud<pcl::PointXYZ>::Ptr vertices(new pcl::PointCloud<pcl::PointXYZ>);
+      for (const auto& v : polytope.vertices_map) {
+        vertices->push_back(pcl::PointXYZ(static_cast<float>(v.x()), static_cast<float>(v.y()),
+                                          static_cast<float>(v.z())));
+      }
+      if (vertices->size() < 4) continue;
+      pcl::ConvexHull<pcl::PointXYZ> hull;
+      hull.setInputCloud(vertices);
+      hull.setDimension(3);
+      pcl::PointCloud<pcl::PointXYZ> hull_points;
+      std::vector<pcl::Vertices> faces;
+      hull.reconstruct(hull_points, faces);
+      for (const auto& f : faces) {
+        for (std::size_t k = 1; k + 1 < f.vertices.size(); ++k) {
+          for (const auto idx : {f.vertices[0], f.vertices[k], f.vertices[k + 1]}) {
+            geometry_msgs::Point p;
+            p.x = hull_points[idx].x;
+            p.y = hull_points[idx].y;
+            p.z = hull_points[idx].z;
+            m.points.push_back(p);
+          }
+        }
+      }
+    }
+    if (!m.points.empty()) array.markers.push_back(m);
+    markers_pub_.publish(array);
+  }
+
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const unsigned long bad = clouds_missing_tf_ + clouds_empty_ + clouds_all_nonfinite_ +
+                              clouds_malformed_ + clouds_failed_;
+    if (clouds_integrated_ == 0) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no cloud integrated yet");
+    } else if (bad > 0) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "some clouds ignored (see counters)");
+    } else {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "mapping");
+    }
+    stat.add("clouds received", clouds_received_);
+    stat.add("clouds integrated", clouds_integrated_);
+    stat.add("clouds skipped (busy)", clouds_skipped_busy_);
+    stat.add("clouds without transform", clouds_missing_tf_);
+    stat.add("clouds empty", clouds_empty_);
+    stat.add("clouds without a finite point", clouds_all_nonfinite_);
+    stat.add("clouds malformed", clouds_malformed_);
+    stat.add("clouds failed", clouds_failed_);
+    stat.add("points non-finite", points_nonfinite_);
+    stat.add("points subsampled away", points_capped_);
+    stat.add("last update_ms", last_update_ms_);
+    stat.add("last insert_ms", last_insert_ms_);
+    stat.add("last hull_ms", last_hull_ms_);
+    stat.add("last points inserted", last_points_);
+    stat.add("polytopes", polytopes_);
+    stat.add("occupied voxels", occupied_voxels_);
+    stat.add("octree bytes", octree_bytes_);
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  MapNodeParams params_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Publisher snapshot_pub_, update_ms_pub_, markers_pub_;
+  ros::Subscriber cloud_sub_, no_return_sub_;
+  ros::Timer diagnostics_timer_;
+  diagnostic_updater::Updater diagnostics_;
+
+  /// Owned by the worker thread only.
+  std::unique_ptr<aquanav::ObservationHistory> history_;
+  std::unique_ptr<aquanav::ConvexHullMap> hulls_;
+  std::uint64_t published_version_ = 0;
+  bool published_once_ = false;
+  std::uint64_t markers_version_ = ~std::uint64_t(0);
+  ros::WallTime last_markers_;
+
+  /// Guards the cloud slot and the counters below (callbacks, worker, diagnostics).
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool shutdown_ = false;
+  sensor_msgs::PointCloud2::ConstPtr pending_, no_return_;
+  std::thread worker_;
+  unsigned long clouds_received_ = 0, clouds_integrated_ = 0, clouds_skipped_busy_ = 0;
+  unsigned long clouds_missing_tf_ = 0, clouds_empty_ = 0, clouds_all_nonfinite_ = 0;
+  unsigned long clouds_malformed_ = 0, clouds_failed_ = 0;
+  unsigned long points_nonfinite_ = 0, points_capped_ = 0;
+  double last_update_ms_ = 0.0, last_insert_ms_ = 0.0, last_hull_ms_ = 0.0;
+  std::size_t last_points_ = 0, polytopes_ = 0, octree_bytes_ = 0, occupied_voxels_ = 0;
+};
+
+}  // namespace aquanav_ros
+
+PLUGINLIB_EXPORT_CLASS(aquanav_ros::MapNodelet, nodelet::Nodelet)
