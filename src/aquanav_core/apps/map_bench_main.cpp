@@ -191,7 +191,7 @@ void swimTable(const Scene& scene, const Options& opt, const ObservationHistoryC
   std::printf("CPU = the mapping thread's CPU time; wall = elapsed (includes waiting for a core)\n");
   std::printf("%-9s %7s | %13s | %13s | %13s | %13s | %7s %7s | %9s %9s | %s\n", "camera",
               "pts/frm", "octomap CPU", "hull CPU", "total CPU ms", "total wall ms", "blocks",
-              "blk max", "polytopes", "capture ms", "hull wall = gp3 + decomposition (medians)");
+              "blk max", "polytopes", "capture CPU", "hull wall = gp3 + decomposition (medians)");
   std::printf("%-9s %7s | %6s %6s | %6s %6s | %6s %6s | %6s %6s | %7s %7s | %9s %9s |\n", "", "",
               "median", "p90", "median", "p90", "median", "p90", "median", "p90", "median", "",
               "final", "median");
@@ -203,9 +203,9 @@ void swimTable(const Scene& scene, const Options& opt, const ObservationHistoryC
     std::vector<double> oct, hull, total, blocks, capture, pts, rec, dec, cpu;
     double blocks_max = 0;
     for (const Eigen::Isometry3d& T : poses) {
-      const auto t0 = std::chrono::steady_clock::now();
+      const double cpu0 = threadCpuMs();
       const CameraFrame f = camera.capture(T);
-      capture.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      capture.push_back(threadCpuMs() - cpu0);
       const StepTimes s = step(m, f, T);
       oct.push_back(s.cpu_oct_ms);
       hull.push_back(s.cpu_ms - s.cpu_oct_ms);
