@@ -184,6 +184,11 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
     while (true) {
       if (need_optimise) {
         problem.time_limit_s = std::max(1e-3, remainingS());
+        // While corrections remain, a round ending deep in collision (over half of d_min) hands
+        // over to the correction step at once instead of raising the penalty further.
+        problem.abandon_hinge_m = result.corrections < max_corrections
+                                      ? 0.5 * config.d_min
+                                      : std::numeric_limits<double>::infinity();
         opt = optimizer.optimize(problem);
         result.iterations += opt.iterations;
         val = context.validator->validate(opt.waypoints_map, config.d_min, 0.01);

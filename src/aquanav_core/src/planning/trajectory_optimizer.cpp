@@ -526,8 +526,10 @@ OptimizerResult SqpSolver::run() {
            e.max_collision_hinge_m <= kCollisionToleranceM;
   };
 
+  int rounds_without_step = 0;
   while (status.empty()) {
     bool round_converged = false;
+    const size_t accepted_before = result.merit_history.size();
     while (!round_converged && status.empty()) {
       if (layout_.num_vars == 0) {
         round_converged = true;
@@ -609,6 +611,17 @@ OptimizerResult SqpSolver::run() {
       break;
     }
     if (round >= c_.max_merit_coeff_increases) {
+      status = "constraints violated";
+      break;
+    }
+    if (ev.max_collision_hinge_m > p_.abandon_hinge_m) {
+      status = "stuck in collision";
+      break;
+    }
+    // Two penalty rounds in a row without a single accepted step: the linearisation gives no
+    // descent direction at any weight (e.g. a body straddling a wall), more rounds only rescale.
+    rounds_without_step = result.merit_history.size() == accepted_before ? rounds_without_step + 1 : 0;
+    if (rounds_without_step >= 2) {
       status = "constraints violated";
       break;
     }

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -55,6 +56,10 @@ struct OptimizerProblem {
   SweptDistanceFn swept_distances;
   /// Wall-time budget of this optimisation [s]; <= 0 = only the iteration limit.
   double time_limit_s = 0.0;
+  /// Give up ("stuck in collision") when a penalty round ends with a collision hinge
+  /// max(0, d_min - d) above this [m] - set by a caller that has a better initialisation to try
+  /// (the correction step); +inf = run every penalty round.
+  double abandon_hinge_m = std::numeric_limits<double>::infinity();
 };
 
 /// Outcome of one optimisation.
@@ -64,7 +69,8 @@ struct OptimizerResult {
   /// True iff the SQP converged (model improvement below tolerance or trust region collapsed)
   /// with every constraint and collision hinge within cnt_tolerance.
   bool converged = false;
-  /// "converged", "constraints violated", "iteration limit", "time limit", "qp failure".
+  /// "converged", "constraints violated", "stuck in collision", "iteration limit", "time limit",
+  /// "qp failure".
   std::string status;
   int iterations = 0;      ///< convexifications (SQP iterations), all penalty rounds
   int qp_solves = 0;       ///< QPs solved (trust-region trials included)
