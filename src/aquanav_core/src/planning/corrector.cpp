@@ -179,6 +179,7 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
     double best_clearance_m = -std::numeric_limits<double>::infinity();
     std::string reason;
     bool need_optimise = true;
+    bool unvalidated = false;  // result.waypoints_map not yet checked by the validator
     OptimizerResult opt;
     ValidationResult val;
     while (true) {
@@ -191,11 +192,26 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
                                       : std::numeric_limits<double>::infinity();
         opt = optimizer.optimize(problem);
         result.iterations += opt.iterations;
-        val = context.validator->validate(opt.waypoints_map, config.d_min, 0.01);
-        if (val.valid || val.min_clearance_m > best_clearance_m || result.waypoints_map.empty()) {
+        if (opt.status == "stuck in collision") {
+          // Swept hulls deeper than d_min / 2 in an obstacle: go straight to the next correction
+          // without the validator (the costliest check on meshes; such a path cannot pass it
+          // unless the hulls of large rotations were very loose). A returned path is always
+          // validated (below, or at the end).
+          reason = "optimiser stuck in collision";
+          if (result.waypoints_map.empty()) {
+            result.waypoints_map = opt.waypoints_map;
+            unvalidated = true;
+          }
+        } else {
+          val = context.validator->validate(opt.waypoints_map, config.d_min, 0.01);
+        }
+      }
+      if (need_optimise && opt.status != "stuck in collision") {
+        if (unvalidated || val.valid || val.min_clearance_m > best_clearance_m || result.waypoints_map.empty()) {
           best_clearance_m = val.min_clearance_m;
           result.waypoints_map = opt.waypoints_map;
           result.min_clearance_m = val.min_clearance_m;
+          unvalidated = false;
         }
         if (val.valid) {
           result.success = true;
@@ -235,6 +251,10 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
     }
     for (const auto& v : corrector.virtualObstacles()) {
       result.virtual_obstacles_map.push_back(v.center_map);
+    }
+    if (unvalidated) {
+      result.min_clearance_m =
+          context.validator->validate(result.waypoints_map, config.d_min, 0.01).min_clearance_m;
     }
     if (!result.success) result.reason = reason.empty() ? "no valid path" : reason;
   } catch (const std::exception& e) {
