@@ -6,12 +6,14 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "aquanav_core/collision/collision_world.h"
 #include "aquanav_core/collision/path_validator.h"
+#include "aquanav_core/mapping/convex_hull_map.h"
 
 namespace aquanav {
 namespace cli {
@@ -25,10 +27,24 @@ Problem loadProblem(const std::string& scene_path, const std::vector<ParamOverri
   } catch (const std::exception& e) {  // e.g. a library error while reading a mesh
     throw InputError(scene_path + ": " + e.what());
   }
+  // Cloud obstacles: convex polytopes by the online map's pipeline (polytopesFromPoints), so a
+  // cloud in a scene file is handled exactly like the map the vehicle builds.
+  std::vector<ConvexPolytope> cloud_polytopes;
   for (const auto& obstacle : scene.obstacles) {
-    if (obstacle.type == Obstacle::Type::Cloud) {
+    if (obstacle.type != Obstacle::Type::Cloud) continue;
+    std::vector<ConvexPolytope> hulls;
+    try {
+      hulls = polytopesFromPoints(obstacle.cloud_points_map, ConvexHullMapConfig{});
+    } catch (const std::exception& e) {
+      throw InputError(scene_path + ": obstacle '" + obstacle.name + "': " + e.what());
+    }
+    if (hulls.empty()) {
       throw InputError(scene_path + ": obstacle '" + obstacle.name +
-                       "': cloud obstacles need the mapping module (not built yet)");
+                       "': cloud gives no obstacle (too few finite points)");
+    }
+    for (size_t i = 0; i < hulls.size(); ++i) {
+      hulls[i].name = obstacle.name + "/hull" + std::to_string(i);
+      cloud_polytopes.push_back(std::move(hulls[i]));
     }
   }
 
@@ -52,13 +68,21 @@ Problem loadProblem(const std::string& scene_path, const std::vector<ParamOverri
   std::shared_ptr<const CollisionWorld> world;
   std::shared_ptr<const PathValidator> validator;
   try {
-    world = std::make_shared<const CollisionWorld>(*scene_ptr);
-    validator = std::make_shared<const PathValidator>(*scene_ptr);
+    auto mutable_world = std::make_shared<CollisionWorld>(*scene_ptr);
+    if (!cloud_polytopes.empty()) mutable_world->addPolytopes(cloud_polytopes);
+    world = mutable_world;
+    validator = std::make_shared<const PathValidator>(*scene_ptr, PathValidatorConfig{},
+                                                      cloud_polytopes);
   } catch (const std::exception& e) {
     throw InputError(scene_path + ": " + e.what());
   }
   const std::string query_problem = checkQuery(*scene_ptr, *world);
   if (!query_problem.empty()) throw InputError(scene_path + ": " + query_problem);
+  const std::string clearance_warning =
+      checkQueryClearance(*scene_ptr, *world, problem.config.d_min);
+  if (!clearance_warning.empty()) {
+    std::cerr << "warning: " << scene_path << ": " << clearance_warning << "\n";
+  }
 
   problem.scene = scene_ptr;
   problem.context.scene = scene_ptr;

@@ -43,9 +43,10 @@ using ParamOverride = std::pair<std::string, std::string>;
 
 /**
  * @brief Loads a scene file and builds everything a planner needs. Order: loadScene (strict
- * format), cloud obstacles (need the mapping module), collision world and validator, scene
- * `planner:` overrides, then `params` (command line wins), then checkQuery (start/goal in
- * collision, out of bounds, above the surface).
+ * format), scene `planner:` overrides, then `params` (command line wins), cloud obstacles to
+ * convex polytopes (polytopesFromPoints, the online map's pipeline), collision world and
+ * validator, then checkQuery (start/goal in collision, out of bounds, above the surface; exit 2)
+ * and checkQueryClearance (start/goal closer than d_min: a warning on stderr).
  * @throws InputError with a one-line message naming the file (and field/obstacle where known).
  */
 Problem loadProblem(const std::string& scene_path, const std::vector<ParamOverride>& params);

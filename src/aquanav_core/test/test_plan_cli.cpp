@@ -1,0 +1,213 @@
+// End-to-end tests of the built aquanav_plan (INTERFACES.md section 2): JSON lines on stdout
+// only, every required field, --out path YAML, --seed, --param and scene overrides, cloud
+// obstacles, exit statuses 0 / 1 / 2 with a one-line cause on stderr.
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+#ifndef AQUANAV_PLAN_BIN
+#error "AQUANAV_PLAN_BIN (path of the built aquanav_plan) must be defined by CMake"
+#endif
+
+struct CliRun {
+  int status = -1;
+  std::vector<std::string> stdout_lines;
+  std::string stderr_text;
+};
+
+class PlanCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("aquanav_test_plan_cli_" + std::to_string(static_cast<long>(getpid())));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  static std::string data(const std::string& name) {
+    return (fs::path(AQUANAV_SOURCE_DIR) / "test" / "data" / "ompl" / name).string();
+  }
+
+  CliRun plan(const std::string& args) const {
+    const fs::path err = dir_ / "stderr.txt";
+    const std::string command = std::string(AQUANAV_PLAN_BIN) + " " + args + " 2>'" +
+                                err.string() + "'";
+    CliRun r;
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    std::string out;
+    std::array<char, 4096> buf;
+    size_t n = 0;
+    while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+    const int rc = pclose(pipe);
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    std::istringstream lines(out);
+    for (std::string line; std::getline(lines, line);) r.stdout_lines.push_back(line);
+    std::ifstream e(err);
+    r.stderr_text.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+    return r;
+  }
+
+  std::string writeScene(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+
+  fs::path dir_;
+};
+
+const std::vector<std::string> kRequiredFields = {
+    "scene", "planner", "run", "success", "time_ms", "path_length_m", "min_clearance_m",
+    "d_min_m", "waypoints", "corrections", "reason"};
+
+TEST_F(PlanCli, JsonLinesAndPathYaml) {
+  const fs::path out = dir_ / "path.yaml";
+  const CliRun r = plan(data("two_walls.yaml") + " --planner rrtconnect --runs 2 --seed 3 --out '" +
+                     out.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.stderr_text;
+  ASSERT_EQ(r.stdout_lines.size(), 2u) << "stdout must hold one JSON object per run only";
+  nlohmann::json last;
+  for (int i = 0; i < 2; ++i) {
+    const auto j = nlohmann::json::parse(r.stdout_lines[i]);  // throws -> test error
+    for (const auto& f : kRequiredFields) EXPECT_TRUE(j.contains(f)) << f;
+    EXPECT_EQ(j["scene"], "two_walls");
+    EXPECT_EQ(j["planner"], "rrtconnect");
+    EXPECT_EQ(j["run"], i);
+    EXPECT_EQ(j["success"], true);
+    EXPECT_EQ(j["reason"], "");
+    EXPECT_DOUBLE_EQ(j["d_min_m"].get<double>(), 0.6);
+    EXPECT_GE(j["min_clearance_m"].get<double>(), 0.59);
+    EXPECT_GT(j["path_length_m"].get<double>(), 10.0);  // walls force a detour
+    EXPECT_GT(j["time_ms"].get<double>(), 0.0);
+    EXPECT_EQ(j["corrections"], 0);
+    last = j;
+  }
+
+  const YAML::Node y = YAML::LoadFile(out.string());
+  EXPECT_EQ(y["scene"].as<std::string>(), "two_walls");
+  EXPECT_EQ(y["planner"].as<std::string>(), "rrtconnect");
+  EXPECT_EQ(y["frame"].as<std::string>(), "map");
+  const YAML::Node wps = y["waypoints"];
+  ASSERT_EQ(wps.size(), last["waypoints"].get<size_t>());
+  double length_m = 0.0;
+  for (size_t i = 0; i < wps.size(); ++i) {
+    const auto p = wps[i]["position"].as<std::vector<double>>();
+    const auto q = wps[i]["orientation_xyzw"].as<std::vector<double>>();
+    ASSERT_EQ(p.size(), 3u);
+    ASSERT_EQ(q.size(), 4u);
+    EXPECT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-8);
+    if (i > 0) {
+      const auto p0 = wps[i - 1]["position"].as<std::vector<double>>();
+      length_m += std::hypot(p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]);
+    }
+  }
+  EXPECT_NEAR(length_m, last["path_length_m"].get<double>(), 1e-6);
+  EXPECT_EQ(wps[0]["position"].as<std::vector<double>>(), (std::vector<double>{0, 0, -2}));
+  EXPECT_EQ(wps[wps.size() - 1]["position"].as<std::vector<double>>(),
+            (std::vector<double>{10, 0, -2}));
+}
+
+TEST_F(PlanCli, SameSeedSameResultAndParamOverrides) {
+  const CliRun a = plan(data("two_walls.yaml") + " --planner rrtconnect --seed 5");
+  const CliRun b = plan(data("two_walls.yaml") + " --planner rrtconnect --seed 5");
+  ASSERT_EQ(a.status, 0);
+  ASSERT_EQ(b.status, 0);
+  const auto ja = nlohmann::json::parse(a.stdout_lines.at(0));
+  const auto jb = nlohmann::json::parse(b.stdout_lines.at(0));
+  EXPECT_EQ(ja["path_length_m"], jb["path_length_m"]);
+  EXPECT_EQ(ja["waypoints"], jb["waypoints"]);
+
+  // --param wins over the default; the scene's planner: block sets d_min 0.5 in pillars.
+  const CliRun c = plan(data("two_walls.yaml") + " --planner rrtconnect --param d_min=0.8");
+  ASSERT_EQ(c.status, 0) << c.stderr_text;
+  const auto jc = nlohmann::json::parse(c.stdout_lines.at(0));
+  EXPECT_DOUBLE_EQ(jc["d_min_m"].get<double>(), 0.8);
+  EXPECT_GE(jc["min_clearance_m"].get<double>(), 0.79);
+  const CliRun d = plan(data("pillars.yaml") + " --planner bitrrt");
+  ASSERT_EQ(d.status, 0) << d.stderr_text;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(d.stdout_lines.at(0))["d_min_m"].get<double>(), 0.5);
+}
+
+TEST_F(PlanCli, CloudObstacleIsAvoided) {
+  const CliRun r = plan(data("cloud_wall.yaml") + " --planner rrtconnect");
+  ASSERT_EQ(r.status, 0) << r.stderr_text;
+  const auto j = nlohmann::json::parse(r.stdout_lines.at(0));
+  EXPECT_EQ(j["success"], true);
+  // The straight line is 10 m and crosses the point wall: going round it is longer.
+  EXPECT_GT(j["path_length_m"].get<double>(), 10.5);
+}
+
+TEST_F(PlanCli, NoPathExitsOne) {
+  const std::string scene = writeScene("blocked.yaml", R"(name: blocked
+bounds: {min: [-1, -3, -4], max: [9, 3, 0]}
+start: {position: [0, 0, -2], rpy_deg: [0, 0, 0]}
+goal: {position: [8, 0, -2]}
+obstacles:
+  - {name: full_wall, type: box, size: [0.4, 7.0, 5.0], position: [4, 0, -2]}
+)");
+  const CliRun r = plan(scene + " --planner rrtconnect --time-limit 0.2");
+  EXPECT_EQ(r.status, 1) << r.stderr_text;
+  ASSERT_EQ(r.stdout_lines.size(), 1u);
+  const auto j = nlohmann::json::parse(r.stdout_lines[0]);
+  EXPECT_EQ(j["success"], false);
+  EXPECT_NE(j["reason"], "");
+  EXPECT_TRUE(j["min_clearance_m"].is_null());  // no path, no clearance
+  EXPECT_EQ(j["waypoints"], 0);
+}
+
+TEST_F(PlanCli, BadInputExitsTwoWithOneLineCause) {
+  const std::string scene = data("two_walls.yaml");
+  const std::string in_wall = writeScene("start_in_wall.yaml", R"(name: start_in_wall
+bounds: {min: [-1, -3, -4], max: [9, 3, 0]}
+start: {position: [4, 0, -2], rpy_deg: [0, 0, 0]}
+goal: {position: [8, 0, -2]}
+obstacles:
+  - {name: wall, type: box, size: [0.4, 2.0, 2.0], position: [4, 0, -2]}
+)");
+  struct Case {
+    std::string args;
+    std::string expected_in_message;
+  };
+  const std::vector<Case> cases = {
+      {scene + " --bogus", "--bogus"},
+      {scene + " --runs two", "--runs"},
+      {scene + " --time-limit -1", "--time-limit"},
+      {scene + " --planner rrt_sharp", "rrt_sharp"},
+      {scene + " --param no_such_param=1", "no_such_param"},
+      {scene + " --param d_min=abc", "d_min"},
+      {(dir_ / "missing.yaml").string(), "missing.yaml"},
+      {in_wall, "start_in_wall.yaml"},
+      {"", "SCENE"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.args);
+    const CliRun r = plan(c.args);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_TRUE(r.stdout_lines.empty());
+    EXPECT_NE(r.stderr_text.find(c.expected_in_message), std::string::npos) << r.stderr_text;
+    // one line (possibly preceded by warnings)
+    ASSERT_FALSE(r.stderr_text.empty());
+    EXPECT_EQ(r.stderr_text.back(), '\n');
+  }
+  const CliRun help = plan("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_FALSE(help.stdout_lines.empty());
+}
+
+}  // namespace
