@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -47,8 +48,9 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/// A 40 m x 20 m x 6 m volume with `count` random vertical pillars (radius 0.1..0.3 m), none
-/// within 2 m of the start (0, 0, -3) or the goal (30, 0, -3).
+/// A 40 m x 20 m x 6 m volume with `count` vertical pillars (radius 0.1..0.3 m), none within
+/// 2 m of the start (0, 0, -3) or the goal (30, 0, -3); the first two stand on the straight line
+/// (x = 10 and 20) so that the optimiser always has work, the others are uniformly random.
 Scene pillarScene(int count, unsigned seed) {
   Scene s;
   s.name = "pillars_" + std::to_string(count);
@@ -61,7 +63,9 @@ Scene pillarScene(int count, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> ux(-5, 35), uy(-10, 10), ur(0.1, 0.3);
   while (static_cast<int>(s.obstacles.size()) < count) {
-    const Eigen::Vector3d c(ux(rng), uy(rng), -3.0);
+    const int i = static_cast<int>(s.obstacles.size());
+    const Eigen::Vector3d c = i < 2 ? Eigen::Vector3d(10.0 + 10.0 * i, 0.1 - 0.2 * i, -3.0)
+                                    : Eigen::Vector3d(ux(rng), uy(rng), -3.0);
     if ((c - s.start.position_map).norm() < 2.0 || (c - s.goal.position_map).norm() < 2.0) continue;
     Obstacle o;
     o.type = Obstacle::Type::Cylinder;
@@ -76,17 +80,40 @@ Scene pillarScene(int count, unsigned seed) {
 }
 
 struct Row {
+  std::vector<double> plan_ms, plan_cpu_ms, corrections;
+  int plan_successes = 0;
   std::vector<double> total_ms, cpu_ms, opt_ms, dist_ms, qp_ms, val_ms, iters, qps, queries;
   int successes = 0;
   std::string last_status;
   double last_clearance_m = 0.0;
 };
 
-/// Runs the optimiser from the straight line, then the validator, `runs` times.
+/// Runs the `aquanav` planner (optimiser + corrections, 5 s limit) and, for the cost split, the
+/// optimiser alone from the straight line followed by the validator, `runs` times each.
 Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
-  CollisionWorld world(scene);
-  PathValidator validator(scene);
+  auto scene_ptr = std::make_shared<Scene>(scene);
+  auto world_ptr = std::make_shared<CollisionWorld>(scene);
+  auto validator_ptr = std::make_shared<PathValidator>(scene);
+  const CollisionWorld& world = *world_ptr;
+  const PathValidator& validator = *validator_ptr;
   Row row;
+  PlanningContext context{scene_ptr, world_ptr, validator_ptr};
+  const auto planner = makePlanner("aquanav", context, config);
+  for (int r = 0; r < runs; ++r) {
+    PlanRequest request;
+    request.start_map.linear() = scene.start.orientation_map->toRotationMatrix();
+    request.start_map.translation() = scene.start.position_map;
+    request.goal_position_map = scene.goal.position_map;
+    request.goal_orientation_map = scene.goal.orientation_map;
+    request.time_limit_s = 5.0;
+    request.seed = static_cast<unsigned long>(r);
+    const double cpu0 = threadCpuMs();
+    const PlanResult pr = planner->plan(request);
+    row.plan_cpu_ms.push_back(threadCpuMs() - cpu0);
+    row.plan_ms.push_back(pr.time_ms);
+    row.corrections.push_back(pr.corrections);
+    if (pr.success) ++row.plan_successes;
+  }
   for (int r = 0; r < runs; ++r) {
     const auto t0 = Clock::now();
     const double cpu0 = threadCpuMs();
@@ -124,14 +151,18 @@ Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
 }
 
 void header(const char* first) {
-  std::printf("%-10s %9s %9s %9s %9s %9s %9s %6s %6s %8s %7s  %s\n", first, "total_ms", "cpu_ms",
-              "optim_ms", "dist_ms", "qp_ms", "valid_ms", "iters", "QPs", "queries", "valid",
-              "last status, clearance");
+  std::printf("%-10s | %-30s | %s\n", first, "aquanav planner",
+              "optimiser alone from the straight line + validator");
+  std::printf("%-10s | %8s %8s %5s %6s | %8s %8s %8s %7s %7s %8s %5s %4s %7s %6s  %s\n", "",
+              "plan_ms", "cpu_ms", "corr", "ok", "total_ms", "cpu_ms", "optim_ms", "dist_ms",
+              "qp_ms", "valid_ms", "iters", "QPs", "queries", "valid", "status, clearance");
 }
 
 void print(const std::string& first, const Row& r, int runs) {
-  std::printf("%-10s %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %6.0f %6.0f %8.0f %4d/%-2d  %s, %.3f m\n",
-              first.c_str(), median(r.total_ms), median(r.cpu_ms), median(r.opt_ms),
+  std::printf("%-10s | %8.1f %8.1f %5.0f %3d/%-2d | %8.1f %8.1f %8.1f %7.1f %7.1f %8.1f %5.0f %4.0f "
+              "%7.0f %3d/%-2d  %s, %.3f m\n",
+              first.c_str(), median(r.plan_ms), median(r.plan_cpu_ms), median(r.corrections),
+              r.plan_successes, runs, median(r.total_ms), median(r.cpu_ms), median(r.opt_ms),
               median(r.dist_ms), median(r.qp_ms), median(r.val_ms), median(r.iters),
               median(r.qps), median(r.queries), r.successes, runs, r.last_status.c_str(),
               r.last_clearance_m);
@@ -168,8 +199,7 @@ int main(int argc, char** argv) {
       print(scene.name, profile(scene, config, runs), runs);
       return 0;
     }
-    std::printf("time vs waypoint count: 30 m, 20 random pillars, d_min 0.6 m, median of %d runs\n",
-                runs);
+    std::printf("time vs waypoint count: 30 m, 20 pillars, d_min 0.6 m, median of %d runs\n", runs);
     header("waypoints");
     const Scene scene20 = pillarScene(20, seed);
     for (int n : {10, 20, 40, 80}) {
@@ -178,7 +208,8 @@ int main(int argc, char** argv) {
       config.waypoint_spacing_m = 30.0 / (n - 1);
       print(std::to_string(n), profile(scene20, config, runs), runs);
     }
-    std::printf("\ntime vs obstacle count: 30 m, 21 waypoints, d_min 0.6 m, median of %d runs\n",
+    std::printf("\ntime vs obstacle count (fixed 40 x 20 m area, so the density grows: infeasible\n"
+                "beyond a few hundred): 30 m, 21 waypoints, d_min 0.6 m, median of %d runs\n",
                 runs);
     header("pillars");
     for (int count : {10, 30, 100, 300, 1000}) {
