@@ -75,6 +75,7 @@ aquanav_library(aquanav_planning
   src/planning/ompl_planners.cpp
   src/planning/trajectory_optimizer.cpp
   src/planning/corrector.cpp
+  src/planning/replanner.cpp
 )
 target_include_directories(aquanav_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_LIBRARIES} proxsuite::proxsuite)
@@ -132,6 +133,7 @@ if(CATKIN_ENABLE_TESTING)
   aquanav_gtest(test_ompl_planners aquanav_planning)
   aquanav_gtest(test_trajectory_optimizer aquanav_planning)
   aquanav_gtest(test_corrector aquanav_planning)
+  aquanav_gtest(test_replanner aquanav_planning)
   aquanav_gtest(test_every_planner aquanav_planning)
   aquanav_gtest(test_bench_log aquanav_planning)
   add_dependencies(test_bench_log aquanav_bench)
