@@ -449,7 +449,7 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
       std::vector<Eigen::Vector3d> points = corners_a;
       points.insert(points.end(), corners_b.begin(), corners_b.end());
       fcl::Transform3d T_map_hull;
-      std::shared_ptr<fcl::Convexd> hull = detail::makeConvex(points, &T_map_hull);
+      std::shared_ptr<fcl::Convexd> hull = detail::makeSupportSet(points, &T_map_hull);
       if (hull) {
         std::vector<Eigen::Vector3d> hull_vertices;
         for (const auto& v : hull->getVertices()) hull_vertices.push_back(T_map_hull * v);
@@ -775,6 +775,25 @@ std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& o)
       break;
   }
   throw std::invalid_argument(what + ": cloud obstacles have no direct FCL geometry");
+}
+
+std::shared_ptr<fcl::Convexd> makeSupportSet(const std::vector<Eigen::Vector3d>& points_map,
+                                             fcl::Transform3d* T_map_convex) {
+  // GJK/EPA (libccd) only evaluate the support function, which FCL 0.7's Convex computes by a
+  // linear scan over the vertices when there are at most 32 (kMinVertCountForEdgeWalking): the
+  // support of a point set equals the support of its convex hull, so the 16 corners of the body
+  // at two poses need no hull facets. Skipping qhull makes a swept query ~10x cheaper. The
+  // result is only valid for distance queries (no volume/inertia, no edge walking).
+  if (points_map.size() < 4 || points_map.size() > 32) return makeConvex(points_map, T_map_convex);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : points_map) centroid += p;
+  centroid /= static_cast<double>(points_map.size());
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>();
+  vertices->reserve(points_map.size());
+  for (const auto& p : points_map) vertices->push_back(p - centroid);
+  *T_map_convex = fcl::Transform3d::Identity();
+  T_map_convex->translation() = centroid;
+  return std::make_shared<fcl::Convexd>(vertices, 0, std::make_shared<std::vector<int>>());
 }
 
 std::shared_ptr<fcl::Convexd> makeConvex(const std::vector<Eigen::Vector3d>& points_map,

@@ -52,6 +52,9 @@ int convexHull(const std::vector<Eigen::Vector3d>& points,
 
 /// A convex FCL geometry of a point set: vertices are expressed relative to their centroid and
 /// the returned transform T_map_convex places that centroid. nullptr when the hull is degenerate.
+/// Support-point set of <= 32 points as an fcl::Convex without facets (distance queries only).
+std::shared_ptr<fcl::Convexd> makeSupportSet(const std::vector<Eigen::Vector3d>& points_map,
+                                             fcl::Transform3d* T_map_convex);
 std::shared_ptr<fcl::Convexd> makeConvex(const std::vector<Eigen::Vector3d>& points_map,
                                          fcl::Transform3d* T_map_convex);
 
