@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 
@@ -138,6 +139,7 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
                                const PlanRequest& request) {
   const auto t0 = Clock::now();
   PlanResult result;
+  double debug_opt_ms = 0.0, debug_val_ms = 0.0, debug_rrt_ms = 0.0;  // AQUANAV_PLAN_DEBUG
   auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
   try {
     const Scene& scene = *context.scene;
@@ -190,7 +192,9 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         problem.abandon_hinge_m = result.corrections < max_corrections
                                       ? 0.5 * config.d_min
                                       : std::numeric_limits<double>::infinity();
+        const auto t_opt = Clock::now();
         opt = optimizer.optimize(problem);
+        debug_opt_ms += msSince(t_opt);
         result.iterations += opt.iterations;
         if (opt.status == "stuck in collision") {
           // Swept hulls deeper than d_min / 2 in an obstacle: go straight to the next correction
@@ -203,7 +207,9 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
             unvalidated = true;
           }
         } else {
+          const auto t_val = Clock::now();
           val = context.validator->validate(opt.waypoints_map, config.d_min, 0.01);
+          debug_val_ms += msSince(t_val);
         }
       }
       if (need_optimise && opt.status != "stuck in collision") {
@@ -236,10 +242,12 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
           worstWaypoint(opt.waypoints_map, opt.waypoint_collision_cost, val.worst_position_map);
       if (worst >= 0) corrector.addVirtualObstacle(opt.waypoints_map[worst].translation(), request);
       ++result.corrections;
+      const auto t_rrt = Clock::now();
       const CorrectionStep step =
           corrector.replan(request, std::min(config.correction_time_s, remainingS()),
                            request.seed + static_cast<unsigned long>(config.seed_offset) +
                                static_cast<unsigned long>(result.corrections));
+      debug_rrt_ms += msSince(t_rrt);
       if (!step.ok) {
         need_optimise = false;  // nothing new to optimise from; try another correction
         reason = "correction: " + step.reason;
@@ -263,6 +271,10 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
   }
   result.path_length_m = pathLength(result.waypoints_map);
   result.time_ms = msSince(t0);
+  if (std::getenv("AQUANAV_PLAN_DEBUG")) {
+    std::fprintf(stderr, "plan: %.1f ms, optimiser %.1f ms, validator %.1f ms, BiT-RRT %.1f ms\n",
+                 result.time_ms, debug_opt_ms, debug_val_ms, debug_rrt_ms);
+  }
   return result;
 }
 

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <utility>
 
 
@@ -26,6 +27,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// A collision hinge max(0, d_min - d) counts as satisfied below this [m]: half the 1 cm
 /// tolerance with which the planners' PathValidator check accepts a clearance.
 constexpr double kCollisionToleranceM = 5e-3;
+
+/// Developer traces on stderr (AQUANAV_SQP_DEBUG: every trust-region trial; AQUANAV_QP_DEBUG:
+/// every ProxQP solve), read once per process.
+bool debugEnabled(const char* variable) {
+  static const bool sqp = std::getenv("AQUANAV_SQP_DEBUG") != nullptr;
+  static const bool qp = std::getenv("AQUANAV_QP_DEBUG") != nullptr;
+  return std::string(variable) == "AQUANAV_SQP_DEBUG" ? sqp : qp;
+}
 
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -473,7 +482,7 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
   }
   ++qp_solves_;
   const auto status = qp_->results.info.status;
-  if (std::getenv("AQUANAV_QP_DEBUG")) {
+  if (debugEnabled("AQUANAV_QP_DEBUG")) {
     std::fprintf(stderr, "qp dim %d n_in %d status %d iter %d\n", dim, n_in,
                  static_cast<int>(status), static_cast<int>(qp_->results.info.iter));
   }
@@ -575,7 +584,7 @@ OptimizerResult SqpSolver::run() {
         Evaluation ev_new = evaluate(candidate);
         const double exact_improve = merit_old - ev_new.merit(c_, w);
         const double ratio = exact_improve / approx_improve;
-        if (std::getenv("AQUANAV_SQP_DEBUG")) {
+        if (debugEnabled("AQUANAV_SQP_DEBUG")) {
           std::fprintf(stderr,
                        "round %d iter %d box %.4f merit %.4f approx %.4f exact %.4f ratio %.3f "
                        "hinge %.4f max %.4f viol %.4f hinges %zu\n",
