@@ -1,6 +1,9 @@
 <!-- AquaNav on the vehicle (paper Fig. 2): planner + waypoint controller + primitive estimator,
      loaded into one nodelet manager. Odometry for the controller comes from `odom_topic`:
-     estimator/odom (primitive estimator), odom (simulator ground truth) or an external SVIn topic. -->
+     estimator/odom (primitive estimator), odom (simulator ground truth) or an external SVIn topic.
+     Frames (REP-105): map -> odom comes from the localisation (identity without one; the simulator
+     publishes it), odom -> base_link from the estimator (estimator_tf) or the odometry source,
+     base_link -> camera from the vehicle's description / camera driver. -->
 <launch>
   <arg name="scene" doc="scene file of the known map (INTERFACES.md section 1)"/>
   <arg name="planner" default="aquanav" doc="aquanav | trajopt | bitrrt | rrtconnect | rrtstar | bitstar"/>
