@@ -170,7 +170,15 @@ class SqpSolver {
 
  private:
   std::vector<Eigen::Isometry3d> initialTrajectory() const;
-  Evaluation evaluate(const std::vector<Eigen::Isometry3d>& traj);
+  /// True values at traj; obstacles are queried out to d_min + min(collision_margin_m,
+  /// reach_m), reach_m = how far the body can move within the next trust region [m].
+  Evaluation evaluate(const std::vector<Eigen::Isometry3d>& traj, double reach_m);
+  /// Largest displacement of a body point within a trust region of this size after one
+  /// expansion [m] (positions + rotations times the body's circumradius).
+  double reachOfBox(double box_m, double box_rad) const {
+    return c_.trust_expand_ratio * (std::sqrt(3.0) * box_m +
+                                    std::sqrt(3.0) * box_rad * 0.5 * p_.body_size_m.norm());
+  }
   ConvexModel convexify(const std::vector<Eigen::Isometry3d>& traj, const Evaluation& ev,
                         const Weights& w) const;
   std::vector<Eigen::Isometry3d> applyStep(const std::vector<Eigen::Isometry3d>& traj,
@@ -229,11 +237,13 @@ double SqpSolver::topOffset(const Eigen::Matrix3d& R, Eigen::Vector3d* corner_bo
   return best;
 }
 
-Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj) {
+Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj, double reach_m) {
   Evaluation ev;
   const int n = static_cast<int>(traj.size());
   const double weight_rot = c_.length_coeff * c_.rotation_coeff;
-  const double query_radius_m = c_.d_min + c_.collision_margin_m;
+  // Obstacles beyond this cannot reach d_min within the next trust region, so they are neither
+  // hinges now nor useful in the next linearisation (a smaller radius lets the broadphase cull).
+  const double query_radius_m = c_.d_min + std::min(c_.collision_margin_m, reach_m);
   ev.segment_distances.resize(n - 1);
   for (int k = 0; k + 1 < n; ++k) {
     const Eigen::Vector3d dx = traj[k + 1].translation() - traj[k].translation();
@@ -520,7 +530,7 @@ OptimizerResult SqpSolver::run() {
   std::vector<Eigen::Isometry3d> traj = initialTrajectory();
 
   Weights w{c_.obstacle_coeff, c_.initial_merit_coeff};
-  Evaluation ev = evaluate(traj);
+  Evaluation ev = evaluate(traj, reachOfBox(c_.trust_box_size_m, c_.trust_box_size_rad));
   double box_m = c_.trust_box_size_m;
   double box_rad = c_.trust_box_size_rad;
   const double min_box_m = c_.trust_box_size_m * c_.min_trust_box_ratio;
@@ -581,7 +591,7 @@ OptimizerResult SqpSolver::run() {
           break;
         }
         std::vector<Eigen::Isometry3d> candidate = applyStep(traj, dz);
-        Evaluation ev_new = evaluate(candidate);
+        Evaluation ev_new = evaluate(candidate, reachOfBox(box_m, box_rad));
         const double exact_improve = merit_old - ev_new.merit(c_, w);
         const double ratio = exact_improve / approx_improve;
         if (debugEnabled("AQUANAV_SQP_DEBUG")) {
