@@ -1,7 +1,7 @@
 <!-- Closed-loop simulation on a scene (paper section III-D): the simulated swimmer (time source,
      /clock at `rate` x real time) + the vehicle pipeline, all in one nodelet manager.
-     mode:=known plans on the scene's known map; mode:=online is reserved for the online-mapping
-     pipeline (camera + convex-hull map), which its owner adds here. -->
+     mode:=known plans on the scene's known map; mode:=online adds the simulated camera and the
+     convex-hull map (online.launch) and the planner replans on the map's snapshots. -->
 <launch>
   <arg name="scene" doc="scene file (INTERFACES.md section 1)"/>
   <arg name="mode" default="known" doc="known | online"/>
@@ -49,6 +49,11 @@
               /command /controller/status /ground_truth/odom /ground_truth/clearance /odom
               /estimator/odom /imu /depth /camera/points /map/hulls /navigate_to/goal
               /navigate_to/result /navigate_to/feedback"/>
+
+  <include if="$(eval arg('mode') == 'online')" file="$(dirname)/online.launch">
+    <arg name="scene" value="$(arg scene)"/>
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
 
   <include if="$(arg rviz)" file="$(dirname)/rviz.launch"/>
 </launch>

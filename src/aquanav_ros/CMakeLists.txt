@@ -19,6 +19,8 @@ find_package(catkin REQUIRED COMPONENTS ${CATKIN_DEPS})
 find_package(Eigen3 REQUIRED)
 find_package(mrpt-poses REQUIRED)
 find_package(mrpt-ros1bridge REQUIRED)
+# Map nodelet: voxel filter and hull markers.
+find_package(PCL 1.10 REQUIRED COMPONENTS common filters surface)
 
 generate_dynamic_reconfigure_options(cfg/PlannerReconfigure.cfg cfg/ControllerReconfigure.cfg)
 
@@ -29,7 +31,7 @@ catkin_package(
 )
 
 include_directories(include ${catkin_INCLUDE_DIRS})
-include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS})
+include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
 
 add_library(aquanav_ros_nodelets
   src/params.cpp
@@ -37,10 +39,13 @@ add_library(aquanav_ros_nodelets
   src/controller_nodelet.cpp
   src/swimmer_nodelet.cpp
   src/estimator_nodelet.cpp
+  src/camera_nodelet.cpp
+  src/map_nodelet.cpp
 )
 target_compile_options(aquanav_ros_nodelets PRIVATE ${AQUANAV_WARNINGS})
 add_dependencies(aquanav_ros_nodelets ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
-target_link_libraries(aquanav_ros_nodelets ${catkin_LIBRARIES} mrpt::poses mrpt::ros1bridge)
+target_link_libraries(aquanav_ros_nodelets ${catkin_LIBRARIES} mrpt::poses mrpt::ros1bridge
+  ${PCL_COMMON_LIBRARIES} ${PCL_FILTERS_LIBRARIES} ${PCL_SURFACE_LIBRARIES})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -54,6 +59,11 @@ if(CATKIN_ENABLE_TESTING)
     get_filename_component(scene_name ${scene} NAME_WE)
     add_rostest(test/known_map.test ARGS scene:=${scene} scene_name:=${scene_name}
                 DEPENDENCIES aquanav_ros_nodelets)
+  endforeach()
+  # Online navigation (camera + map + replanning): one rostest per test/online_*.test file.
+  file(GLOB AQUANAV_ONLINE_TESTS RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/test/online_*.test")
+  foreach(t ${AQUANAV_ONLINE_TESTS})
+    add_rostest(${t} DEPENDENCIES aquanav_ros_nodelets)
   endforeach()
   foreach(t odom_dropout goal_in_obstacle preempt rviz_screenshot)
     if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.test")

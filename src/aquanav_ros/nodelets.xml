@@ -15,4 +15,12 @@
          base_class_type="nodelet::Nodelet">
     <description>Primitive dead-reckoning estimator: IMU, depth, expected speed to odometry.</description>
   </class>
+  <class name="aquanav_ros/CameraNodelet" type="aquanav_ros::CameraNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Simulated front camera: ray-casts the ground-truth scene (movers included) to a PointCloud2 in the camera frame.</description>
+  </class>
+  <class name="aquanav_ros/MapNodelet" type="aquanav_ros::MapNodelet"
+         base_class_type="nodelet::Nodelet">
+    <description>Online map: clouds + tf to an OctoMap history and an incremental convex-hull map; snapshots, hull markers, timing.</description>
+  </class>
 </library>

@@ -30,6 +30,7 @@
   <depend>dynamic_reconfigure</depend>
   <depend>diagnostic_updater</depend>
   <depend>mrpt2</depend>
+  <depend>libpcl-all-dev</depend>
   <exec_depend>aquanav_tools</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>rosbag</exec_depend>

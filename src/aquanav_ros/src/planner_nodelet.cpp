@@ -10,10 +10,20 @@
  * obstacles of the correction, goal) and `obstacles`.
  * Planning runs in one worker thread; callbacks only queue requests. A plan is published only if
  * the independent PathValidator accepts it.
+ *
+ * Online mode (~online, default: /aquanav/mode == "online"; paper sections III-B1, IV-B): the
+ * scene gives only bounds, surface, floor and vehicle; obstacles come from the map nodelet's
+ * snapshots aquanav_msgs/ConvexHullMap `map/snapshot` (unknown space is free inside the bounds).
+ * Each snapshot rebuilds the PlanningContext (CollisionWorld + PathValidator over its polytopes)
+ * and re-checks the remaining current path; the aquanav::Replanner policy replans at
+ * ~replan_rate_hz and at once on clearance loss, warm-started from the remaining path, with
+ * ~replan_time_limit_s per replan. A failed replan keeps a still-valid path, else publishes an
+ * empty path (the controller holds) and keeps trying; the action is not aborted for that.
  */
 #include <actionlib/server/simple_action_server.h>
 #include <aquanav_msgs/ControllerStatus.h>
 #include <aquanav_msgs/NavigateToAction.h>
+#include <aquanav_msgs/ConvexHullMap.h>
 #include <aquanav_msgs/PlanStatus.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/Config.h>
@@ -30,7 +40,9 @@
 #include <boost/any.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -41,6 +53,7 @@
 #include "aquanav_core/collision/collision_world.h"
 #include "aquanav_core/collision/path_validator.h"
 #include "aquanav_core/planning/planner.h"
+#include "aquanav_core/planning/replanner.h"
 #include "aquanav_core/scene/scene.h"
 #include "aquanav_ros/PlannerReconfigureConfig.h"
 #include "aquanav_ros/conversions.h"
@@ -108,6 +121,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     // PlannerConfig parameters set on the parameter server, read before the reconfigure server
     // writes its .cfg defaults there; applied over the scene's overrides when the scene loads.
     ros_planner_params_ = readPlannerParams(pnh_);
+    loadOnlineParams();
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
 
@@ -136,6 +150,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     // Subscribers last.
     goal_sub_ = nh_.subscribe("goal", 1, &PlannerNodelet::onGoalTopic, this);
     controller_sub_ = nh_.subscribe("controller/status", 10, &PlannerNodelet::onControllerStatus, this);
+    if (online_) map_sub_ = nh_.subscribe("map/snapshot", 1, &PlannerNodelet::onMapSnapshot, this);
   }
 
   // ------------------------------------------------------------------ callbacks (never plan here)
@@ -215,6 +230,8 @@ class PlannerNodelet : public nodelet::Nodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     ++generation_;
     pending_.reset();
+    online_request_.reset();
+    replanner_.clearGoal();
     publishEmptyPath();
   }
 
@@ -246,7 +263,11 @@ class PlannerNodelet : public nodelet::Nodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!active_path_stamp_ || msg->path_stamp != *active_path_stamp_) return;
       for_action = active_from_action_;
-      if (msg->goal_reached) active_path_stamp_.reset();
+      if (msg->goal_reached) {
+        active_path_stamp_.reset();
+        online_request_.reset();
+        replanner_.clearGoal();
+      }
     }
     if (msg->goal_reached) NODELET_INFO("goal reached (%.2f m)", msg->distance_to_goal_m);
     if (!for_action || !action_->isActive()) return;
@@ -279,16 +300,168 @@ class PlannerNodelet : public nodelet::Nodelet {
     while (true) {
       Request request;
       unsigned long generation = 0;
+      bool replan = false, new_goal = false;
       {
         std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [this] { return shutdown_ || pending_.has_value(); });
+        if (online_) {
+          // Online: wake up for goals, snapshots and the replanning period (polled).
+          cv_.wait_for(lock, std::chrono::milliseconds(5), [this] {
+            return shutdown_ || pending_.has_value() || new_snapshot_;
+          });
+        } else {
+          cv_.wait(lock, [this] { return shutdown_ || pending_.has_value(); });
+        }
         if (shutdown_) return;
-        request = *pending_;
-        pending_.reset();
-        generation = generation_;
+        if (pending_) {
+          request = *pending_;
+          pending_.reset();
+          generation = generation_;
+          new_goal = true;
+          if (online_) {
+            online_request_ = request;
+            replanner_.setGoal(request.position_map);
+          }
+        } else if (online_ && online_request_) {
+          request = *online_request_;
+          generation = generation_;
+          replan = true;
+        } else if (!new_snapshot_) {
+          continue;
+        }
       }
-      process(request, generation);
+      if (online_) {
+        if (!prepareOnline(replan, new_goal)) continue;  // nothing to do now
+      }
+      process(request, generation, replan);
     }
+  }
+
+  // ------------------------------------------------------------------ online map (worker thread)
+  void loadOnlineParams() {
+    std::string mode;
+    nh_.param<std::string>("/aquanav/mode", mode, "known");
+    pnh_.param("online", online_, mode == "online");
+    aquanav::ReplannerConfig c;
+    double rate_hz = 1.0 / c.replan_period_s;
+    pnh_.param("replan_rate_hz", rate_hz, rate_hz);
+    if (!(rate_hz > 0.0)) throw std::invalid_argument("parameter 'replan_rate_hz' must be > 0");
+    c.replan_period_s = 1.0 / rate_hz;
+    pnh_.param("goal_hold_distance_m", c.goal_hold_distance_m, c.goal_hold_distance_m);
+    pnh_.param("escape_margin_m", c.escape_margin_m, c.escape_margin_m);
+    pnh_.param("replan_time_limit_s", replan_time_limit_s_, replan_time_limit_s_);
+    replanner_ = aquanav::Replanner(c);
+  }
+
+  void onMapSnapshot(const aquanav_msgs::ConvexHullMap::ConstPtr& msg) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      snapshot_msg_ = msg;
+      new_snapshot_ = true;
+    }
+    cv_.notify_all();
+  }
+
+  /// Latest vehicle pose (tf map -> base_link), no waiting.
+  bool currentPose(Eigen::Isometry3d& T_map_base) const {
+    try {
+      T_map_base = tf2::transformToEigen(tf_buffer_->lookupTransform(
+          params_.frames.map_frame, params_.frames.base_frame, ros::Time(0)));
+      return true;
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
+  }
+
+  /**
+   * Online: rebuilds context_ from a new snapshot (if any), re-checks the remaining path against
+   * it, and decides whether to plan now (always for a new goal). Sets online_warm_start_ and
+   * online_required_clearance_m_ for process().
+   */
+  bool prepareOnline(bool replan, bool new_goal) {
+    aquanav_msgs::ConvexHullMap::ConstPtr snapshot;
+    aquanav::PlannerConfig config;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (new_snapshot_) snapshot = snapshot_msg_;
+      new_snapshot_ = false;
+      config = config_;
+    }
+    if (!online_scene_) return new_goal;  // scene not loaded: process() reports why
+    Eigen::Isometry3d T_map_base;
+    const bool have_pose = currentPose(T_map_base);
+    if (snapshot) {
+      std::vector<aquanav::ConvexPolytope> polytopes(snapshot->polytopes.size());
+      for (std::size_t i = 0; i < polytopes.size(); ++i) {
+        polytopes[i].name = snapshot->polytopes[i].name;
+        for (const auto& v : snapshot->polytopes[i].vertices) {
+          polytopes[i].vertices_map.emplace_back(v.x, v.y, v.z);
+        }
+      }
+      auto world = std::make_shared<aquanav::CollisionWorld>(*online_scene_);
+      world->setMaxHullRotation(config.max_hull_rotation_rad);
+      world->addPolytopes(polytopes);
+      auto validator = std::make_shared<aquanav::PathValidator>(
+          *online_scene_, aquanav::PathValidatorConfig(), polytopes);
+      context_ = aquanav::PlanningContext{online_scene_, world, validator};
+      ++snapshots_used_;
+      map_version_ = snapshot->version;
+      // Re-check the remaining current path against the new map (clearance loss -> replan now).
+      std::vector<Eigen::Isometry3d> rest;
+      if (have_pose) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        rest = replanner_.warmStart(T_map_base);
+      }
+      if (rest.size() >= 2) {
+        const double start_clearance_m = context_.world->bodyDistance(T_map_base).distance_m;
+        const auto check = context_.validator->validate(rest, 0.0);
+        std::lock_guard<std::mutex> lock(mutex_);
+        const double required_m = replanner_.requiredClearance(config.d_min, start_clearance_m);
+        const bool was_valid = !replanner_.mustHold();
+        replanner_.noteSnapshotCheck(check.min_clearance_m,
+                                     required_m - params_.validator_tolerance_m);
+        if (was_valid && replanner_.mustHold()) {
+          ++clearance_losses_;
+          NODELET_WARN_THROTTLE(2.0,
+                                "map v%lu: the current path keeps %.2f m < %.2f m: replanning now",
+                                static_cast<unsigned long>(snapshot->version),
+                                check.min_clearance_m, required_m);
+        }
+      }
+    }
+    if (!replan && !new_goal) return false;  // only a snapshot
+    if (!have_pose) {
+      // A new goal: process() waits for the start pose itself. A replan: try again later.
+      online_warm_start_.clear();
+      online_required_clearance_m_ = std::numeric_limits<double>::infinity();
+      return new_goal;
+    }
+    const double start_clearance_m = context_.world->bodyDistance(T_map_base).distance_m;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double now_s = ros::Time::now().toSec();
+    const aquanav::ReplanReason why = replanner_.decide(now_s, T_map_base.translation());
+    if (!new_goal && why == aquanav::ReplanReason::None) return false;
+    online_reason_ = why;
+    online_decision_s_ = now_s;  // the period counts from the decision, not the plan's end
+    online_warm_start_ = replanner_.warmStart(T_map_base);
+    online_required_clearance_m_ = replanner_.requiredClearance(config.d_min, start_clearance_m);
+    return true;
+  }
+
+  /// Online: a plan attempt failed. Keeps a still-valid path, else holds; never aborts the goal.
+  void onlineFailure(const std::string& reason) {
+    bool hold = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      replanner_.notePlanned(online_decision_s_, false, {});
+      hold = replanner_.mustHold() && !holding_;
+      if (replanner_.mustHold()) holding_ = true;
+      last_reason_ = reason;
+      ++online_failures_;
+    }
+    NODELET_WARN_THROTTLE(2.0, "online replan (%s) failed: %s%s",
+                          aquanav::replanReasonName(online_reason_), reason.c_str(),
+                          hold ? ": holding" : "");
+    if (hold) publishEmptyPath();
   }
 
   void loadWorld() {
@@ -306,6 +479,16 @@ class PlannerNodelet : public nodelet::Nodelet {
       world->setMaxHullRotation(config.max_hull_rotation_rad);
       auto validator = std::make_shared<aquanav::PathValidator>(*scene);
       context_ = aquanav::PlanningContext{scene, world, validator};
+      if (online_) {
+        // Online: obstacles are unknown; only bounds, surface, floor and vehicle are known.
+        auto base = std::make_shared<aquanav::Scene>(*scene);
+        base->obstacles.clear();
+        base->movers.clear();
+        online_scene_ = base;
+        context_ = aquanav::PlanningContext{
+            base, std::make_shared<aquanav::CollisionWorld>(*base),
+            std::make_shared<aquanav::PathValidator>(*base)};
+      }
       // Fail early on an unknown planner name.
       aquanav::makePlanner(params_.planner, context_, config);
       {
@@ -377,7 +560,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     reconfigure_->updateConfig(c);
   }
 
-  void process(const Request& request, unsigned long generation) {
+  void process(const Request& request, unsigned long generation, bool replan = false) {
     std::shared_ptr<const aquanav::Scene> scene;
     aquanav::PlannerConfig config;
     std::string scene_error;
@@ -387,6 +570,8 @@ class PlannerNodelet : public nodelet::Nodelet {
       config = config_;
       scene_error = scene_error_;
     }
+    // Online: a start closer than D_min (new obstacle, mover) demands only what it keeps (escape).
+    if (online_) config.d_min = std::min(config.d_min, online_required_clearance_m_);
     if (!scene) {
       finish(request, generation, false, scene_error.empty() ? "scene not loaded" : scene_error);
       return;
@@ -428,7 +613,11 @@ class PlannerNodelet : public nodelet::Nodelet {
     query.goal.orientation_map = request.orientation_map;
     const std::string query_error = aquanav::checkQuery(query, *context_.world);
     if (!query_error.empty()) {
-      finish(request, generation, false, query_error);
+      if (replan) {
+        onlineFailure(query_error);
+      } else {
+        finish(request, generation, false, query_error);
+      }
       return;
     }
     {
@@ -441,6 +630,10 @@ class PlannerNodelet : public nodelet::Nodelet {
     plan_request.goal_position_map = goal_map;
     plan_request.goal_orientation_map = request.orientation_map;
     plan_request.time_limit_s = params_.time_limit_s;
+    if (online_) {
+      plan_request.initial_guess_map = online_warm_start_;
+      if (replan) plan_request.time_limit_s = std::min(params_.time_limit_s, replan_time_limit_s_);
+    }
     plan_request.seed = static_cast<unsigned long>(params_.seed + (plans_++));
     aquanav::PlanResult result;
     try {
@@ -466,8 +659,17 @@ class PlannerNodelet : public nodelet::Nodelet {
     }
     publishStatus(result, config);
     if (!result.success) {
-      finish(request, generation, false, "planning failed: " + result.reason);
+      if (online_) {
+        onlineFailure("planning failed: " + result.reason);
+      } else {
+        finish(request, generation, false, "planning failed: " + result.reason);
+      }
       return;
+    }
+    if (online_) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      replanner_.notePlanned(online_decision_s_, true, result.waypoints_map);
+      holding_ = false;
     }
     publishPlan(result, config, request);
   }
@@ -481,6 +683,8 @@ class PlannerNodelet : public nodelet::Nodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       last_reason_ = reason;
       if (generation != generation_) return;  // superseded: the newer goal owns the action
+      online_request_.reset();
+      replanner_.clearGoal();
     }
     // Outside mutex_ (lock order, see onControllerStatus).
     if (request.from_action && action_->isActive()) {
@@ -616,7 +820,6 @@ class PlannerNodelet : public nodelet::Nodelet {
       m.id = id++;
       m.pose = toPose(o.T_map_obstacle);
       m.color = rgba(0.55f, 0.55f, 0.6f, 0.9f);
-      m.text = o.name;
       switch (o.type) {
         case aquanav::Obstacle::Type::Box:
           m.type = visualization_msgs::Marker::CUBE;
@@ -719,6 +922,12 @@ class PlannerNodelet : public nodelet::Nodelet {
     stat.add("last time_ms", last_status_.time_ms);
     stat.add("last min_clearance_m", last_status_.min_clearance_m);
     stat.add("d_min", config_.d_min);
+    if (online_) {
+      stat.add("online map version", map_version_);
+      stat.add("online snapshots used", snapshots_used_);
+      stat.add("online clearance losses", clearance_losses_);
+      stat.add("online failed replans", online_failures_);
+    }
   }
 
   ros::NodeHandle nh_, pnh_;
@@ -754,6 +963,26 @@ class PlannerNodelet : public nodelet::Nodelet {
   int status_count_ = 0;
   int success_count_ = 0;
   std::atomic<int> plans_{0};
+
+  // Online mode. Parameters (set in onInit), then worker-thread state (context_ is rebuilt by
+  // the worker only), then state guarded by mutex_.
+  bool online_ = false;
+  double replan_time_limit_s_ = 0.3;  ///< planning time limit of a replan [s]
+  ros::Subscriber map_sub_;
+  std::shared_ptr<const aquanav::Scene> online_scene_;  ///< scene without obstacles
+  std::vector<Eigen::Isometry3d> online_warm_start_;
+  double online_required_clearance_m_ = std::numeric_limits<double>::infinity();
+  aquanav::ReplanReason online_reason_ = aquanav::ReplanReason::None;
+  double online_decision_s_ = 0.0;  ///< time of the last decision to plan [s]
+  std::uint64_t map_version_ = 0;
+  unsigned long snapshots_used_ = 0;
+  unsigned long clearance_losses_ = 0;
+  unsigned long online_failures_ = 0;
+  aquanav_msgs::ConvexHullMap::ConstPtr snapshot_msg_;  ///< guarded by mutex_
+  bool new_snapshot_ = false;                           ///< guarded by mutex_
+  std::optional<Request> online_request_;               ///< goal being replanned; mutex_
+  aquanav::Replanner replanner_;                        ///< mutex_
+  bool holding_ = false;                                ///< empty path published; mutex_
 };
 
 }  // namespace aquanav_ros

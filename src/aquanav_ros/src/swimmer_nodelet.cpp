@@ -11,7 +11,8 @@
  *  - sensor_msgs/Imu `imu` (orientation in map/odom, body angular velocity),
  *  - std_msgs/Float64 `depth`: map-frame z of the body origin [m] (z up: negative underwater;
  *    a calibrated depth sensor, not a pressure),
- *  - std_msgs/Float64 `ground_truth/clearance`: signed distance body - obstacles [m] (scene),
+ *  - std_msgs/Float64 `ground_truth/clearance`: signed distance body - obstacles [m] (scene,
+ *    including the scene's movers at the current simulated time, aquanav::moverPositionAt),
  *  - tf odom -> base_link from ground truth when publish_tf (the estimator publishes it otherwise),
  *  - static tf map -> odom (identity: no drift correction in simulation) and base_link -> camera
  *    (camera_xyz [m], camera_rpy [rad]: the front camera's optical frame, z forward, y down).
@@ -28,7 +29,9 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <algorithm>
 #include <memory>
+#include <vector>
 #include <mutex>
 
 #include "aquanav_core/collision/collision_world.h"
@@ -114,6 +117,16 @@ class SwimmerNodelet : public nodelet::Nodelet {
       if (params_.scene_file.empty()) throw aquanav::SceneError("scene_file: parameter not set");
       const aquanav::Scene scene = aquanav::loadScene(params_.scene_file);
       world_ = std::make_unique<aquanav::CollisionWorld>(scene);
+      // Movers: each shape in a world of its own at the identity; the body is expressed in the
+      // mover's frame at query time, so a moving obstacle needs no FCL object updates.
+      for (const auto& m : scene.movers) {
+        aquanav::Obstacle shape = m.shape;
+        shape.T_map_obstacle = Eigen::Isometry3d::Identity();
+        auto w = std::make_unique<aquanav::CollisionWorld>(scene.vehicle_size_m);
+        w->addObstacle(shape);
+        mover_worlds_.push_back(std::move(w));
+        movers_.push_back(m);
+      }
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.translation() = scene.start.position_map;
       if (scene.start.orientation_map) T.linear() = scene.start.orientation_map->toRotationMatrix();
@@ -195,6 +208,13 @@ class SwimmerNodelet : public nodelet::Nodelet {
     std_msgs::Float64 clearance;
     clearance.data = world_->numObstacles() > 0 ? world_->bodyDistance(s.T_map_body).distance_m
                                                 : 1e9;
+    for (std::size_t i = 0; i < movers_.size(); ++i) {
+      Eigen::Isometry3d T_map_mover = movers_[i].shape.T_map_obstacle;
+      T_map_mover.translation() = aquanav::moverPositionAt(movers_[i], sim_time_s_);
+      clearance.data = std::min(
+          clearance.data,
+          mover_worlds_[i]->bodyDistance(T_map_mover.inverse() * s.T_map_body).distance_m);
+    }
     clearance_pub_.publish(clearance);
 
     if (params_.publish_tf) {
@@ -219,6 +239,8 @@ class SwimmerNodelet : public nodelet::Nodelet {
   std::mutex mutex_;
   std::unique_ptr<aquanav::SwimmerModel> model_;
   std::unique_ptr<aquanav::CollisionWorld> world_;
+  std::vector<aquanav::Mover> movers_;  ///< the scene's moving obstacles (ground truth)
+  std::vector<std::unique_ptr<aquanav::CollisionWorld>> mover_worlds_;  ///< one per mover, at identity
   aquanav::VehicleCommand command_;
   bool has_command_ = false;
   double command_time_s_ = 0.0;

@@ -185,6 +185,10 @@ class RunMonitor:
                 "replan_hz": round(self.plans / moving_s, 4) if self.plans else 0.0,
                 "plan_ms_median": round(statistics.median(self.plan_ms), 3) if self.plan_ms else None,
                 "map_ms_median": round(statistics.median(self.map_ms), 3) if self.map_ms else None,
+                # Online benchmark extras (scripts/bench_online): 90th percentiles, counts.
+                "plan_ms_p90": round(float(np.percentile(self.plan_ms, 90)), 3) if self.plan_ms else None,
+                "map_ms_p90": round(float(np.percentile(self.map_ms, 90)), 3) if self.map_ms else None,
+                "map_updates": len(self.map_ms),
                 "d_min_m": self.d_min,
                 "final_distance_m": None if final_distance is None else round(final_distance, 3),
                 "waypoints_reached": len(self.arrivals),

@@ -1,0 +1,37 @@
+<!-- Online navigation in unknown space (paper sections III-B1, IV-B): the simulated front camera
+     and the convex-hull map, loaded into the manager of sim.launch (mode:=online). The planner
+     (vehicle.launch) switches to the map's snapshots through /aquanav/mode = online.
+     camera/points (PointCloud2, camera frame) -> map nodelet -> map/snapshot (ConvexHullMap,
+     zero-copy in the manager), map/hulls (markers), map/update_ms. Any SVIn-style cloud on
+     camera/points (with tf to the map frame) can replace the simulated camera (camera:=false). -->
+<launch>
+  <arg name="scene" doc="scene file: the ground truth the camera sees"/>
+  <arg name="manager" default="aquanav_manager"/>
+  <arg name="camera" default="true" doc="run the simulated camera"/>
+  <arg name="camera_rate_hz" default="5.0" doc="capture rate, simulated time [Hz]"/>
+  <arg name="cols" default="100" doc="rays per image row"/>
+  <arg name="rows" default="75" doc="rays per image column"/>
+  <arg name="range_max_m" default="6.0"/>
+  <arg name="range_noise_sigma_m" default="0.0"/>
+  <arg name="dropout_probability" default="0.0"/>
+  <arg name="features_only" default="false" doc="sparse SVIn-like feature cloud"/>
+  <arg name="max_points_per_cloud" default="20000"/>
+
+  <node if="$(arg camera)" pkg="nodelet" type="nodelet" name="camera" output="screen"
+        args="load aquanav_ros/CameraNodelet $(arg manager)">
+    <param name="scene_file" value="$(arg scene)"/>
+    <param name="rate_hz" value="$(arg camera_rate_hz)"/>
+    <param name="cols" value="$(arg cols)"/>
+    <param name="rows" value="$(arg rows)"/>
+    <param name="range_max_m" value="$(arg range_max_m)"/>
+    <param name="range_noise_sigma_m" value="$(arg range_noise_sigma_m)"/>
+    <param name="dropout_probability" value="$(arg dropout_probability)"/>
+    <param name="features_only" value="$(arg features_only)"/>
+  </node>
+
+  <node pkg="nodelet" type="nodelet" name="map" output="screen"
+        args="load aquanav_ros/MapNodelet $(arg manager)">
+    <param name="max_points_per_cloud" value="$(arg max_points_per_cloud)"/>
+    <param name="max_range_m" value="$(arg range_max_m)"/>
+  </node>
+</launch>

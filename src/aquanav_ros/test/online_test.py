@@ -1,0 +1,147 @@
+#!/usr/bin/python3
+"""rostest node for online navigation (launch/sim.launch mode:=online): one case per ~case param.
+
+reach       the scene's goal is reached with no ground-truth contact (static obstacles, floor and
+            movers), the map was built (snapshots, update times) and the planner replanned on it
+            (at least ~min_replans plans)
+bad_clouds  while swimming, clouds full of NaNs, empty clouds, a 1-million-point cloud and clouds
+            in a frame without a transform are injected on camera/points: only the map's counters
+            (diagnostics) change, the map keeps integrating the camera's clouds, the 1M cloud is
+            handled in bounded time, and the goal is still reached without contact
+"""
+import sys
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import PointCloud2, PointField
+from std_msgs.msg import Float64
+
+from aquanav_tools.monitor import RunMonitor
+from aquanav_tools.scene_goal import read_query
+
+
+def make_cloud(points, frame_id, stamp):
+    """x, y, z float32 PointCloud2 of an (N, 3) array (NaN allowed)."""
+    msg = PointCloud2()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = stamp
+    msg.height = 1
+    msg.width = len(points)
+    msg.fields = [PointField(name=n, offset=4 * i, datatype=PointField.FLOAT32, count=1)
+                  for i, n in enumerate("xyz")]
+    msg.is_bigendian = False
+    msg.point_step = 12
+    msg.row_step = 12 * len(points)
+    msg.is_dense = False
+    msg.data = np.asarray(points, dtype=np.float32).tobytes()
+    return msg
+
+
+class OnlineTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("online_test")
+        cls.scene = read_query(rospy.get_param("~scene"))
+        cls.case = rospy.get_param("~case", "reach")
+        cls.timeout_sim_s = rospy.get_param("~timeout_sim_s", 200.0)
+        cls.wall_timeout_s = rospy.get_param("~wall_timeout_s", 200.0)
+        cls.min_replans = rospy.get_param("~min_replans", 3)
+        cls.monitor = RunMonitor()
+        cls.map_stats = {}
+        cls.map_updates = []  # (wall time, update_ms)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, cls._on_diagnostics, queue_size=10)
+        rospy.Subscriber("map/update_ms", Float64,
+                         lambda m: cls.map_updates.append((time.time(), m.data)), queue_size=50)
+        assert cls.monitor.wait_for_pipeline(60.0), "pipeline did not come up"
+
+    @classmethod
+    def _on_diagnostics(cls, msg):
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if "clouds integrated" in values:
+                cls.map_stats = values
+
+    def counter(self, key):
+        return int(float(self.map_stats.get(key, "0")))
+
+    def wait_counter(self, key, above, wall_s=15.0):
+        deadline = time.time() + wall_s
+        while time.time() < deadline and self.counter(key) <= above:
+            time.sleep(0.05)
+        return self.counter(key)
+
+    def test_case(self):
+        getattr(self, "case_" + self.case)()
+
+    def check_run(self, r):
+        rospy.loginfo("result: %s", r)
+        self.assertTrue(r["reached"], "goal not reached: %s" % r["reason"])
+        self.assertFalse(r["collided"], "touched an obstacle: min clearance %s" % r["min_clearance_m"])
+        self.assertGreaterEqual(r["replans"], self.min_replans, "the planner did not replan")
+        self.assertIsNotNone(r["map_ms_median"], "no map update was reported")
+        self.assertGreater(self.counter("clouds integrated"), 0)
+
+    def case_reach(self):
+        self.monitor.send_goal(*self.scene["goal"])
+        outcome = self.monitor.wait_for_result(self.timeout_sim_s, self.wall_timeout_s)
+        r = self.monitor.report(self.scene["name"], "online", outcome)
+        self.check_run(r)
+        self.assertGreater(self.counter("polytopes"), 0, "the camera saw nothing")
+
+    def case_bad_clouds(self):
+        m = self.monitor
+        pub = rospy.Publisher("camera/points", PointCloud2, queue_size=5)
+        m.send_goal(*self.scene["goal"])
+        deadline = time.time() + 60
+        while time.time() < deadline and self.counter("clouds integrated") < 3:
+            time.sleep(0.05)
+        self.assertGreaterEqual(self.counter("clouds integrated"), 3, "map never integrated a cloud")
+        time.sleep(0.5)
+
+        def inject(make, key, tries=20):
+            before = self.counter(key)
+            for _ in range(tries):
+                pub.publish(make())
+                if self.wait_counter(key, before, 1.0) > before:
+                    return True
+            return False
+
+        now = rospy.Time.now
+        nan = np.full((5000, 3), np.nan)
+        self.assertTrue(inject(lambda: make_cloud(nan, "camera", now()), "clouds without a finite point"))
+        self.assertTrue(inject(lambda: make_cloud(np.zeros((0, 3)), "camera", now()), "clouds empty"))
+        self.assertTrue(inject(lambda: make_cloud(np.ones((100, 3)), "nowhere", now()),
+                               "clouds without transform"))
+        # 1M points, all beyond the map's range (z = 100 m along the optical axis, a narrow cone):
+        # free-space rays at most, no obstacle.
+        rng = np.random.default_rng(0)
+        big = np.column_stack([rng.uniform(-5, 5, 1000000), rng.uniform(-5, 5, 1000000),
+                               np.full(1000000, 100.0)])
+        big_msg = make_cloud(big, "camera", now())
+        before_capped = self.counter("points subsampled away")
+        t_inject = time.time()
+        for _ in range(20):
+            big_msg.header.stamp = now()
+            pub.publish(big_msg)
+            if self.wait_counter("points subsampled away", before_capped, 1.5) > before_capped:
+                break
+        self.assertGreater(self.counter("points subsampled away"), before_capped,
+                           "the 1M-point cloud was never processed")
+        # Pipeline keeps going: camera clouds still integrated after all injections.
+        integrated = self.counter("clouds integrated")
+        self.assertGreater(self.wait_counter("clouds integrated", integrated, 20.0), integrated,
+                           "the map stopped integrating clouds")
+        worst = max((ms for t, ms in self.map_updates if t >= t_inject), default=0.0)
+        rospy.loginfo("map counters: %s; worst update after the 1M cloud %.1f ms", self.map_stats, worst)
+        self.assertLess(worst, 1000.0, "a map update took %.0f ms" % worst)
+        outcome = m.wait_for_result(self.timeout_sim_s, self.wall_timeout_s)
+        r = m.report(self.scene["name"], "online", outcome)
+        self.check_run(r)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("aquanav_ros", "online_test", OnlineTest, sys.argv)
