@@ -107,15 +107,19 @@ class RunMonitor:
             self.map_ms.append(msg.data)
 
     # ------------------------------------------------------------------ driving a run
-    def wait_for_pipeline(self, wall_timeout_s=60.0, need_vehicle=True):
-        """Waits for the action server, the simulated clock and (need_vehicle) ground truth.
+    def wait_for_pipeline(self, wall_timeout_s=60.0, need_vehicle=True, alive=None):
+        """Waits for the simulated clock, the action server and (need_vehicle) ground truth.
 
-        With need_vehicle=False a broken scene still gets its goal answered by the planner
+        Every wait is in wall time (a sim-time timeout never expires while /clock is silent);
+        alive() returning False (e.g. roslaunch exited) ends the wait at once. With
+        need_vehicle=False a broken scene still gets its goal answered by the planner
         ("scene: ..." abort), which the runner reports as bad input.
         """
         deadline = time.time() + wall_timeout_s
         while time.time() < deadline and not rospy.is_shutdown():
-            if self.client.wait_for_server(rospy.Duration(0.2)) and rospy.get_time() > 0:
+            if alive is not None and not alive():
+                return False
+            if rospy.get_time() > 0 and self.client.wait_for_server(rospy.Duration(0.05)):
                 with self._lock:
                     if self.position is not None or not need_vehicle:
                         return True
@@ -138,10 +142,16 @@ class RunMonitor:
         self.goal_sent_time = rospy.get_time()
         self.client.send_goal(goal, done_cb=done_cb)
 
-    def wait_for_result(self, timeout_sim_s, wall_timeout_s):
-        """Waits until the action finishes, the simulated timeout or the wall timeout."""
+    def wait_for_result(self, timeout_sim_s, wall_timeout_s, alive=None):
+        """Waits until the action finishes, the simulated timeout or the wall timeout.
+
+        Returns the terminal GoalStatus, or "timeout", "wall_timeout", "pipeline died",
+        "shutdown".
+        """
         wall_deadline = time.time() + wall_timeout_s
         while not rospy.is_shutdown():
+            if alive is not None and not alive():
+                return "pipeline died"
             # DONE only once the result message arrived (get_state() alone can report the
             # terminal status from the status topic before the result is there).
             if self.client.simple_state == actionlib.SimpleGoalState.DONE:
