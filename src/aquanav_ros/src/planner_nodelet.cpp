@@ -399,7 +399,34 @@ class PlannerNodelet : public nodelet::Nodelet {
       }
       auto world = std::make_shared<aquanav::CollisionWorld>(*online_scene_);
       world->setMaxHullRotation(config.max_hull_rotation_rad);
-      world->addPolytopes(polytopes);
+      const int first = world->addPolytopes(polytopes);
+      if (have_pose && !polytopes.empty()) {
+        // A hull the body is inside cannot be solid where the vehicle is (ground truth: no
+        // contact): it bridges free water the camera has not cleared yet (grown or concave
+        // hull). Planning from inside it is impossible, so it is left out while the body is in it.
+        std::vector<bool> drop(polytopes.size(), false);
+        bool any = false;
+        for (const auto& d : world->bodyDistances(T_map_base, 0.0)) {
+          if (d.obstacle_index >= first && d.distance_m < 0.0) {
+            drop[static_cast<std::size_t>(d.obstacle_index - first)] = true;
+            any = true;
+          }
+        }
+        if (any) {
+          std::vector<aquanav::ConvexPolytope> kept;
+          for (std::size_t i = 0; i < polytopes.size(); ++i) {
+            if (!drop[i]) kept.push_back(polytopes[i]);
+          }
+          NODELET_WARN_THROTTLE(2.0, "map v%lu: %zu hull(s) around the vehicle left out",
+                                static_cast<unsigned long>(snapshot->version),
+                                polytopes.size() - kept.size());
+          polytopes.swap(kept);
+          hulls_left_out_ += drop.size() - polytopes.size();
+          world = std::make_shared<aquanav::CollisionWorld>(*online_scene_);
+          world->setMaxHullRotation(config.max_hull_rotation_rad);
+          world->addPolytopes(polytopes);
+        }
+      }
       auto validator = std::make_shared<aquanav::PathValidator>(
           *online_scene_, aquanav::PathValidatorConfig(), polytopes);
       context_ = aquanav::PlanningContext{online_scene_, world, validator};
@@ -414,18 +441,24 @@ class PlannerNodelet : public nodelet::Nodelet {
       if (rest.size() >= 2) {
         const double start_clearance_m = context_.world->bodyDistance(T_map_base).distance_m;
         const auto check = context_.validator->validate(rest, 0.0);
-        std::lock_guard<std::mutex> lock(mutex_);
-        const double required_m = replanner_.requiredClearance(config.d_min, start_clearance_m);
-        const bool was_valid = !replanner_.mustHold();
-        replanner_.noteSnapshotCheck(check.min_clearance_m,
-                                     required_m - params_.validator_tolerance_m);
-        if (was_valid && replanner_.mustHold()) {
-          ++clearance_losses_;
-          NODELET_WARN_THROTTLE(2.0,
-                                "map v%lu: the current path keeps %.2f m < %.2f m: replanning now",
-                                static_cast<unsigned long>(snapshot->version),
-                                check.min_clearance_m, required_m);
+        bool hold_now = false;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          const double required_m = replanner_.requiredClearance(config.d_min, start_clearance_m);
+          const bool was_valid = !replanner_.mustHold();
+          replanner_.noteSnapshotCheck(check.min_clearance_m,
+                                       required_m - params_.validator_tolerance_m);
+          if (was_valid && replanner_.mustHold()) {
+            ++clearance_losses_;
+            hold_now = !holding_;
+            holding_ = true;
+            NODELET_WARN_THROTTLE(
+                2.0, "map v%lu: the current path keeps %.2f m < %.2f m: holding, replanning now",
+                static_cast<unsigned long>(snapshot->version), check.min_clearance_m, required_m);
+          }
         }
+        // Never keep following a path the map has invalidated: hold until the replan (a few ms).
+        if (hold_now) publishEmptyPath();
       }
     }
     if (!replan && !new_goal) return false;  // only a snapshot
@@ -927,6 +960,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       stat.add("online snapshots used", snapshots_used_);
       stat.add("online clearance losses", clearance_losses_);
       stat.add("online failed replans", online_failures_);
+      stat.add("online hulls left out (vehicle inside)", hulls_left_out_);
     }
   }
 
@@ -978,6 +1012,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   unsigned long snapshots_used_ = 0;
   unsigned long clearance_losses_ = 0;
   unsigned long online_failures_ = 0;
+  unsigned long hulls_left_out_ = 0;
   aquanav_msgs::ConvexHullMap::ConstPtr snapshot_msg_;  ///< guarded by mutex_
   bool new_snapshot_ = false;                           ///< guarded by mutex_
   std::optional<Request> online_request_;               ///< goal being replanned; mutex_
