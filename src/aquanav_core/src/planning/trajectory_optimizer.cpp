@@ -1,7 +1,23 @@
-// Trajopt-style SE(3) trajectory optimiser (paper section III-B) and the `aquanav` / `trajopt`
-// planners. The SQP follows Schulman et al. 2013 (IJRR 2014 version), Algorithm 1 "l1 penalty
-// SQP with trust region": outer loop over penalty increases, middle loop of convexifications,
-// inner loop of trust-region trials judged by the ratio of true to model merit improvement.
+// Trajopt-style SE(3) trajectory optimiser (paper section III-B; the planners using it are in
+// corrector.cpp). The SQP follows Schulman et al. 2013 (IJRR 2014 version), Algorithm 1 "l1
+// penalty SQP with trust region": outer loop over penalty increases, middle loop of
+// convexifications, inner loop of trust-region trials judged by the ratio of true to model merit
+// improvement.
+//
+// Deliberate differences from Trajopt, each for a measured reason:
+//  - the collision hinge weight is raised with the penalty coefficient (a pure cost of weight
+//    obstacle_coeff leaves a few cm of violation against the length cost), and it counts as
+//    satisfied below kCollisionToleranceM (half the validator's 1 cm tolerance);
+//  - the trust region is reopened to >= 1/10 of its initial size at a penalty increase (else
+//    the new round crawls with the box the last round's rejections left);
+//  - a round ending deeper than OptimizerProblem::abandon_hinge_m in collision, or two rounds
+//    without an accepted step, end the optimisation (the correction step does better);
+//  - the rotation-cost weight is length_coeff * rotation_coeff (PlannerConfig documents
+//    rotation_coeff as relative to the length weight).
+// QPs: ProxQP sparse backend, one problem per linearisation (its sparsity changes with the
+// active hinges), warm-started at dz = 0 / slacks = hinge values, then re-solved from the
+// previous primal-dual solution for each trust-region shrink. Objective scaled to O(1) entries,
+// finite tight bounds, and hinges that cannot become positive inside the box left out.
 #include "aquanav_core/planning/trajectory_optimizer.h"
 
 #include <proxsuite/proxqp/sparse/sparse.hpp>
