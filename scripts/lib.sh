@@ -12,7 +12,7 @@ export DEBIAN_FRONTEND=noninteractive
 AQUANAV_DEBS=(
   ros-base-dev catkin catkin-tools rosbash librostest-dev python3-rostest librosbag-dev
   python3-rosbag python3-rospy libnodeletlib-dev libnodeletlib-tools pluginlib-dev
-  python3-nav-msgs python3-sensor-msgs python3-visualization-msgs
+  python3-nav-msgs python3-sensor-msgs python3-visualization-msgs python3-diagnostic-msgs
   libtf2-ros-dev python3-tf2-ros libtf2-eigen-dev libtf2-geometry-msgs-dev libtf2-sensor-msgs-dev
   libnav-msgs-dev libsensor-msgs-dev libvisualization-msgs-dev ros-nav-msgs ros-sensor-msgs
   ros-visualization-msgs ros-message-generation ros-message-runtime
