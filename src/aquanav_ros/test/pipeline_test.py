@@ -6,6 +6,8 @@ odom_dropout     odometry stops for 2 s mid-run: the controller holds, the vehic
                  it finishes the run
 goal_in_obstacle a goal inside an obstacle: the action aborts with a reason naming the collision
 preempt          a second goal sent while the first plan runs preempts it and is reached
+estimator        the loop closed on the primitive estimator's odometry reaches the goal; the
+                 estimate stays near ground truth and its covariance grows with distance
 """
 import sys
 import time
@@ -17,6 +19,7 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from aquanav_msgs.msg import Command, NavigateToAction, NavigateToGoal
+from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64
 
 from aquanav_tools.monitor import RunMonitor
@@ -125,6 +128,26 @@ class PipelineTest(unittest.TestCase):
         self.assertTrue(r["reached"], "second goal not reached: %s" % r["reason"])
         self.assertLess(np.linalg.norm(m.position - np.array(second)), 0.5)
         self.assertGreaterEqual(m.plans, 2)
+
+
+    def case_estimator(self):
+        estimates = []
+        rospy.Subscriber("estimator/odom", Odometry, lambda m: estimates.append(m), queue_size=100)
+        r = self.run_to_goal()
+        rospy.loginfo("result: %s", r)
+        self.assertTrue(r["reached"], "goal not reached on estimator odometry: %s" % r["reason"])
+        self.assertFalse(r["collided"])
+        self.assertGreater(len(estimates), 20, "no estimator/odom")
+        self.assertEqual(estimates[-1].header.frame_id, "odom")
+        first_var = estimates[0].pose.covariance[0] + estimates[0].pose.covariance[7]
+        last_var = estimates[-1].pose.covariance[0] + estimates[-1].pose.covariance[7]
+        self.assertGreater(last_var, first_var, "x/y covariance did not grow while dead reckoning")
+        p = estimates[-1].pose.pose.position
+        est = np.array([p.x, p.y, p.z])
+        err = np.linalg.norm(est - self.monitor.position)
+        rospy.loginfo("estimator error at the end: %.3f m, x/y variance %.4f -> %.4f m^2", err,
+                      first_var, last_var)
+        self.assertLess(err, 0.5, "dead reckoning drifted %.2f m from ground truth" % err)
 
 
 if __name__ == "__main__":
