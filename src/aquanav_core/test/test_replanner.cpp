@@ -147,7 +147,10 @@ TEST(Replanner, EscapeClearance) {
   Replanner r;
   EXPECT_DOUBLE_EQ(r.requiredClearance(0.6, 1.0), 0.6);
   EXPECT_NEAR(r.requiredClearance(0.6, 0.3), 0.25, 1e-12);
-  EXPECT_NEAR(r.requiredClearance(0.6, 0.02), r.config().min_escape_clearance_m, 1e-12);
+  // Never more than the start keeps: half of it when very close.
+  EXPECT_NEAR(r.requiredClearance(0.6, 0.08), 0.04, 1e-12);
+  EXPECT_NEAR(r.requiredClearance(0.6, 0.02), 0.01, 1e-12);
+  EXPECT_LE(r.requiredClearance(0.6, 0.0), 0.0);
 }
 
 TEST(Replanner, BadConfigNamesTheField) {

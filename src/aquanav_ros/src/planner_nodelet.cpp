@@ -490,6 +490,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       if (replanner_.mustHold()) holding_ = true;
       last_reason_ = reason;
       ++online_failures_;
+      ++online_consecutive_failures_;
     }
     NODELET_WARN_THROTTLE(2.0, "online replan (%s) failed: %s%s",
                           aquanav::replanReasonName(online_reason_), reason.c_str(),
@@ -670,8 +671,14 @@ class PlannerNodelet : public nodelet::Nodelet {
     plan_request.seed = static_cast<unsigned long>(params_.seed + (plans_++));
     aquanav::PlanResult result;
     try {
-      auto planner = aquanav::makePlanner(params_.planner, context_, config);
+      // Online: after repeated failures of the configured planner (e.g. the optimiser's
+      // correction stuck next to a new obstacle) one attempt in two goes to RRT-Connect.
+      const bool fallback = online_ && replan && online_consecutive_failures_ >= 2 &&
+                            online_consecutive_failures_ % 2 == 0;
+      auto planner = aquanav::makePlanner(fallback ? std::string("rrtconnect") : params_.planner,
+                                          context_, config);
       result = planner->plan(plan_request);
+      if (fallback) result.reason = "rrtconnect fallback: " + result.reason;
     } catch (const std::exception& e) {
       result.success = false;
       result.reason = std::string("planner error: ") + e.what();
@@ -703,6 +710,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       replanner_.notePlanned(online_decision_s_, true, result.waypoints_map);
       holding_ = false;
+      online_consecutive_failures_ = 0;
     }
     publishPlan(result, config, request);
   }
@@ -1013,6 +1021,7 @@ class PlannerNodelet : public nodelet::Nodelet {
   unsigned long clearance_losses_ = 0;
   unsigned long online_failures_ = 0;
   unsigned long hulls_left_out_ = 0;
+  unsigned long online_consecutive_failures_ = 0;  ///< mutex_
   aquanav_msgs::ConvexHullMap::ConstPtr snapshot_msg_;  ///< guarded by mutex_
   bool new_snapshot_ = false;                           ///< guarded by mutex_
   std::optional<Request> online_request_;               ///< goal being replanned; mutex_

@@ -123,7 +123,9 @@ std::vector<Eigen::Isometry3d> Replanner::warmStart(const Eigen::Isometry3d& T_m
 
 double Replanner::requiredClearance(double d_min_m, double start_clearance_m) const {
   if (!(start_clearance_m < d_min_m)) return d_min_m;  // NaN or enough room: D_min
-  return std::max(config_.min_escape_clearance_m, start_clearance_m - config_.escape_margin_m);
+  // Never demand more than the start keeps (the plan could not start), nor more than needed.
+  const double floor_m = std::min(config_.min_escape_clearance_m, 0.5 * start_clearance_m);
+  return std::max({floor_m, start_clearance_m - config_.escape_margin_m, 0.0});
 }
 
 }  // namespace aquanav

@@ -37,7 +37,8 @@ struct ReplannerConfig {
   /// Escape: demanded clearance = start clearance minus this when the start keeps less than
   /// D_min [m].
   double escape_margin_m = 0.05;
-  /// Escape: never demand less than this [m] (the body must not get closer to touching).
+  /// Escape: never demand less than this [m] (the body must not get closer to touching), or
+  /// than half the start clearance when the start keeps less than twice this.
   double min_escape_clearance_m = 0.05;
 };
 
