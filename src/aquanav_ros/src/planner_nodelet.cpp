@@ -19,6 +19,9 @@
  * ~replan_rate_hz and at once on clearance loss, warm-started from the remaining path, with
  * ~replan_time_limit_s per replan. A failed replan keeps a still-valid path, else publishes an
  * empty path (the controller holds) and keeps trying; the action is not aborted for that.
+ * Optional (off by default): waypoints pitched along the path's slope (~max_look_pitch_deg) so
+ * the down-tilted camera sees more of a climb; hulls enclosing the body left out
+ * (~leave_out_enclosing_hulls).
  */
 #include <actionlib/server/simple_action_server.h>
 #include <aquanav_msgs/ControllerStatus.h>
@@ -41,6 +44,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <limits>
 #include <map>
@@ -349,6 +353,11 @@ class PlannerNodelet : public nodelet::Nodelet {
     pnh_.param("goal_hold_distance_m", c.goal_hold_distance_m, c.goal_hold_distance_m);
     pnh_.param("escape_margin_m", c.escape_margin_m, c.escape_margin_m);
     pnh_.param("replan_time_limit_s", replan_time_limit_s_, replan_time_limit_s_);
+    double look_pitch_deg = online_max_look_pitch_rad_ * 180.0 / M_PI;
+    pnh_.param("max_look_pitch_deg", look_pitch_deg, look_pitch_deg);
+    pnh_.param("leave_out_enclosing_hulls", online_leave_out_enclosing_hulls_,
+               online_leave_out_enclosing_hulls_);
+    online_max_look_pitch_rad_ = look_pitch_deg * M_PI / 180.0;
     replanner_ = aquanav::Replanner(c);
   }
 
@@ -400,7 +409,7 @@ class PlannerNodelet : public nodelet::Nodelet {
       auto world = std::make_shared<aquanav::CollisionWorld>(*online_scene_);
       world->setMaxHullRotation(config.max_hull_rotation_rad);
       const int first = world->addPolytopes(polytopes);
-      if (have_pose && !polytopes.empty()) {
+      if (online_leave_out_enclosing_hulls_ && have_pose && !polytopes.empty()) {
         // A hull the body is inside cannot be solid where the vehicle is (ground truth: no
         // contact): it bridges free water the camera has not cleared yet (grown or concave
         // hull). Planning from inside it is impossible, so it is left out while the body is in it.
@@ -440,14 +449,15 @@ class PlannerNodelet : public nodelet::Nodelet {
       }
       if (rest.size() >= 2) {
         const double start_clearance_m = context_.world->bodyDistance(T_map_base).distance_m;
-        const auto check = context_.validator->validate(rest, 0.0);
         bool hold_now = false;
         {
           std::lock_guard<std::mutex> lock(mutex_);
           const double required_m = replanner_.requiredClearance(config.d_min, start_clearance_m);
+          const auto check = checkOnlinePath(rest, config.d_min, required_m, start_clearance_m);
           const bool was_valid = !replanner_.mustHold();
-          replanner_.noteSnapshotCheck(check.min_clearance_m,
-                                       required_m - params_.validator_tolerance_m);
+          // Valid -> clearance reported as D_min (passes); invalid -> what it keeps (fails).
+          replanner_.noteSnapshotCheck(check.valid ? config.d_min : check.min_clearance_m,
+                                       config.d_min);
           if (was_valid && replanner_.mustHold()) {
             ++clearance_losses_;
             hold_now = !holding_;
@@ -477,7 +487,56 @@ class PlannerNodelet : public nodelet::Nodelet {
     online_decision_s_ = now_s;  // the period counts from the decision, not the plan's end
     online_warm_start_ = replanner_.warmStart(T_map_base);
     online_required_clearance_m_ = replanner_.requiredClearance(config.d_min, start_clearance_m);
+    online_start_clearance_m_ = start_clearance_m;
     return true;
+  }
+
+  /**
+   * Online acceptance of a path from the current pose: the first segment must keep
+   * first_segment_m (D_min, or less when the start is already closer: escape) and the rest D_min,
+   * or in an escape what the start keeps now (both with the validator tolerance), inside bounds
+   * and below the surface.
+   */
+  aquanav::ValidationResult checkOnlinePath(const std::vector<Eigen::Isometry3d>& wps,
+                                            double d_min_m, double first_segment_m,
+                                            double start_clearance_m) const {
+    const double tol = params_.validator_tolerance_m;
+    if (wps.size() < 2 || !(first_segment_m < d_min_m)) {
+      return context_.validator->validate(wps, d_min_m, tol);
+    }
+    // Escape: after the first segment, never closer than the start is now (no creeping).
+    d_min_m = std::min(d_min_m, std::max(first_segment_m, start_clearance_m));
+    aquanav::ValidationResult first =
+        context_.validator->validate({wps[0], wps[1]}, first_segment_m, tol);
+    if (!first.valid || wps.size() < 3) return first;
+    const std::vector<Eigen::Isometry3d> tail(wps.begin() + 1, wps.end());
+    aquanav::ValidationResult rest = context_.validator->validate(tail, d_min_m, tol);
+    rest.min_clearance_m = std::min(rest.min_clearance_m, first.min_clearance_m);
+    return rest;
+  }
+
+  /// Waypoints with roll 0, the same yaw and the pitch of the path's slope (clamped to
+  /// online_max_look_pitch_rad_); the first waypoint (the current pose) and a fixed goal attitude
+  /// are kept.
+  std::vector<Eigen::Isometry3d> pitchAlongPath(const std::vector<Eigen::Isometry3d>& wps,
+                                                bool goal_attitude_fixed) const {
+    std::vector<Eigen::Isometry3d> out = wps;
+    const std::size_t n = wps.size();
+    for (std::size_t i = 1; i < n; ++i) {
+      if (i + 1 == n && goal_attitude_fixed) break;
+      const Eigen::Vector3d d = i + 1 < n ? Eigen::Vector3d(wps[i + 1].translation() - wps[i].translation())
+                                          : Eigen::Vector3d(wps[i].translation() - wps[i - 1].translation());
+      const double horizontal_m = std::hypot(d.x(), d.y());
+      if (horizontal_m < 0.05) continue;
+      const Eigen::Matrix3d R = wps[i].rotation();
+      const double yaw = std::atan2(R(1, 0), R(0, 0));
+      const double pitch = std::clamp(-std::atan2(d.z(), horizontal_m), -online_max_look_pitch_rad_,
+                                      online_max_look_pitch_rad_);
+      out[i].linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                         Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
+                            .toRotationMatrix();
+    }
+    return out;
   }
 
   /// Online: a plan attempt failed. Keeps a still-valid path, else holds; never aborts the goal.
@@ -604,8 +663,9 @@ class PlannerNodelet : public nodelet::Nodelet {
       config = config_;
       scene_error = scene_error_;
     }
-    // Online: a start closer than D_min (new obstacle, mover) demands only what it keeps (escape).
-    if (online_) config.d_min = std::min(config.d_min, online_required_clearance_m_);
+    // Online: a start closer than D_min (new obstacle, mover) relaxes D_min on the first segment
+    // only (escape, see checkOnlinePath); the planner still aims at D_min everywhere.
+    const bool escape = online_ && online_required_clearance_m_ < config.d_min;
     if (!scene) {
       finish(request, generation, false, scene_error.empty() ? "scene not loaded" : scene_error);
       return;
@@ -679,12 +739,31 @@ class PlannerNodelet : public nodelet::Nodelet {
                                           context_, config);
       result = planner->plan(plan_request);
       if (fallback) result.reason = "rrtconnect fallback: " + result.reason;
+      if (online_ && result.success && online_max_look_pitch_rad_ > 0.0) {
+        // Look where you go: the camera is tilted down and sees nothing above +5 deg, so a
+        // climbing path flown level swims into space never observed (the gunwale of the wreck).
+        // Pitching the body along the path's slope keeps the climb inside the field of view.
+        // Kept only if the independent validator accepts the pitched path too.
+        auto pitched = pitchAlongPath(result.waypoints_map, request.orientation_map.has_value());
+        if (context_.validator->validate(pitched, config.d_min, params_.validator_tolerance_m).valid) {
+          result.waypoints_map.swap(pitched);
+        }
+      }
     } catch (const std::exception& e) {
       result.success = false;
       result.reason = std::string("planner error: ") + e.what();
     }
     // Never publish a plan the independent validator rejects.
-    if (result.success) {
+    if (escape && result.waypoints_map.size() >= 2) {
+      // The planner's own check (D_min everywhere) cannot pass from a start closer than D_min;
+      // its best path is accepted if it keeps D_min after the first segment and does not get
+      // closer than the start on it.
+      const auto check = checkOnlinePath(result.waypoints_map, config.d_min,
+                                         online_required_clearance_m_, online_start_clearance_m_);
+      result.success = check.valid;
+      result.min_clearance_m = check.min_clearance_m;
+      result.reason = check.valid ? "" : "escape rejected: " + check.reason;
+    } else if (result.success) {
       const auto check = context_.validator->validate(result.waypoints_map, config.d_min,
                                                        params_.validator_tolerance_m);
       result.min_clearance_m = check.min_clearance_m;
@@ -1010,10 +1089,20 @@ class PlannerNodelet : public nodelet::Nodelet {
   // the worker only), then state guarded by mutex_.
   bool online_ = false;
   double replan_time_limit_s_ = 0.3;  ///< planning time limit of a replan [s]
+  /// Online: largest pitch given to waypoints along a climbing/diving path (0: keep the
+  /// planner's attitude) [rad]; parameter ~max_look_pitch_deg [deg].
+  /// Default 0 (off): on the wreck it did not make the gunwale visible (the optimiser's climbs
+  /// stay below ~15 deg) and on cluttered it raised the tracking error.
+  double online_max_look_pitch_rad_ = 0.0;
+  /// Online: leave hulls the body is inside out of the planning context (~leave_out_enclosing_
+  /// hulls). Off by default: when the vehicle lags (loaded machine, high sim rate) the hull it
+  /// entered can be a real obstacle, and leaving it out let the vehicle touch it (cluttered).
+  bool online_leave_out_enclosing_hulls_ = false;
   ros::Subscriber map_sub_;
   std::shared_ptr<const aquanav::Scene> online_scene_;  ///< scene without obstacles
   std::vector<Eigen::Isometry3d> online_warm_start_;
   double online_required_clearance_m_ = std::numeric_limits<double>::infinity();
+  double online_start_clearance_m_ = std::numeric_limits<double>::infinity();
   aquanav::ReplanReason online_reason_ = aquanav::ReplanReason::None;
   double online_decision_s_ = 0.0;  ///< time of the last decision to plan [s]
   std::uint64_t map_version_ = 0;
