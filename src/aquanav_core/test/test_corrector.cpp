@@ -1,7 +1,11 @@
 // Tests of the iterative BiT-RRT correction (paper III-C) and the `aquanav` / `trajopt` planners.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
+#include <string>
+#include <tuple>
 
 #include "aquanav_core/collision/collision_world.h"
 #include "aquanav_core/collision/path_validator.h"
@@ -133,6 +137,100 @@ TEST(OptimizerPlanners, InfeasibleWindowFailsCleanlyWithinTimeLimit) {
   EXPECT_LT(r.time_ms, 1000.0 + 150.0);
   EXPECT_LT(r.min_clearance_m, f.config.d_min - 0.01);
   EXPECT_FALSE(r.waypoints_map.empty());
+}
+
+Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& centre) {
+  Obstacle o;
+  o.type = Obstacle::Type::Box;
+  o.name = name;
+  o.box_size_m = size;
+  o.T_map_obstacle = Eigen::Isometry3d::Identity();
+  o.T_map_obstacle.translation() = centre;
+  return o;
+}
+
+/// Level start at (0, 0, -3), goal (10, 0, -3) with free attitude, d_min 0.3 m, no obstacle.
+Scene openScene() {
+  Scene s;
+  s.name = "test";
+  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-2, -5, -6), Eigen::Vector3d(12, 5, 0));
+  s.start.position_map = Eigen::Vector3d(0, 0, -3);
+  s.start.orientation_map = Eigen::Quaterniond::Identity();
+  s.goal.position_map = Eigen::Vector3d(10, 0, -3);
+  s.planner_params = {{"d_min", "0.3"}};
+  return s;
+}
+
+/// Largest |roll| [rad] (angle of the body's y axis out of the horizontal plane) over the
+/// poses sampled along the path (linear / slerp, as the validator moves) within 0.5 m of x_m.
+double maxRollNear(const std::vector<Eigen::Isometry3d>& path, double x_m) {
+  double max_roll = 0.0;
+  for (size_t k = 0; k + 1 < path.size(); ++k) {
+    const Eigen::Quaterniond q0(path[k].linear()), q1(path[k + 1].linear());
+    for (int i = 0; i <= 20; ++i) {
+      const double s = i / 20.0;
+      const Eigen::Vector3d x = (1 - s) * path[k].translation() + s * path[k + 1].translation();
+      if (std::abs(x.x() - x_m) > 0.5) continue;
+      const Eigen::Vector3d y_body = q0.slerp(s, q1).toRotationMatrix().col(1);
+      max_roll = std::max(max_roll, std::asin(std::min(1.0, std::abs(y_body.z()))));
+    }
+  }
+  return max_roll;
+}
+
+/// (lateral position of the slot [m], goal attitude fixed level instead of free)
+class RollSlot : public ::testing::TestWithParam<std::tuple<double, bool>> {};
+
+TEST_P(RollSlot, AquanavRollsThroughSlotFromLevelStart) {
+  // A vertical slot 0.9 m wide (centred at y = GetParam()) in a wall at x = 5 that spans the
+  // whole water column and the bounds: upright the body needs 0.45 + 2 * 0.3 = 1.05 m, rolled
+  // 90 deg only 0.13 + 0.6 = 0.73 m. Start level, goal attitude free or level.
+  const double gap = 0.9, y_slot = std::get<0>(GetParam());
+  Scene s = openScene();
+  s.obstacles = {box("left", {0.2, 10, 8}, {5, y_slot - gap / 2 - 5, -3}),
+                 box("right", {0.2, 10, 8}, {5, y_slot + gap / 2 + 5, -3})};
+  if (std::get<1>(GetParam())) s.goal.orientation_map = Eigen::Quaterniond::Identity();
+  Fixture f = makeFixture(s);
+  f.request.time_limit_s = 1.0;
+  // The upright body does not fit: trajopt (no correction) fails.
+  const PlanResult r_t = makePlanner("trajopt", f.context, f.config)->plan(f.request);
+  EXPECT_FALSE(r_t.success);
+  const PlanResult r = makePlanner("aquanav", f.context, f.config)->plan(f.request);
+  ASSERT_TRUE(r.success) << r.reason;
+  EXPECT_LT(r.time_ms, 1000.0 + 150.0);
+  const ValidationResult v = f.context.validator->validate(r.waypoints_map, f.config.d_min, 0.01);
+  EXPECT_TRUE(v.valid) << v.reason;
+  EXPECT_GE(v.min_clearance_m, f.config.d_min - 0.01);
+  EXPECT_GT(maxRollNear(r.waypoints_map, 5.0), M_PI / 3);
+}
+
+INSTANTIATE_TEST_SUITE_P(SlotOnAndOffTheStraightLine, RollSlot,
+                         ::testing::Combine(::testing::Values(0.0, 2.0),
+                                            ::testing::Values(false, true)));
+
+TEST(OptimizerPlanners, EnclosedGoalFailsCleanlyWithinTimeLimit) {
+  // The goal sits free inside a closed box (walls 0.2 m thick, 3 m inside): no path exists.
+  Scene s = openScene();
+  const Eigen::Vector3d g = s.goal.position_map;
+  const double h = 1.5, t = 0.2;
+  s.obstacles = {box("enc_xm", {t, 2 * h + 2 * t, 2 * h + 2 * t}, g + Eigen::Vector3d(-h - t / 2, 0, 0)),
+                 box("enc_xp", {t, 2 * h + 2 * t, 2 * h + 2 * t}, g + Eigen::Vector3d(h + t / 2, 0, 0)),
+                 box("enc_ym", {2 * h, t, 2 * h + 2 * t}, g + Eigen::Vector3d(0, -h - t / 2, 0)),
+                 box("enc_yp", {2 * h, t, 2 * h + 2 * t}, g + Eigen::Vector3d(0, h + t / 2, 0)),
+                 box("enc_zm", {2 * h, 2 * h, t}, g + Eigen::Vector3d(0, 0, -h - t / 2)),
+                 box("enc_zp", {2 * h, 2 * h, t}, g + Eigen::Vector3d(0, 0, h + t / 2))};
+  s.bounds.max().z() = 0.0;
+  s.bounds.min().z() = -6.0;
+  Fixture f = makeFixture(s);
+  ASSERT_EQ(checkQuery(*f.scene, *f.context.world), "") << "start and goal themselves are free";
+  for (const std::string name : {"aquanav", "trajopt"}) {
+    f.request.time_limit_s = 1.0;
+    const PlanResult r = makePlanner(name, f.context, f.config)->plan(f.request);
+    EXPECT_FALSE(r.success) << name;
+    EXPECT_FALSE(r.reason.empty()) << name;
+    EXPECT_LT(r.time_ms, 1000.0 + 150.0) << name;
+    EXPECT_LT(r.min_clearance_m, f.config.d_min - 0.01) << name;
+  }
 }
 
 }  // namespace

@@ -31,6 +31,80 @@ double surfaceMargin(const Eigen::Isometry3d& T_map_body, const std::vector<Eige
   return surface_z - top;
 }
 
+/// Turned re-initialisations tried per query at most (one per failed initialisation).
+constexpr int kMaxRollSeeds = 2;
+
+/**
+ * The direction across a gap the body at waypoint `worst` is pinched in, if any: on the swept
+ * segments either side of it, two obstacles closer than d_min push from opposite sides
+ * (normals at more than 120 deg), and the body is not already turned thin side across (its z
+ * axis within 25 deg of that direction). Returns the unit direction, or zero.
+ *
+ * There the upright body is a local optimum of the SQP: its extent across the gap,
+ * 0.225 cos(roll) + 0.065 |sin(roll)| for a sideways pinch, first grows with roll (to a maximum
+ * near 16 deg), so no local step reaches the rolled optimum.
+ */
+Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Eigen::Isometry3d>& traj,
+                               int worst, double d_min) {
+  const int n = static_cast<int>(traj.size());
+  if (worst <= 0 || worst + 1 >= n) return Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> normals;
+  for (int k = worst - 1; k <= worst; ++k) {
+    for (const auto& d : world.sweptDistances(traj[k], traj[k + 1], d_min)) {
+      if (d.obstacle_index < 0 || !(d.distance_m < d_min) || !d.normal_map.allFinite() ||
+          d.normal_map.norm() < 1e-9) {
+        continue;
+      }
+      normals.push_back(d.normal_map.normalized());
+    }
+  }
+  double most_opposed = -0.5;
+  Eigen::Vector3d across = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < normals.size(); ++i) {
+    for (size_t j = i + 1; j < normals.size(); ++j) {
+      const double c = normals[i].dot(normals[j]);
+      if (c < most_opposed) {
+        most_opposed = c;
+        across = (normals[i] - normals[j]).normalized();
+      }
+    }
+  }
+  if (across.isZero()) return across;
+  if (std::abs(traj[worst].linear().col(2).dot(across)) > std::cos(25.0 * M_PI / 180.0)) {
+    return Eigen::Vector3d::Zero();
+  }
+  return across;
+}
+
+/**
+ * The initialisation with waypoints worst-1 .. worst+1 (interior ones, and the goal when its
+ * attitude is free) turned thin side across the gap: body z axis along +-across (sign), x axis
+ * along the path's local direction made orthogonal to it, y = z x x. For a vertical slot this is
+ * the body rolled by 90 deg.
+ */
+std::vector<Eigen::Isometry3d> turnedInitialisation(const std::vector<Eigen::Isometry3d>& init,
+                                                    int worst, const Eigen::Vector3d& across,
+                                                    double sign, bool goal_attitude_free) {
+  std::vector<Eigen::Isometry3d> out = init;
+  const int n = static_cast<int>(init.size());
+  const Eigen::Vector3d z = sign * across;
+  for (int k = std::max(1, worst - 1); k <= std::min(n - 1, worst + 1); ++k) {
+    if (k == n - 1 && !goal_attitude_free) continue;
+    const Eigen::Vector3d tangent =
+        init[std::min(n - 1, k + 1)].translation() - init[std::max(0, k - 1)].translation();
+    Eigen::Vector3d x = tangent - tangent.dot(z) * z;
+    if (x.norm() < 1e-6) x = init[k].linear().col(0) - init[k].linear().col(0).dot(z) * z;
+    if (x.norm() < 1e-6) continue;
+    x.normalize();
+    Eigen::Matrix3d R;
+    R.col(0) = x;
+    R.col(1) = z.cross(x);
+    R.col(2) = z;
+    out[k].linear() = R;
+  }
+  return out;
+}
+
 std::string formatClearance(double clearance_m) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.2f", clearance_m);
@@ -139,7 +213,9 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
                                const PlanRequest& request) {
   const auto t0 = Clock::now();
   PlanResult result;
-  double debug_opt_ms = 0.0, debug_val_ms = 0.0, debug_rrt_ms = 0.0;  // AQUANAV_PLAN_DEBUG
+  // AQUANAV_PLAN_DEBUG time split [ms]
+  double debug_opt_ms = 0.0, debug_val_ms = 0.0, debug_rrt_ms = 0.0, debug_dist_ms = 0.0,
+         debug_qp_ms = 0.0;
   auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
   try {
     const Scene& scene = *context.scene;
@@ -184,6 +260,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
     bool unvalidated = false;  // result.waypoints_map not yet checked by the validator
     OptimizerResult opt;
     ValidationResult val;
+    int roll_seeds = 0;               // rolled re-initialisations tried
+    bool last_was_roll_seed = false;  // the last optimisation started from a rolled one
     while (true) {
       if (need_optimise) {
         problem.time_limit_s = std::max(1e-3, remainingS());
@@ -195,6 +273,12 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         const auto t_opt = Clock::now();
         opt = optimizer.optimize(problem);
         debug_opt_ms += msSince(t_opt);
+        debug_dist_ms += opt.distance_ms;
+        debug_qp_ms += opt.qp_ms;
+        if (std::getenv("AQUANAV_PLAN_DEBUG")) {
+          std::fprintf(stderr, "plan: optimiser %s after %d iterations\n", opt.status.c_str(),
+                       opt.iterations);
+        }
         result.iterations += opt.iterations;
         if (opt.status == "stuck in collision") {
           // Swept hulls deeper than d_min / 2 in an obstacle: go straight to the next correction
@@ -237,9 +321,34 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         reason = "time limit (" + reason + ")";
         break;
       }
-      // Correction (paper III-C): virtual obstacle at the worst waypoint, BiT-RRT around it.
       const int worst =
           worstWaypoint(opt.waypoints_map, opt.waypoint_collision_cost, val.worst_position_map);
+      // Turned re-initialisation (this project's addition to paper III-C, for gaps that only fit
+      // the rolled body): when the failed optimum is pinched between two obstacles at its worst
+      // waypoint, optimise once more from the same initialisation with the body turned thin
+      // side across the gap there (a 90 deg roll for a vertical slot), before placing a virtual
+      // obstacle in the gap. Not counted as a correction (it places no virtual obstacle).
+      const Eigen::Vector3d across =
+          need_optimise && !last_was_roll_seed && roll_seeds < kMaxRollSeeds &&
+                  problem.initial_map.size() == opt.waypoints_map.size()
+              ? pinchDirection(world, opt.waypoints_map, worst, config.d_min)
+              : Eigen::Vector3d::Zero();
+      if (!across.isZero()) {
+        if (std::getenv("AQUANAV_PLAN_DEBUG")) {
+          std::fprintf(stderr, "plan: turned re-initialisation at waypoint %d (%s)\n", worst,
+                       reason.c_str());
+        }
+        const double sign = (roll_seeds % 2 == 0) ? 1.0 : -1.0;
+        ++roll_seeds;
+        last_was_roll_seed = true;
+        problem.initial_map = turnedInitialisation(problem.initial_map, worst, across, sign,
+                                                   !request.goal_orientation_map.has_value());
+        problem.skip_penalty_rounds = 1;
+        continue;
+      }
+      last_was_roll_seed = false;
+      problem.skip_penalty_rounds = 0;
+      // Correction (paper III-C): virtual obstacle at the worst waypoint, BiT-RRT around it.
       if (worst >= 0) corrector.addVirtualObstacle(opt.waypoints_map[worst].translation(), request);
       ++result.corrections;
       const auto t_rrt = Clock::now();
@@ -272,8 +381,11 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
   result.path_length_m = pathLength(result.waypoints_map);
   result.time_ms = msSince(t0);
   if (std::getenv("AQUANAV_PLAN_DEBUG")) {
-    std::fprintf(stderr, "plan: %.1f ms, optimiser %.1f ms, validator %.1f ms, BiT-RRT %.1f ms\n",
-                 result.time_ms, debug_opt_ms, debug_val_ms, debug_rrt_ms);
+    std::fprintf(stderr,
+                 "plan: %.1f ms, optimiser %.1f ms (distances %.1f, QPs %.1f, %d iterations), "
+                 "validator %.1f ms, BiT-RRT %.1f ms\n",
+                 result.time_ms, debug_opt_ms, debug_dist_ms, debug_qp_ms, result.iterations,
+                 debug_val_ms, debug_rrt_ms);
   }
   return result;
 }

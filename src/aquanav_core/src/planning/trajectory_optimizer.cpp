@@ -546,13 +546,18 @@ OptimizerResult SqpSolver::run() {
   std::vector<Eigen::Isometry3d> traj = initialTrajectory();
 
   Weights w{c_.obstacle_coeff, c_.initial_merit_coeff};
+  const int skip = std::clamp(p_.skip_penalty_rounds, 0, std::max(0, c_.max_merit_coeff_increases));
+  for (int i = 0; i < skip; ++i) {
+    w.obstacle *= c_.merit_coeff_increase_ratio;
+    w.mu *= c_.merit_coeff_increase_ratio;
+  }
   Evaluation ev = evaluate(traj, reachOfBox(c_.trust_box_size_m, c_.trust_box_size_rad));
   double box_m = c_.trust_box_size_m;
   double box_rad = c_.trust_box_size_rad;
   const double min_box_m = c_.trust_box_size_m * c_.min_trust_box_ratio;
   std::string status;
   int iterations = 0;
-  int round = 0;
+  int round = skip;
   result.merit_history.push_back(ev.merit(c_, w));
   result.penalty_round_of_merit.push_back(round);
 
@@ -679,7 +684,7 @@ OptimizerResult SqpSolver::run() {
   result.iterations = iterations;
   result.qp_solves = qp_solves_;
   result.distance_queries = distance_queries_;
-  result.penalty_rounds = round + 1;
+  result.penalty_rounds = round - skip + 1;
   result.merit = ev.merit(c_, w);
   result.cost = ev.cost(c_, w);
   result.collision_hinge_m = ev.collision_hinge_m;

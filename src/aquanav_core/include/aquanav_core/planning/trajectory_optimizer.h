@@ -60,6 +60,11 @@ struct OptimizerProblem {
   /// max(0, d_min - d) above this [m] - set by a caller that has a better initialisation to try
   /// (the correction step); +inf = run every penalty round.
   double abandon_hinge_m = std::numeric_limits<double>::infinity();
+  /// Penalty rounds to skip: the first round starts at the weights of round skip (obstacle and
+  /// constraint weights times merit_coeff_increase_ratio^skip). For an initialisation known to
+  /// be collision-free whose other costs would pull it into collision at the first round's
+  /// weights (the rolled re-initialisation of a slot), so that the SQP stays near it.
+  int skip_penalty_rounds = 0;
 };
 
 /// Outcome of one optimisation.
