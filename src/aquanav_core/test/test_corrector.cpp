@@ -208,6 +208,22 @@ INSTANTIATE_TEST_SUITE_P(SlotOnAndOffTheStraightLine, RollSlot,
                          ::testing::Combine(::testing::Values(0.0, 2.0),
                                             ::testing::Values(false, true)));
 
+TEST(OptimizerPlanners, SlotNarrowerThanRolledBodyFailsCleanlyWithinTimeLimit) {
+  // 0.6 m slot: even rolled the body needs 0.13 + 2 * 0.3 = 0.73 m.
+  const double gap = 0.6;
+  Scene s = openScene();
+  s.obstacles = {box("left", {0.2, 10, 8}, {5, -gap / 2 - 5, -3}),
+                 box("right", {0.2, 10, 8}, {5, gap / 2 + 5, -3})};
+  Fixture f = makeFixture(s);
+  f.request.time_limit_s = 0.5;
+  const PlanResult r = makePlanner("aquanav", f.context, f.config)->plan(f.request);
+  EXPECT_FALSE(r.success);
+  EXPECT_FALSE(r.reason.empty());
+  EXPECT_LT(r.time_ms, 500.0 + 150.0);
+  EXPECT_LT(r.min_clearance_m, f.config.d_min - 0.01);
+  EXPECT_GT(r.min_clearance_m, -1.0);  // an honest clearance, not a placeholder
+}
+
 TEST(OptimizerPlanners, EnclosedGoalFailsCleanlyWithinTimeLimit) {
   // The goal sits free inside a closed box (walls 0.2 m thick, 3 m inside): no path exists.
   Scene s = openScene();

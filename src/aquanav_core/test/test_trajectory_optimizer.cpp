@@ -215,6 +215,24 @@ TEST(TrajectoryOptimizer, KeepLevelDrivesRollAndPitchToZero) {
   EXPECT_GT(std::abs(rpyFromRotation(r0.waypoints_map.back().linear()).x()), 0.3);
 }
 
+TEST(TrajectoryOptimizer, SkippedPenaltyRoundsStartAtLaterWeights) {
+  // A ball on the straight line: the first round starts at the weights of round `skip`, so the
+  // merit of the same initial trajectory is higher (hinge weight x10 per skipped round).
+  PlannerConfig c;
+  c.d_min = 0.3;
+  OptimizerProblem p = lineProblem({0, 0, -3}, {9, 0, -3}, 7);
+  p.swept_distances = ballOracle({{Eigen::Vector3d(4.5, 0.05, -3), 0.5}});
+  const OptimizerResult r0 = TrajectoryOptimizer(c).optimize(p);
+  p.skip_penalty_rounds = 1;
+  const OptimizerResult r1 = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_TRUE(r1.converged) << r1.status;
+  ASSERT_FALSE(r1.penalty_round_of_merit.empty());
+  EXPECT_EQ(r0.penalty_round_of_merit.front(), 0);
+  EXPECT_EQ(r1.penalty_round_of_merit.front(), 1);
+  EXPECT_GT(r1.merit_history.front(), r0.merit_history.front());
+  EXPECT_LE(r1.penalty_rounds, r0.penalty_rounds);
+}
+
 // ---------------------------------------------------------------- body box on the FCL world
 Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& centre) {
   Obstacle o;
@@ -282,7 +300,8 @@ TEST(TrajectoryOptimizerWorld, RollsThroughNarrowVerticalSlot) {
   c.d_min = 0.3;
   // The body's y extent 0.225 cos(roll) + 0.065 |sin(roll)| first grows with roll (maximum at
   // 16 deg), so upright is a local optimum of any local method; a start rolled 0.5 rad is past
-  // that hump (the `aquanav` planner finds the roll from a level start by its BiT-RRT correction).
+  // that hump (the `aquanav` planner finds the roll from a level start by its turned
+  // re-initialisation, test_corrector RollSlot).
   OptimizerProblem p = worldProblem(s, world, pose({0, 0, -3}, 0.5, 0, 0), {10, 0, -3}, 8);
   const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
   const ValidationResult v = validator.validate(r.waypoints_map, c.d_min, 0.01);

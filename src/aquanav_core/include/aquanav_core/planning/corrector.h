@@ -81,6 +81,12 @@ class Corrector {
  * the straight line with slerped attitude), validate with context.validator, and while it fails
  * and config.max_corrections allows, correct (Corrector) and optimise again. `trajopt` is this
  * with max_corrections = 0. Respects request.time_limit_s overall; never throws.
+ *
+ * Before a correction, when the failed optimum is pinched between two obstacles pushing from
+ * opposite sides at its worst waypoint (a gap the upright body does not fit), the same
+ * initialisation is optimised once more with the body turned thin side across the gap there (a
+ * 90 deg roll for a vertical slot) - this project's addition to paper III-C, at most twice per
+ * query, not counted in PlanResult::corrections (it places no virtual obstacle).
  */
 PlanResult planWithCorrections(const PlanningContext& context, const PlannerConfig& config,
                                const PlanRequest& request);
