@@ -46,7 +46,7 @@ aquanav_install() {
     $sudo apt-get install -y --no-install-recommends "${missing[@]}" >&2 ||
       { aquanav_log "apt-get install failed"; return 1; }
   fi
-  if [ ! -f "${PROXSUITE_DIR}/cmeel.prefix/lib/cmake/proxsuite/proxsuite-config.cmake" ]; then
+  if [ ! -f "${PROXSUITE_DIR}/cmeel.prefix/lib/cmake/proxsuite/proxsuiteConfig.cmake" ]; then
     aquanav_log "installing ProxSuite ${PROXSUITE_VERSION} headers into ${PROXSUITE_DIR}"
     local tmp
     tmp="$(mktemp -d)"
