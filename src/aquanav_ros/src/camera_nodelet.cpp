@@ -41,44 +41,8 @@
 
 namespace aquanav_ros {
 
-/// CameraNodelet settings (besides aquanav::CameraModelConfig).
-struct CameraNodeParams {
-  FrameParams frames;
-  /// Scene file of the ground truth (INTERFACES.md section 1). Required.
-  std::string scene_file;
-  /// tf frame of the published clouds (child of base_link).
-  std::string camera_frame = "camera";
-  /// Capture rate, simulated time [Hz].
-  double rate_hz = 5.0;
-};
 
 namespace {
-
-template <typename T>
-void getParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
-  nh.param(name, value, value);
-}
-
-aquanav::CameraModelConfig loadCameraConfig(const ros::NodeHandle& nh) {
-  aquanav::CameraModelConfig c;
-  getParam(nh, "hfov_deg", c.hfov_deg);
-  getParam(nh, "vfov_deg", c.vfov_deg);
-  getParam(nh, "cols", c.cols);
-  getParam(nh, "rows", c.rows);
-  getParam(nh, "tilt_down_deg", c.tilt_down_deg);
-  getParam(nh, "range_max_m", c.range_max_m);
-  getParam(nh, "range_min_m", c.range_min_m);
-  getParam(nh, "range_noise_sigma_m", c.range_noise_sigma_m);
-  getParam(nh, "dropout_probability", c.dropout_probability);
-  getParam(nh, "features_only", c.features_only);
-  getParam(nh, "feature_edge_jump_m", c.feature_edge_jump_m);
-  getParam(nh, "feature_texture_fraction", c.feature_texture_fraction);
-  getParam(nh, "feature_texture_cell_m", c.feature_texture_cell_m);
-  int seed = static_cast<int>(c.seed);
-  getParam(nh, "seed", seed);
-  c.seed = static_cast<std::uint64_t>(seed);
-  return c;
-}
 
 /// x, y, z float32 cloud of the points (transformed by T_out_in) [m].
 sensor_msgs::PointCloud2Ptr toCloud(const std::vector<Eigen::Vector3d>& points_in,
@@ -120,11 +84,7 @@ class CameraNodelet : public nodelet::Nodelet {
   void init() {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
-    params_.frames = loadFrameParams(pnh_);
-    getParam(pnh_, "scene_file", params_.scene_file);
-    getParam(pnh_, "camera_frame", params_.camera_frame);
-    getParam(pnh_, "rate_hz", params_.rate_hz);
-    if (!(params_.rate_hz > 0.0)) throw std::invalid_argument("parameter 'rate_hz' must be > 0");
+    params_ = loadCameraNodeParams(pnh_);
     config_ = loadCameraConfig(pnh_);
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);

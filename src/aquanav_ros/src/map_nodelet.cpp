@@ -58,32 +58,8 @@
 
 namespace aquanav_ros {
 
-/// MapNodelet settings (besides the map's Config structs).
-struct MapNodeParams {
-  FrameParams frames;
-  /// Clouds with more points are subsampled by a uniform stride to at most this many before
-  /// filtering (bounds the cost of one update) [-].
-  int max_points_per_cloud = 20000;
-  /// Leaf of the pcl::VoxelGrid filter applied before insertion [m] (the octomap resolution:
-  /// one point per voxel is all the history needs).
-  double voxel_leaf_m = 0.1;
-  /// Wall time the worker waits for the transform map <- cloud frame at the cloud's stamp [s].
-  double tf_wait_s = 0.1;
-  /// Smallest period between two hull marker arrays [s] (markers are built only when
-  /// `map/hulls` has subscribers).
-  double markers_period_s = 1.0;
-  /// Period of the throttled warnings about bad clouds [s].
-  double warn_throttle_s = 5.0;
-  /// Use `camera/no_return` free rays (same stamp as the cloud) for free-space clearing.
-  bool use_no_return = true;
-};
 
 namespace {
-
-template <typename T>
-void getParam(const ros::NodeHandle& nh, const std::string& name, T& value) {
-  nh.param(name, value, value);
-}
 
 /// Points of an xyz cloud, every `stride`-th point (row-major, rows of row_step bytes);
 /// non-finite ones counted, not returned. Returns false (and sets error) if the cloud has no
@@ -160,27 +136,9 @@ class MapNodelet : public nodelet::Nodelet {
   void init() {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
-    params_.frames = loadFrameParams(pnh_);
-    getParam(pnh_, "max_points_per_cloud", params_.max_points_per_cloud);
-    getParam(pnh_, "voxel_leaf_m", params_.voxel_leaf_m);
-    getParam(pnh_, "tf_wait_s", params_.tf_wait_s);
-    getParam(pnh_, "markers_period_s", params_.markers_period_s);
-    getParam(pnh_, "warn_throttle_s", params_.warn_throttle_s);
-    getParam(pnh_, "use_no_return", params_.use_no_return);
-    if (params_.max_points_per_cloud < 1) {
-      throw std::invalid_argument("parameter 'max_points_per_cloud' must be >= 1");
-    }
-    aquanav::ObservationHistoryConfig history_config;
-    aquanav::ConvexHullMapConfig hull_config;
-    getParam(pnh_, "resolution_m", history_config.resolution_m);
-    getParam(pnh_, "block_size_m", history_config.block_size_m);
-    getParam(pnh_, "max_range_m", history_config.max_range_m);
-    hull_config.resolution_m = history_config.resolution_m;
-    hull_config.block_size_m = history_config.block_size_m;
-    getParam(pnh_, "concavity_tolerance_m", hull_config.concavity_tolerance_m);
-    getParam(pnh_, "inflation_factor", hull_config.inflation_factor);
-    getParam(pnh_, "rebuild_min_changed_voxels", hull_config.rebuild_min_changed_voxels);
-    getParam(pnh_, "rebuild_max_deferred_updates", hull_config.rebuild_max_deferred_updates);
+    params_ = loadMapNodeParams(pnh_);
+    const aquanav::ObservationHistoryConfig history_config = loadObservationHistoryConfig(pnh_);
+    const aquanav::ConvexHullMapConfig hull_config = loadConvexHullMapConfig(pnh_, history_config);
     history_ = std::make_unique<aquanav::ObservationHistory>(history_config);  // validates
     hulls_ = std::make_unique<aquanav::ConvexHullMap>(hull_config);
 

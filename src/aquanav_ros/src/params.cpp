@@ -161,4 +161,70 @@ aquanav::PrimitiveEstimatorConfig loadEstimatorConfig(const ros::NodeHandle& nh)
   return c;
 }
 
+aquanav::CameraModelConfig loadCameraConfig(const ros::NodeHandle& nh) {
+  aquanav::CameraModelConfig c;
+  get(nh, "hfov_deg", c.hfov_deg);
+  get(nh, "vfov_deg", c.vfov_deg);
+  get(nh, "cols", c.cols);
+  get(nh, "rows", c.rows);
+  get(nh, "tilt_down_deg", c.tilt_down_deg);
+  get(nh, "range_max_m", c.range_max_m);
+  get(nh, "range_min_m", c.range_min_m);
+  get(nh, "range_noise_sigma_m", c.range_noise_sigma_m);
+  get(nh, "dropout_probability", c.dropout_probability);
+  get(nh, "features_only", c.features_only);
+  get(nh, "feature_edge_jump_m", c.feature_edge_jump_m);
+  get(nh, "feature_texture_fraction", c.feature_texture_fraction);
+  get(nh, "feature_texture_cell_m", c.feature_texture_cell_m);
+  int seed = static_cast<int>(c.seed);
+  get(nh, "seed", seed);
+  c.seed = static_cast<std::uint64_t>(seed);
+  return c;
+}
+
+CameraNodeParams loadCameraNodeParams(const ros::NodeHandle& nh) {
+  CameraNodeParams p;
+  p.frames = loadFrameParams(nh);
+  get(nh, "scene_file", p.scene_file);
+  get(nh, "camera_frame", p.camera_frame);
+  get(nh, "rate_hz", p.rate_hz);
+  if (!(p.rate_hz > 0.0)) throw std::invalid_argument("parameter 'rate_hz' must be > 0");
+  return p;
+}
+
+MapNodeParams loadMapNodeParams(const ros::NodeHandle& nh) {
+  MapNodeParams p;
+  p.frames = loadFrameParams(nh);
+  get(nh, "max_points_per_cloud", p.max_points_per_cloud);
+  get(nh, "voxel_leaf_m", p.voxel_leaf_m);
+  get(nh, "tf_wait_s", p.tf_wait_s);
+  get(nh, "markers_period_s", p.markers_period_s);
+  get(nh, "warn_throttle_s", p.warn_throttle_s);
+  get(nh, "use_no_return", p.use_no_return);
+  if (p.max_points_per_cloud < 1) {
+    throw std::invalid_argument("parameter 'max_points_per_cloud' must be >= 1");
+  }
+  return p;
+}
+
+aquanav::ObservationHistoryConfig loadObservationHistoryConfig(const ros::NodeHandle& nh) {
+  aquanav::ObservationHistoryConfig c;
+  get(nh, "resolution_m", c.resolution_m);
+  get(nh, "block_size_m", c.block_size_m);
+  get(nh, "max_range_m", c.max_range_m);
+  return c;
+}
+
+aquanav::ConvexHullMapConfig loadConvexHullMapConfig(const ros::NodeHandle& nh,
+                                                     const aquanav::ObservationHistoryConfig& history) {
+  aquanav::ConvexHullMapConfig c;
+  c.resolution_m = history.resolution_m;
+  c.block_size_m = history.block_size_m;
+  get(nh, "concavity_tolerance_m", c.concavity_tolerance_m);
+  get(nh, "inflation_factor", c.inflation_factor);
+  get(nh, "rebuild_min_changed_voxels", c.rebuild_min_changed_voxels);
+  get(nh, "rebuild_max_deferred_updates", c.rebuild_max_deferred_updates);
+  return c;
+}
+
 }  // namespace aquanav_ros

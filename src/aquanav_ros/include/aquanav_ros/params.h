@@ -16,7 +16,10 @@
 
 #include "aquanav_core/control/waypoint_controller.h"
 #include "aquanav_core/estimation/primitive_estimator.h"
+#include "aquanav_core/mapping/convex_hull_map.h"
+#include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_core/planning/planner_config.h"
+#include "aquanav_core/sim/camera_model.h"
 #include "aquanav_core/sim/swimmer_model.h"
 
 namespace aquanav_ros {
@@ -99,11 +102,44 @@ struct EstimatorNodeParams {
   double speed_time_constant_s = 0.5;
 };
 
+/// CameraNodelet settings (besides aquanav::CameraModelConfig).
+struct CameraNodeParams {
+  FrameParams frames;
+  /// Scene file of the ground truth (INTERFACES.md section 1). Required.
+  std::string scene_file;
+  /// tf frame of the published clouds (child of base_link).
+  std::string camera_frame = "camera";
+  /// Capture rate, simulated time [Hz].
+  double rate_hz = 5.0;
+};
+
+/// MapNodelet settings (besides the map's Config structs).
+struct MapNodeParams {
+  FrameParams frames;
+  /// Clouds with more points are subsampled by a uniform stride to at most this many before
+  /// filtering (bounds the cost of one update) [-].
+  int max_points_per_cloud = 20000;
+  /// Leaf of the pcl::VoxelGrid filter applied before insertion [m] (the octomap resolution:
+  /// one point per voxel is all the history needs).
+  double voxel_leaf_m = 0.1;
+  /// Wall time the worker waits for the transform map <- cloud frame at the cloud's stamp [s].
+  double tf_wait_s = 0.1;
+  /// Smallest period between two hull marker arrays [s] (markers are built only when
+  /// `map/hulls` has subscribers).
+  double markers_period_s = 1.0;
+  /// Period of the throttled warnings about bad clouds [s].
+  double warn_throttle_s = 5.0;
+  /// Use `camera/no_return` free rays (same stamp as the cloud) for free-space clearing.
+  bool use_no_return = true;
+};
+
 FrameParams loadFrameParams(const ros::NodeHandle& nh);
 PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh);
 ControllerNodeParams loadControllerNodeParams(const ros::NodeHandle& nh);
 SwimmerNodeParams loadSwimmerNodeParams(const ros::NodeHandle& nh);
 EstimatorNodeParams loadEstimatorNodeParams(const ros::NodeHandle& nh);
+CameraNodeParams loadCameraNodeParams(const ros::NodeHandle& nh);
+MapNodeParams loadMapNodeParams(const ros::NodeHandle& nh);
 
 /**
  * @brief Every PlannerConfig parameter present on `nh` (by its table name, e.g. ~d_min) as text,
@@ -114,5 +150,10 @@ std::map<std::string, std::string> readPlannerParams(const ros::NodeHandle& nh);
 aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh);
 aquanav::SwimmerModelConfig loadSwimmerConfig(const ros::NodeHandle& nh);
 aquanav::PrimitiveEstimatorConfig loadEstimatorConfig(const ros::NodeHandle& nh);
+aquanav::CameraModelConfig loadCameraConfig(const ros::NodeHandle& nh);
+aquanav::ObservationHistoryConfig loadObservationHistoryConfig(const ros::NodeHandle& nh);
+/// Hull map config; resolution and block size are the history's (they must match).
+aquanav::ConvexHullMapConfig loadConvexHullMapConfig(const ros::NodeHandle& nh,
+                                                     const aquanav::ObservationHistoryConfig& history);
 
 }  // namespace aquanav_ros
