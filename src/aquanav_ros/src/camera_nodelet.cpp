@@ -37,6 +37,7 @@
 
 #include "aquanav_core/scene/scene.h"
 #include "aquanav_core/sim/camera_model.h"
+#include "aquanav_ros/guarded_nodelet.h"
 #include "aquanav_ros/params.h"
 
 namespace aquanav_ros {
@@ -71,17 +72,9 @@ sensor_msgs::PointCloud2Ptr toCloud(const std::vector<Eigen::Vector3d>& points_i
 
 }  // namespace
 
-class CameraNodelet : public nodelet::Nodelet {
+class CameraNodelet : public GuardedNodelet {
  private:
-  void onInit() override {
-    try {
-      init();
-    } catch (const std::exception& e) {
-      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
-    }
-  }
-
-  void init() {
+  void init() override {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadCameraNodeParams(pnh_);

@@ -25,24 +25,16 @@
 #include "aquanav_core/control/waypoint_controller.h"
 #include "aquanav_ros/ControllerReconfigureConfig.h"
 #include "aquanav_ros/conversions.h"
+#include "aquanav_ros/guarded_nodelet.h"
 #include "aquanav_ros/params.h"
 
 namespace aquanav_ros {
 
-class ControllerNodelet : public nodelet::Nodelet {
+class ControllerNodelet : public GuardedNodelet {
  private:
   using ReconfigureServer = dynamic_reconfigure::Server<ControllerReconfigureConfig>;
 
-  void onInit() override {
-    // Bad parameters must not take the nodelet manager down: one clear line, nodelet inactive.
-    try {
-      init();
-    } catch (const std::exception& e) {
-      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
-    }
-  }
-
-  void init() {
+  void init() override {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadControllerNodeParams(pnh_);

@@ -27,22 +27,14 @@
 #include "aquanav_core/estimation/primitive_estimator.h"
 #include "aquanav_core/scene/scene.h"
 #include "aquanav_ros/conversions.h"
+#include "aquanav_ros/guarded_nodelet.h"
 #include "aquanav_ros/params.h"
 
 namespace aquanav_ros {
 
-class EstimatorNodelet : public nodelet::Nodelet {
+class EstimatorNodelet : public GuardedNodelet {
  private:
-  void onInit() override {
-    // Bad parameters must not take the nodelet manager down: one clear line, nodelet inactive.
-    try {
-      init();
-    } catch (const std::exception& e) {
-      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
-    }
-  }
-
-  void init() {
+  void init() override {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadEstimatorNodeParams(pnh_);

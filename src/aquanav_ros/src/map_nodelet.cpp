@@ -54,6 +54,7 @@
 
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_ros/guarded_nodelet.h"
 #include "aquanav_ros/params.h"
 
 namespace aquanav_ros {
@@ -113,7 +114,7 @@ bool readPoints(const sensor_msgs::PointCloud2& cloud, std::size_t max_points,
 
 }  // namespace
 
-class MapNodelet : public nodelet::Nodelet {
+class MapNodelet : public GuardedNodelet {
  public:
   ~MapNodelet() override {
     {
@@ -125,15 +126,7 @@ class MapNodelet : public nodelet::Nodelet {
   }
 
  private:
-  void onInit() override {
-    try {
-      init();
-    } catch (const std::exception& e) {
-      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
-    }
-  }
-
-  void init() {
+  void init() override {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadMapNodeParams(pnh_);

@@ -61,6 +61,7 @@
 #include "aquanav_core/scene/scene.h"
 #include "aquanav_ros/PlannerReconfigureConfig.h"
 #include "aquanav_ros/conversions.h"
+#include "aquanav_ros/guarded_nodelet.h"
 #include "aquanav_ros/params.h"
 
 namespace aquanav_ros {
@@ -86,7 +87,7 @@ std_msgs::ColorRGBA clearanceColor(double clearance_m, double d_min_m, float alp
 
 }  // namespace
 
-class PlannerNodelet : public nodelet::Nodelet {
+class PlannerNodelet : public GuardedNodelet {
  public:
   ~PlannerNodelet() override {
     {
@@ -109,16 +110,7 @@ class PlannerNodelet : public nodelet::Nodelet {
     std::string source;  ///< "action", "topic" or "scene"
   };
 
-  void onInit() override {
-    // Bad parameters must not take the nodelet manager down: one clear line, nodelet inactive.
-    try {
-      init();
-    } catch (const std::exception& e) {
-      NODELET_FATAL("%s: %s", getName().c_str(), e.what());
-    }
-  }
-
-  void init() {
+  void init() override {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadPlannerNodeParams(pnh_);
