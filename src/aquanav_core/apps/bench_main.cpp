@@ -427,14 +427,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return run(argc, argv);
-  } catch (const InputError& e) {
-    std::cerr << "aquanav_bench: " << e.what() << std::endl;
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "aquanav_bench: error: " << e.what() << std::endl;
-    return 2;
-  }
-}
+int main(int argc, char** argv) { return aquanav::cli::runMain("aquanav_bench", run, argc, argv); }

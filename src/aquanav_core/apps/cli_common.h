@@ -27,6 +27,12 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/**
+ * @brief The tools' main(): runs `run`, maps InputError to "TOOL: message" and exit status 2, any
+ * other exception to "TOOL: internal error: message" and exit status 2 (never a crash).
+ */
+int runMain(const char* tool, int (*run)(int, char**), int argc, char** argv);
+
 /// Reason a placeholder planner answers with; such planners are "not supported" by the tools.
 constexpr const char* kNotImplementedReason = "not implemented yet";
 
