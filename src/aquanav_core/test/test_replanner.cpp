@@ -78,6 +78,32 @@ TEST(Replanner, FixedRateWhileMoving) {
   EXPECT_EQ(plans, 10);
 }
 
+TEST(Replanner, PollingDelaysDoNotLowerTheRate) {
+  // The nodelet polls every few ms, so decisions come late by up to one poll. 10 Hz for 2 s
+  // polled every 7 ms must still give the 20 slots (0.1 ... 2.0 s), not one plan per
+  // (period + delay) = 19.
+  ReplannerConfig c;
+  c.replan_period_s = 0.1;
+  Replanner r(c);
+  r.setGoal(Eigen::Vector3d(8, 4, -2));
+  const Eigen::Vector3d p(1, 0, -2);
+  r.notePlanned(0.0, true, lPath());
+  int plans = 0;
+  for (int k = 1; 0.007 * k <= 2.05; ++k) {
+    const double t = 0.007 * k;
+    if (r.decide(t, p) != ReplanReason::None) {
+      ++plans;
+      r.notePlanned(t, true, lPath());
+    }
+  }
+  EXPECT_EQ(plans, 20);
+  // A plan far behind schedule (a long planning stall) restarts the schedule: no burst of
+  // catch-up plans afterwards.
+  r.notePlanned(5.0, true, lPath());
+  EXPECT_EQ(r.decide(5.05, p), ReplanReason::None);
+  EXPECT_EQ(r.decide(5.1, p), ReplanReason::Periodic);
+}
+
 TEST(Replanner, NoPeriodicReplanNearTheGoal) {
   Replanner r;
   r.setGoal(Eigen::Vector3d(8, 4, -2));

@@ -91,7 +91,7 @@ void Replanner::clearGoal() {
 ReplanReason Replanner::decide(double now_s, const Eigen::Vector3d& position_map) const {
   if (!has_goal_) return ReplanReason::None;
   if (!planned_once_) return ReplanReason::NewGoal;
-  const bool due = now_s - last_plan_s_ >= config_.replan_period_s - 1e-9 ||
+  const bool due = now_s >= next_due_s_ - 1e-9 ||
                    now_s < last_plan_s_;  // time went backwards (sim restart): plan
   if (has_path_ && !path_valid_) return ReplanReason::ClearanceLoss;
   if (!has_path_) return due ? ReplanReason::NoPath : ReplanReason::None;
@@ -107,6 +107,16 @@ void Replanner::noteSnapshotCheck(double clearance_m, double d_min_m) {
 
 void Replanner::notePlanned(double now_s, bool success,
                             const std::vector<Eigen::Isometry3d>& path_map) {
+  // Fixed-rate schedule: the next periodic slot is one period after the slot just served, not
+  // after the (polled, hence late) decision time - otherwise every poll delay lengthens the
+  // period and 10 Hz drifts to ~9.5 Hz. An off-schedule plan (clearance loss before the slot)
+  // keeps the slot; a plan more than a period late (or after time went backwards) restarts it.
+  const double period_s = config_.replan_period_s;
+  if (!planned_once_ || now_s < last_plan_s_ || now_s >= next_due_s_ + period_s) {
+    next_due_s_ = now_s + period_s;
+  } else if (now_s >= next_due_s_ - 1e-9) {
+    next_due_s_ += period_s;
+  }
   planned_once_ = true;
   last_plan_s_ = now_s;
   if (success && !path_map.empty()) {

@@ -5,7 +5,8 @@
  * what to warm-start from and which clearance to demand. ROS-free; the planner nodelet calls it.
  *
  * Policy:
- *  - replan at a fixed rate (ReplannerConfig::replan_period_s) while a goal is active, except
+ *  - replan at a fixed rate (ReplannerConfig::replan_period_s, slots on a fixed schedule so that
+ *    polling delays do not lengthen the period) while a goal is active, except
  *    close to the goal (goal_hold_distance_m) where the remaining straight piece is kept;
  *  - replan at once when a new map snapshot arrives and the remaining part of the current path
  *    (from the vehicle's pose on) keeps less than D_min against it (clearance loss);
@@ -107,7 +108,8 @@ class Replanner {
   bool has_path_ = false;
   bool path_valid_ = true;
   bool planned_once_ = false;
-  double last_plan_s_ = 0.0;
+  double last_plan_s_ = 0.0;  ///< time of the last planning attempt [s]
+  double next_due_s_ = 0.0;   ///< next slot of the fixed-rate schedule [s]
   std::vector<Eigen::Isometry3d> path_map_;
 };
 
