@@ -20,6 +20,9 @@ from nav_msgs.msg import Odometry, Path
 from std_msgs.msg import Float64
 
 BAD_INPUT_PREFIXES = ("scene:", "start:", "goal:")
+# The vehicle counts as moving (INTERFACES section 3: replan_hz is "replans per simulated second
+# while moving") while its true speed exceeds this [m/s] (cruise speed 0.4 m/s).
+MOVING_SPEED_MPS = 0.05
 
 
 def tracking_error(p, a, b):
@@ -50,6 +53,11 @@ class RunMonitor:
         self.positions = []
         self.holds = []  # (t, hold) from the commands, for fault tests
         self.plan_reasons = []
+        self.goal_sent_time = None
+        self.moving = False  # true speed above MOVING_SPEED_MPS at the last odometry message
+        self.moving_s = 0.0  # simulated time spent moving since the goal was sent [s]
+        self.plans_moving = 0  # plans published while moving
+        self._last_odom = None  # (t, position)
         self._subs = [
             rospy.Subscriber(ns + "ground_truth/odom", Odometry, self._on_odom, queue_size=50),
             rospy.Subscriber(ns + "ground_truth/clearance", Float64, self._on_clearance, queue_size=50),
@@ -68,6 +76,12 @@ class RunMonitor:
         with self._lock:
             self.position = pos
             self.positions.append((t, pos))
+            if self._last_odom is not None and t > self._last_odom[0]:
+                dt = t - self._last_odom[0]
+                self.moving = float(np.linalg.norm(pos - self._last_odom[1])) / dt > MOVING_SPEED_MPS
+                if self.moving and self.goal_sent_time is not None and t > self.goal_sent_time:
+                    self.moving_s += dt
+            self._last_odom = (t, pos)
             st = self.status
             if (self.path is not None and st is not None and st.state == "following"
                     and st.path_stamp == self.path_stamp and 1 <= st.waypoint_index < len(self.path)):
@@ -88,6 +102,8 @@ class RunMonitor:
                                   for q in msg.poses])
             self.path_stamp = msg.header.stamp
             self.plans += 1
+            if self.moving and self.goal_sent_time is not None:
+                self.plans_moving += 1
 
     def _on_plan_status(self, msg):
         with self._lock:
@@ -182,7 +198,6 @@ class RunMonitor:
             final_distance = (float(np.linalg.norm(self.position - self.goal_xyz))
                               if self.position is not None else None)
             min_clear = self.min_clearance if math.isfinite(self.min_clearance) else None
-            moving_s = max(sim_time, 1e-9)
             return {
                 "scene": scene_name,
                 "mode": mode,
@@ -192,13 +207,15 @@ class RunMonitor:
                 "min_clearance_m": None if min_clear is None else round(min_clear, 4),
                 "max_tracking_error_m": round(self.max_e, 4),
                 "replans": self.plans,
-                "replan_hz": round(self.plans / moving_s, 4) if self.plans else 0.0,
+                "replan_hz": (round(self.plans_moving / self.moving_s, 4)
+                              if self.plans_moving and self.moving_s > 0.0 else 0.0),
                 "plan_ms_median": round(statistics.median(self.plan_ms), 3) if self.plan_ms else None,
                 "map_ms_median": round(statistics.median(self.map_ms), 3) if self.map_ms else None,
                 # Online benchmark extras (scripts/bench_online): 90th percentiles, counts.
                 "plan_ms_p90": round(float(np.percentile(self.plan_ms, 90)), 3) if self.plan_ms else None,
                 "map_ms_p90": round(float(np.percentile(self.map_ms, 90)), 3) if self.map_ms else None,
                 "map_updates": len(self.map_ms),
+                "moving_s": round(self.moving_s, 3),
                 "d_min_m": self.d_min,
                 "final_distance_m": None if final_distance is None else round(final_distance, 3),
                 "waypoints_reached": len(self.arrivals),
