@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -44,7 +46,8 @@ class BothFreeSpaceModes : public ::testing::TestWithParam<ObservationHistoryCon
 };
 INSTANTIATE_TEST_SUITE_P(ObservationHistory, BothFreeSpaceModes,
                          ::testing::Values(ObservationHistoryConfig::FreeSpace::ClearOccupied,
-                                           ObservationHistoryConfig::FreeSpace::Full));
+                                           ObservationHistoryConfig::FreeSpace::Full,
+                                           ObservationHistoryConfig::FreeSpace::ClearOccupiedRayCast));
 
 TEST_P(BothFreeSpaceModes, FreeSpaceClearingRemovesAMovedObstacle) {
   ObservationHistory map(config());
@@ -91,6 +94,92 @@ TEST_P(BothFreeSpaceModes, NoReturnRaysClearObstaclesWithOpenWaterBehind) {
   EXPECT_EQ(with_rays.occupancy(kOrigin + 5.9 * (obstacle_point - kOrigin).normalized()),
             GetParam() == ObservationHistoryConfig::FreeSpace::Full ? 0 : -1);
   EXPECT_EQ(with_rays.occupancy(kOrigin + 6.3 * (obstacle_point - kOrigin).normalized()), -1);
+}
+
+/// Occupied voxel centres of a history, sorted (for set comparisons).
+std::set<std::vector<double>> occupiedSet(const ObservationHistory& map) {
+  std::set<std::vector<double>> out;
+  for (const BlockIndex& b : map.occupiedBlocks()) {
+    for (const Eigen::Vector3d& c : map.occupiedVoxelsInBlock(b)) {
+      out.insert({std::round(c.x() * 1e3), std::round(c.y() * 1e3), std::round(c.z() * 1e3)});
+    }
+  }
+  return out;
+}
+
+TEST(ObservationHistory, ProjectiveClearingKeepsVoxelsBehindOrAtTheReturn) {
+  // Occupied voxels at 3 depths along the line of sight through (3.05, 0.05, -1.95): in front of
+  // a wall at x = 4 (cleared), within the margin of the wall's hits (kept), behind the wall (kept).
+  for (const auto mode : {ObservationHistoryConfig::FreeSpace::ClearOccupied,
+                          ObservationHistoryConfig::FreeSpace::ClearOccupiedRayCast}) {
+    SCOPED_TRACE(mode == ObservationHistoryConfig::FreeSpace::ClearOccupied ? "projective" : "ray cast");
+    ObservationHistoryConfig cfg;
+    cfg.free_space = mode;
+    ObservationHistory map(cfg);
+    const Eigen::Vector3d in_front(3.05, 0.05, -1.95), at_margin(3.95, 0.05, -1.95),
+        behind(5.05, 0.05, -1.95);
+    for (int i = 0; i < 3; ++i) map.insert(std::vector<Eigen::Vector3d>{in_front, at_margin, behind}, kOrigin);
+    ASSERT_EQ(map.occupancy(in_front), 1);
+    ASSERT_EQ(map.occupancy(at_margin), 1);
+    ASSERT_EQ(map.occupancy(behind), 1);
+    const auto back = wall(4.02, -1.0, 1.0, -3.0, -1.0, 0.02);  // hits 2 cm behind x = 4.0
+    for (int i = 0; i < 10; ++i) map.insert(back, kOrigin);
+    EXPECT_EQ(map.occupancy(in_front), 0);
+    EXPECT_EQ(map.occupancy(behind), 1) << "a voxel behind the return must not be cleared";
+    // Voxel [3.9, 4.0): the rays leave it 2 cm before their return. Ray casting clears it (not
+    // the return's voxel); projective clearing keeps it (inside clear_margin_voxels = 1).
+    EXPECT_EQ(map.occupancy(at_margin), mode == ObservationHistoryConfig::FreeSpace::ClearOccupied ? 1 : 0);
+  }
+}
+
+TEST(ObservationHistory, ProjectiveClearingMatchesRayCastingWithoutMargin) {
+  // The projective test is exact (slab test against every ray whose direction falls in the
+  // voxel's angular footprint): without margin it clears what ray casting clears. Unorganised
+  // clouds of random directions (as SVIn's), a box that appears and then swims away, walls.
+  ObservationHistoryConfig projective_cfg, ray_cast_cfg;
+  projective_cfg.clear_margin_voxels = 0.0;
+  ray_cast_cfg.free_space = ObservationHistoryConfig::FreeSpace::ClearOccupiedRayCast;
+  ObservationHistory projective(projective_cfg), ray_cast(ray_cast_cfg);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // Axis-aligned boxes as slabs: ray-box intersection by the slab method.
+  struct Box {
+    Eigen::Vector3d lo, hi;
+  };
+  const std::vector<Box> walls = {{{4.0, -3.0, -4.0}, {4.2, 3.0, 0.0}}, {{-1.0, 2.5, -4.0}, {4.0, 2.7, 0.0}},
+                                  {{-1.0, -3.0, -4.2}, {4.0, 3.0, -4.0}}};
+  const Box mover{{2.0, -0.6, -2.6}, {2.4, 0.4, -1.4}};
+  auto cast = [](const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+    const Eigen::Array3d inv = d.cwiseInverse().array();
+    const Eigen::Array3d t0 = (b.lo - o).array() * inv, t1 = (b.hi - o).array() * inv;
+    const double tin = t0.min(t1).maxCoeff(), tout = t0.max(t1).minCoeff();
+    return tin <= tout && tout > 0.0 ? std::max(tin, 0.0) : std::numeric_limits<double>::infinity();
+  };
+  std::size_t cleared_somewhere = 0;
+  for (int frame = 0; frame < 24; ++frame) {
+    const Eigen::Vector3d origin(0.3 * u(rng), 0.5 * u(rng), -2.0 + 0.5 * u(rng));
+    std::vector<Eigen::Vector3d> hits, no_return;
+    for (int k = 0; k < 1500; ++k) {
+      const Eigen::Vector3d d = Eigen::Vector3d(1.0, 0.8 * u(rng), 0.8 * u(rng)).normalized();
+      double t = std::numeric_limits<double>::infinity();
+      for (const Box& w : walls) t = std::min(t, cast(w, origin, d));
+      if (frame < 8) t = std::min(t, cast(mover, origin, d));
+      if (t < 6.0) hits.push_back(origin + (t + 0.01) * d);
+      else no_return.push_back(origin + 6.0 * d);
+    }
+    const std::size_t before = projective.numOccupiedVoxels();
+    projective.insert(hits, origin, no_return);
+    ray_cast.insert(hits, origin, no_return);
+    if (projective.numOccupiedVoxels() < before) ++cleared_somewhere;
+  }
+  const auto a = occupiedSet(projective), b = occupiedSet(ray_cast);
+  std::vector<std::vector<double>> diff;
+  std::set_symmetric_difference(a.begin(), a.end(), b.begin(), b.end(), std::back_inserter(diff));
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_GT(cleared_somewhere, 3u) << "the sequence must exercise clearing";
+  EXPECT_LE(diff.size(), a.size() / 200) << "projective " << a.size() << " vs ray cast " << b.size();
+  EXPECT_EQ(projective.occupancy(Eigen::Vector3d(2.05, -0.05, -2.05)), 0) << "the mover is cleared";
+  EXPECT_EQ(projective.numIndexedVoxels(), projective.numOccupiedVoxels());
 }
 
 TEST(ObservationHistory, NonFinitePointsAreDroppedAndCounted) {

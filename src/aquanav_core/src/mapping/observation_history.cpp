@@ -2,8 +2,11 @@
  * @file observation_history.cpp
  * @brief ObservationHistory over octomap::OcTree (Hornung et al. 2013, "OctoMap: an efficient
  * probabilistic 3D mapping framework based on octrees", Auton. Robots 34(3)): ray casting
- * with octomap's computeUpdate, log-odds updates with clamping, change detection per leaf key
- * folded into blocks.
+ * with octomap's computeRayKeys (Full, ClearOccupiedRayCast) or the projective test of the
+ * occupied voxels against the cloud's rays (ClearOccupied; the projective association of
+ * KinectFusion, Newcombe et al. 2011, and voxblox, Oleynikova et al. 2017, applied to the occupied
+ * voxels only), log-odds updates with clamping (octomap's updateNode), change detection per leaf
+ * key folded into blocks.
  */
 #include "aquanav_core/mapping/observation_history.h"
 
@@ -12,9 +15,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 namespace aquanav {
 
@@ -25,6 +30,9 @@ struct ObservationHistory::Impl {
   /// Keys (resolution level) of the occupied voxels: the index that makes ClearOccupied cheap.
   /// Kept in step with the tree through octomap's change detection.
   octomap::KeySet occupied_keys;
+  /// The same keys grouped by block: ClearOccupied's projective test visits only the blocks
+  /// within reach of a cloud. An emptied block is erased, so the index holds occupied voxels only.
+  std::unordered_map<BlockIndex, octomap::KeySet, BlockIndexHash> occupied_by_block;
 
   explicit Impl(const ObservationHistoryConfig& c) : config(c), tree(c.resolution_m) {
     tree.setProbHit(c.prob_hit);
@@ -34,6 +42,24 @@ struct ObservationHistory::Impl {
     tree.setOccupancyThres(c.occupancy_threshold);
     tree.enableChangeDetection(true);
   }
+
+  void indexOccupied(const octomap::OcTreeKey& k, const BlockIndex& b, bool occupied) {
+    if (occupied) {
+      occupied_keys.insert(k);
+      occupied_by_block[b].insert(k);
+      return;
+    }
+    occupied_keys.erase(k);
+    auto it = occupied_by_block.find(b);
+    if (it == occupied_by_block.end()) return;
+    it->second.erase(k);
+    if (it->second.empty()) occupied_by_block.erase(it);
+  }
+
+  /// ClearOccupied, projectively: adds to free_cells the occupied voxels (not hit by this cloud)
+  /// that one of the rays crosses and leaves clear_margin_voxels before its end.
+  void projectiveClear(const Eigen::Vector3d& origin, const std::vector<Eigen::Vector3d>& ends,
+                       const octomap::KeySet& hit_cells, octomap::KeySet& free_cells) const;
 
   BlockIndex blockOf(const Eigen::Vector3d& p) const {
     const double b = config.block_size_m;
@@ -69,6 +95,163 @@ octomap::point3d toOcto(const Eigen::Vector3d& p) {
 }
 }  // namespace
 
+namespace {
+
+/// Angular index of a cloud's rays (equirectangular azimuth / elevation about the cloud's mean
+/// direction, square bins of about the rays' mean angular spacing), rays stored per bin (CSR).
+class RayGrid {
+ public:
+  struct Ray {
+    Eigen::Vector3d inv_dir;  ///< 1 / unit direction, per axis (map frame)
+    double length = 0.0;      ///< distance to the return (or to the end of the free ray) [m]
+  };
+
+  RayGrid(const std::vector<Eigen::Vector3d>& rel_ends) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::vector<Eigen::Vector3d> dirs;
+    dirs.reserve(rel_ends.size());
+    rays_.reserve(rel_ends.size());
+    for (const Eigen::Vector3d& e : rel_ends) {
+      const double len = e.norm();
+      if (!(len > 1e-9)) continue;
+      dirs.push_back(e / len);
+      sum += dirs.back();
+      rays_.push_back(Ray{dirs.back().cwiseInverse(), len});
+      max_length_ = std::max(max_length_, len);
+    }
+    if (rays_.empty()) return;
+    // Frame F: z along the mean direction (any orthonormal completion).
+    Eigen::Vector3d fwd = sum.norm() > 1e-6 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d helper = std::abs(fwd.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d right = helper.cross(fwd).normalized();
+    R_F_map_.row(0) = right.transpose();
+    R_F_map_.row(1) = fwd.cross(right).transpose();
+    R_F_map_.row(2) = fwd.transpose();
+    std::vector<Eigen::Vector2d> ae(dirs.size());
+    az_min_ = el_min_ = std::numeric_limits<double>::infinity();
+    double az_max = -az_min_, el_max = -el_min_;
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      ae[i] = azEl(R_F_map_ * dirs[i]);
+      az_min_ = std::min(az_min_, ae[i].x());
+      az_max = std::max(az_max, ae[i].x());
+      el_min_ = std::min(el_min_, ae[i].y());
+      el_max = std::max(el_max, ae[i].y());
+    }
+    // Bin edge: the mean angular spacing of the rays over the solid angle they span, so about one
+    // ray per bin for an organised cloud; between 0.1 and 10 deg.
+    const double area = std::max(az_max - az_min_, 1e-3) * std::max(el_max - el_min_, 1e-3);
+    bin_ = std::clamp(std::sqrt(area / static_cast<double>(dirs.size())), 0.1 * kDeg, 10.0 * kDeg);
+    n_az_ = static_cast<int>((az_max - az_min_) / bin_) + 1;
+    n_el_ = static_cast<int>((el_max - el_min_) / bin_) + 1;
+    first_.assign(static_cast<std::size_t>(n_az_) * n_el_ + 1, 0);
+    std::vector<int> bin_of(dirs.size());
+    for (std::size_t i = 0; i < dirs.size(); ++i) {
+      bin_of[i] = binIndex(azBin(ae[i].x()), elBin(ae[i].y()));
+      ++first_[bin_of[i] + 1];
+    }
+    for (std::size_t b = 1; b < first_.size(); ++b) first_[b] += first_[b - 1];
+    std::vector<int> fill(first_.begin(), first_.end() - 1);
+    order_.resize(dirs.size());
+    for (std::size_t i = 0; i < dirs.size(); ++i) order_[fill[bin_of[i]]++] = static_cast<int>(i);
+  }
+
+  bool empty() const { return rays_.empty(); }
+  double maxLength() const { return max_length_; }
+
+  /// Whether some ray crosses the axis-aligned cube of half edge h centred at c (relative to the
+  /// ray origin) and leaves it at least margin before its end.
+  bool clears(const Eigen::Vector3d& c, double h, double margin) const {
+    const double d = c.norm();
+    const double r_sphere = std::sqrt(3.0) * h;  // circumscribed sphere of the voxel
+    if (d - r_sphere + margin > max_length_) return false;
+    int a0 = 0, a1 = n_az_ - 1, e0 = 0, e1 = n_el_ - 1;
+    if (d > r_sphere) {
+      const Eigen::Vector2d ae = azEl(R_F_map_ * (c / d));
+      const double ang = std::asin(r_sphere / d);  // angular radius of the footprint
+      const double el_lo = ae.y() - ang, el_hi = ae.y() + ang;
+      if (el_hi < el_min_ || el_lo > el_min_ + n_el_ * bin_) return false;
+      e0 = std::max(0, elBin(el_lo));
+      e1 = std::min(n_el_ - 1, elBin(el_hi));
+      const double cos_el = std::cos(std::min(0.5 * kPi, std::max(std::abs(el_lo), std::abs(el_hi))));
+      const double half_az = cos_el > 1e-3 ? ang / cos_el : kPi;
+      if (half_az < 0.5 * kPi && ae.x() - half_az > -kPi && ae.x() + half_az < kPi) {  // no wrap
+        const double az_lo = ae.x() - half_az, az_hi = ae.x() + half_az;
+        if (az_hi < az_min_ || az_lo > az_min_ + n_az_ * bin_) return false;
+        a0 = std::max(0, azBin(az_lo));
+        a1 = std::min(n_az_ - 1, azBin(az_hi));
+      }
+    }
+    const Eigen::Vector3d lo = c.array() - h, hi = c.array() + h;
+    for (int e = e0; e <= e1; ++e) {
+      for (int a = a0; a <= a1; ++a) {
+        const int b = binIndex(a, e);
+        for (int k = first_[b]; k < first_[b + 1]; ++k) {
+          const Ray& ray = rays_[order_[k]];
+          // Slab test (Kay & Kajiya 1986) of the ray from the origin against the voxel.
+          const Eigen::Array3d t_lo = lo.array() * ray.inv_dir.array();
+          const Eigen::Array3d t_hi = hi.array() * ray.inv_dir.array();
+          const double t_in = t_lo.min(t_hi).maxCoeff();
+          const double t_out = t_lo.max(t_hi).minCoeff();
+          if (t_in < t_out && t_out > 0.0 && t_out + margin <= ray.length) return true;
+        }
+      }
+    }
+    return false;
+  }
+
+ private:
+  static constexpr double kPi = 3.14159265358979323846;
+  static constexpr double kDeg = kPi / 180.0;
+
+  /// Azimuth about F's y axis from its z axis, elevation towards its y axis [rad].
+  static Eigen::Vector2d azEl(const Eigen::Vector3d& u_F) {
+    return Eigen::Vector2d(std::atan2(u_F.x(), u_F.z()),
+                           std::atan2(u_F.y(), std::hypot(u_F.x(), u_F.z())));
+  }
+  int azBin(double az) const {
+    return std::clamp(static_cast<int>(std::floor((az - az_min_) / bin_)), -1, n_az_);
+  }
+  int elBin(double el) const {
+    return std::clamp(static_cast<int>(std::floor((el - el_min_) / bin_)), -1, n_el_);
+  }
+  int binIndex(int a, int e) const { return e * n_az_ + a; }
+
+  std::vector<Ray> rays_;
+  double max_length_ = 0.0;
+  Eigen::Matrix3d R_F_map_ = Eigen::Matrix3d::Identity();
+  double az_min_ = 0.0, el_min_ = 0.0, bin_ = 1.0;
+  int n_az_ = 1, n_el_ = 1;
+  std::vector<int> first_;  ///< per bin: first index into order_ (CSR), size bins + 1
+  std::vector<int> order_;  ///< ray indices sorted by bin
+};
+
+}  // namespace
+
+void ObservationHistory::Impl::projectiveClear(const Eigen::Vector3d& origin,
+                                               const std::vector<Eigen::Vector3d>& ends,
+                                               const octomap::KeySet& hit_cells,
+                                               octomap::KeySet& free_cells) const {
+  std::vector<Eigen::Vector3d> rel;
+  rel.reserve(ends.size());
+  for (const Eigen::Vector3d& e : ends) rel.push_back(e - origin);
+  const RayGrid grid(rel);
+  if (grid.empty()) return;
+  const double res = tree.getResolution();
+  const double h = 0.5 * res;
+  const double margin = config.clear_margin_voxels * res;
+  const double reach = grid.maxLength() - margin + std::sqrt(3.0) * h;
+  const double block_radius = 0.5 * std::sqrt(3.0) * config.block_size_m;
+  for (const auto& kv : occupied_by_block) {
+    const Eigen::AlignedBox3d box = blockBox(kv.first);
+    if ((box.center() - origin).norm() - block_radius > reach) continue;
+    for (const octomap::OcTreeKey& k : kv.second) {
+      if (hit_cells.count(k) != 0) continue;  // octomap: occupied wins within one cloud
+      const Eigen::Vector3d c(tree.keyToCoord(k[0]), tree.keyToCoord(k[1]), tree.keyToCoord(k[2]));
+      if (grid.clears(c - origin, h, margin)) free_cells.insert(k);
+    }
+  }
+}
+
 ObservationHistory::ObservationHistory(const ObservationHistoryConfig& c) {
   auto require = [](bool ok, const char* field, const std::string& rule) {
     if (!ok) throw std::invalid_argument(std::string("ObservationHistoryConfig.") + field + ": " + rule);
@@ -88,6 +271,9 @@ ObservationHistory::ObservationHistory(const ObservationHistoryConfig& c) {
           "must be in (occupancy_threshold, 1)");
   require(c.occupancy_threshold > 0.0 && c.occupancy_threshold < 1.0, "occupancy_threshold",
           "must be in (0, 1)");
+  require(std::isfinite(c.clear_margin_voxels) && c.clear_margin_voxels >= 0.0 &&
+              c.clear_margin_voxels <= 100.0,
+          "clear_margin_voxels", "must be in [0, 100]");
   impl_ = std::make_unique<Impl>(c);
 }
 
@@ -120,7 +306,8 @@ InsertStats ObservationHistory::insert(const std::vector<Eigen::Vector3d>& point
 
   const octomap::point3d origin = toOcto(origin_map);
   octomap::KeySet free_cells, occupied_cells;
-  const bool full = im.config.free_space == ObservationHistoryConfig::FreeSpace::Full;
+  using FreeSpace = ObservationHistoryConfig::FreeSpace;
+  const FreeSpace mode = im.config.free_space;
   // Ray ends: hits (truncated at max range) and no-return rays (free space only).
   std::vector<octomap::point3d> ray_ends;
   ray_ends.reserve(cloud.size() + no_return_map.size());
@@ -144,14 +331,24 @@ InsertStats ObservationHistory::insert(const std::vector<Eigen::Vector3d>& point
     ray_ends.push_back(toOcto(origin_map + d));
     ++stats.free_rays;
   }
-  // Crossed voxels (octomap: occupied wins over free within one cloud). ClearOccupied keeps only
-  // those in the occupied index, so open water costs a hash look-up per ray step, no update.
-  octomap::KeyRay ray;
-  for (const octomap::point3d& end : ray_ends) {
-    if (!tree.computeRayKeys(origin, end, ray)) continue;
-    for (const octomap::OcTreeKey& k : ray) {
-      if (!full && im.occupied_keys.find(k) == im.occupied_keys.end()) continue;
-      if (occupied_cells.find(k) == occupied_cells.end()) free_cells.insert(k);
+  if (mode == FreeSpace::ClearOccupied) {
+    // Occupied voxels in reach, tested against the rays (see the config); nothing per ray step.
+    std::vector<Eigen::Vector3d> ends;
+    ends.reserve(ray_ends.size());
+    for (const octomap::point3d& e : ray_ends) ends.emplace_back(e.x(), e.y(), e.z());
+    im.projectiveClear(Eigen::Vector3d(origin.x(), origin.y(), origin.z()), ends, occupied_cells,
+                       free_cells);
+  } else {
+    // Crossed voxels (octomap: occupied wins over free within one cloud). ClearOccupiedRayCast
+    // keeps only those in the occupied index: open water costs a hash look-up per ray step.
+    const bool full = mode == FreeSpace::Full;
+    octomap::KeyRay ray;
+    for (const octomap::point3d& end : ray_ends) {
+      if (!tree.computeRayKeys(origin, end, ray)) continue;
+      for (const octomap::OcTreeKey& k : ray) {
+        if (!full && im.occupied_keys.find(k) == im.occupied_keys.end()) continue;
+        if (occupied_cells.find(k) == occupied_cells.end()) free_cells.insert(k);
+      }
     }
   }
 
@@ -165,10 +362,11 @@ InsertStats ObservationHistory::insert(const std::vector<Eigen::Vector3d>& point
     const octomap::OcTreeNode* node = tree.search(it->first);
     const bool occupied_now = node != nullptr && tree.isNodeOccupied(node);
     if (it->second && !occupied_now) continue;  // new free voxel: no change of the occupied set
-    if (occupied_now) im.occupied_keys.insert(it->first);
-    else im.occupied_keys.erase(it->first);
-    const octomap::point3d c = tree.keyToCoord(it->first);
-    changed.insert(im.blockOf(Eigen::Vector3d(c.x(), c.y(), c.z())));
+    const BlockIndex block = im.blockOf(Eigen::Vector3d(tree.keyToCoord(it->first[0]),
+                                                        tree.keyToCoord(it->first[1]),
+                                                        tree.keyToCoord(it->first[2])));
+    im.indexOccupied(it->first, block, occupied_now);
+    changed.insert(block);
   }
   tree.resetChangeDetection();
   stats.changed_blocks.assign(changed.begin(), changed.end());
@@ -195,21 +393,15 @@ InsertStats ObservationHistory::insert(const std::vector<Eigen::Vector3d>& point
 }
 
 std::vector<Eigen::Vector3d> ObservationHistory::occupiedVoxelsInBlock(const BlockIndex& block) const {
+  // From the per-block index (exact at resolution: every occupied voxel was set by updateNode at
+  // its own key and indexed through the change detection; pruning keeps the keys occupied).
   const Impl& im = *impl_;
-  const octomap::OcTree& tree = im.tree;
-  const Eigen::AlignedBox3d box = im.blockBox(block);
-  const double h = 0.5 * tree.getResolution();
   std::vector<Eigen::Vector3d> out;
-  if (tree.getRoot() == nullptr) return out;
-  const octomap::point3d lo = toOcto(box.min() + Eigen::Vector3d::Constant(h));
-  const octomap::point3d hi = toOcto(box.max() - Eigen::Vector3d::Constant(h));
-  for (auto it = tree.begin_leafs_bbx(lo, hi), end = tree.end_leafs_bbx(); it != end; ++it) {
-    if (!tree.isNodeOccupied(*it)) continue;
-    im.forEachVoxelOfLeaf(it.getCoordinate(), it.getSize(), [&](const Eigen::Vector3d& c) {
-      if ((c.array() > box.min().array()).all() && (c.array() < box.max().array()).all()) {
-        out.push_back(c);
-      }
-    });
+  const auto it = im.occupied_by_block.find(block);
+  if (it == im.occupied_by_block.end()) return out;
+  out.reserve(it->second.size());
+  for (const octomap::OcTreeKey& k : it->second) {
+    out.emplace_back(im.tree.keyToCoord(k[0]), im.tree.keyToCoord(k[1]), im.tree.keyToCoord(k[2]));
   }
   return out;
 }
@@ -261,6 +453,11 @@ std::size_t ObservationHistory::numOccupiedVoxels() const {
 }
 
 std::size_t ObservationHistory::memoryBytes() const { return impl_->tree.memoryUsage(); }
+std::size_t ObservationHistory::numIndexedVoxels() const {
+  std::size_t in_blocks = 0;
+  for (const auto& kv : impl_->occupied_by_block) in_blocks += kv.second.size();
+  return std::max(in_blocks, impl_->occupied_keys.size());
+}
 std::uint64_t ObservationHistory::numInsertions() const { return impl_->insertions; }
 const ObservationHistoryConfig& ObservationHistory::config() const { return impl_->config; }
 

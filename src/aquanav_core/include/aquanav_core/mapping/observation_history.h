@@ -6,8 +6,8 @@
  * cleared - so an obstacle that moves away disappears once the space it left is seen again.
  *
  * By default only occupied voxels are cleared by the rays crossing them (FreeSpace::ClearOccupied),
- * an acceleration index of the occupied voxel keys making that cheap; FreeSpace::Full stores all
- * observed free space like octomap's insertPointCloud.
+ * found projectively from a per-block index of the occupied voxel keys (no per-ray traversal of
+ * the octree); FreeSpace::Full stores all observed free space like octomap's insertPointCloud.
  *
  * Space is also divided into cubic blocks (block_size_m): each insertion reports the blocks whose
  * set of occupied voxels changed, which the ConvexHullMap rebuilds (and nothing else).
@@ -53,11 +53,25 @@ struct ObservationHistoryConfig {
   ///  - ClearOccupied (default): only voxels currently occupied are updated as free - what the
   ///    hull map needs (moved obstacles disappear) at a fraction of the cost, since most crossed
   ///    voxels are open water; unobserved and observed-free space both read as not occupied
-  ///    (occupancy() gives -1 for both).
+  ///    (occupancy() gives -1 for both). Found projectively (voxblox / KinectFusion style,
+  ///    inverted ray casting): the occupied voxels within reach of the cloud (per-block index of
+  ///    the occupied keys) are projected into an angular grid of the cloud's rays, built from the
+  ///    cloud itself (bins without a ray clear nothing, so unorganised feature clouds work), and
+  ///    each is tested exactly against the rays of the bins its angular footprint covers (slab
+  ///    test); a voxel is cleared when a ray crosses it and leaves it at least
+  ///    clear_margin_voxels voxels before its return. Cost: the occupied voxels in reach, not
+  ///    the ray length (no octree traversal per ray step).
   ///  - Full: octomap's insertPointCloud semantics, every crossed voxel is updated as free
   ///    (known free space is stored; ~10x slower for a dense 7,500-ray cloud at 0.1 m).
-  enum class FreeSpace { ClearOccupied, Full };
+  ///  - ClearOccupiedRayCast: ClearOccupied by ray casting (octomap's computeRayKeys, each step
+  ///    looked up in the occupied-key index; the crossed voxel holding the return is kept, no
+  ///    margin). The former implementation, kept for comparison (aquanav_map_bench).
+  enum class FreeSpace { ClearOccupied, Full, ClearOccupiedRayCast };
   FreeSpace free_space = FreeSpace::ClearOccupied;
+  /// ClearOccupied: a ray clears an occupied voxel only if it leaves the voxel at least this
+  /// many voxel edges (times resolution_m) before its return, so range noise of a few cm does
+  /// not erode the surface it hit (0 = any voxel the ray leaves before its return) [-].
+  double clear_margin_voxels = 1.0;
 };
 
 /// Integer index of a cubic block: the block covers [i, i+1) * block_size_m on each axis.
@@ -136,6 +150,9 @@ class ObservationHistory {
   std::size_t numOccupiedVoxels() const;
   /// Octree memory as octomap reports it [byte].
   std::size_t memoryBytes() const;
+  /// Keys in the occupied-voxel index of ClearOccupied (global and per block; bounded by the
+  /// occupied voxels, not by the clouds inserted) [-].
+  std::size_t numIndexedVoxels() const;
   /// Clouds inserted so far [-].
   std::uint64_t numInsertions() const;
 
