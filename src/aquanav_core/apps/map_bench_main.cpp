@@ -9,11 +9,18 @@
  *  2. Steady state: the camera at 5 Hz along a swim through the scene (0.5 m/s along a
  *     collision-free polyline through scenes/cluttered.yaml), median and p90 of the octomap
  *     insertion, the hull rebuild and their sum - dense camera and sparse features mode.
+ *  3. Hover (--only hover; not in the default run): the camera at 5 Hz for ten simulated
+ *     minutes (3000 clouds) 2.2 m in front of a wall, 2 cm range noise, uniform pose jitter of
+ *     +-2 cm / +-1 deg: octree nodes, occupied voxels, octree and hull-map memory, polytopes and
+ *     the process's resident memory (VmRSS of /proc/self/status) at 1, 5 and 10 minutes, and
+ *     the update time of each interval (issue 5: memory bounded by the explored volume).
  *  Times are wall clock; "CPU ms" is the mapping thread's CPU time, which does not include
  *  waiting for a core (the 2-core machine is shared) - compare both.
+ *  --clearing raycast runs ObservationHistoryConfig::FreeSpace::ClearOccupiedRayCast (the former
+ *  ray-casting implementation of free-space clearing) for A/B comparisons.
  *
- * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size] [--samples N]
- *                          [--resolution M] [--block M]
+ * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size|hover] [--samples N]
+ *                          [--resolution M] [--block M] [--clearing projective|raycast]
  * Output: tables on stdout. Exit status 2 on bad input (one-line cause on stderr).
  */
 #include <algorithm>
@@ -46,8 +53,22 @@ struct Options {
   int samples = 15;
   double resolution_m = 0.1;
   double block_m = 1.0;
-  std::string only;  ///< "", "swim" or "size"
+  std::string only;  ///< "", "swim", "size" or "hover"
+  bool ray_cast = false;  ///< --clearing raycast
 };
+
+/// Resident set size of this process [kB] (VmRSS of /proc/self/status; 0 if unreadable).
+long residentKb() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (f == nullptr) return 0;
+  char line[256];
+  long kb = 0;
+  while (std::fgets(line, sizeof(line), f) != nullptr) {
+    if (std::sscanf(line, "VmRSS: %ld kB", &kb) == 1) break;
+  }
+  std::fclose(f);
+  return kb;
+}
 
 /// CPU time of the calling thread [ms]: unaffected by other processes competing for the cores.
 double threadCpuMs() {
@@ -227,9 +248,57 @@ void swimTable(const Scene& scene, const Options& opt, const ObservationHistoryC
   }
 }
 
+void hoverTable(const Options& opt, const ObservationHistoryConfig& hc, const ConvexHullMapConfig& cc) {
+  Scene scene;
+  scene.name = "wall";
+  scene.floor_z = -8.0;
+  Obstacle wall;
+  wall.type = Obstacle::Type::Box;
+  wall.name = "wall";
+  wall.box_size_m = Eigen::Vector3d(0.3, 8.0, 5.0);
+  wall.T_map_obstacle = Eigen::Isometry3d::Identity();
+  wall.T_map_obstacle.translation() = Eigen::Vector3d(3.0, 0.0, -3.0);
+  scene.obstacles.push_back(wall);
+  CameraModelConfig camcfg;
+  camcfg.range_noise_sigma_m = 0.02;
+  camcfg.seed = 5;
+  CameraModel camera(scene, camcfg);
+  Mapper m(hc, cc);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+  const Eigen::Vector3d station(0.8, 0.0, -1.5);
+  const int rate_hz = 5, minutes = opt.quick ? 2 : 10;
+  std::printf("\n3) Hover: camera at %d Hz for %d simulated minutes 2.2 m in front of a 8 x 5 m wall "
+              "(2 cm range noise, +-2 cm / +-1 deg jitter), %s clearing\n", rate_hz, minutes,
+              opt.ray_cast ? "ray-cast" : "projective");
+  std::printf("%6s %7s %9s %10s %8s %9s %11s %10s %9s %8s | %11s %11s\n", "minute", "clouds",
+              "nodes", "occ.voxels", "oct. MB", "polytopes", "hull blocks", "built-from",
+              "hull MB", "RSS MB", "total CPU ms", "(interval)");
+  std::printf("%6s %7s %9s %10s %8s %9s %11s %10s %9s %8s | %5s %5s\n", "", "", "", "", "", "", "",
+              "voxels", "", "", "med", "p90");
+  std::vector<double> cpu;
+  for (int k = 1; k <= minutes * 60 * rate_hz; ++k) {
+    const Eigen::Vector3d p = station + 0.02 * Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
+    Eigen::Isometry3d T = bodyPose(p, 0.0175 * jitter(rng));
+    T.linear() = T.linear() * Eigen::AngleAxisd(0.0175 * jitter(rng), Eigen::Vector3d::UnitY()).toRotationMatrix();
+    const CameraFrame f = camera.capture(T);
+    cpu.push_back(step(m, f, T).cpu_ms);
+    const int minute = k / (60 * rate_hz);
+    if (k % (60 * rate_hz) == 0 && (minute == 1 || minute == 5 || minute == minutes)) {
+      const HullMapMemory mem = m.hulls.memory();
+      std::printf("%6d %7d %9zu %10zu %8.2f %9zu %11zu %10zu %9.2f %8.1f | %5.1f %5.1f\n", minute, k,
+                  m.history.numNodes(), m.history.numOccupiedVoxels(), m.history.memoryBytes() / 1e6,
+                  m.hulls.snapshot()->polytopes.size(), mem.block_states, mem.built_from_points,
+                  mem.bytes / 1e6, residentKb() / 1e3, percentile(cpu, 0.5), percentile(cpu, 0.9));
+      cpu.clear();
+    }
+  }
+}
+
 int usage(const char* why) {
   std::fprintf(stderr, "aquanav_map_bench: %s\nusage: aquanav_map_bench [--scene FILE] [--quick] "
-                       "[--only swim|size] [--samples N] [--resolution M] [--block M]\n", why);
+                       "[--only swim|size|hover] [--samples N] [--resolution M] [--block M] "
+                       "[--clearing projective|raycast]\n", why);
   return 2;
 }
 
@@ -248,8 +317,16 @@ int main(int argc, char** argv) {
       opt.quick = true;
     } else if (a == "--only") {
       const char* v = value("--only");
-      if (!v || (std::string(v) != "swim" && std::string(v) != "size")) return usage("--only needs swim or size");
+      if (!v || (std::string(v) != "swim" && std::string(v) != "size" && std::string(v) != "hover")) {
+        return usage("--only needs swim, size or hover");
+      }
       opt.only = v;
+    } else if (a == "--clearing") {
+      const char* v = value("--clearing");
+      if (!v || (std::string(v) != "projective" && std::string(v) != "raycast")) {
+        return usage("--clearing needs projective or raycast");
+      }
+      opt.ray_cast = std::string(v) == "raycast";
     } else if (a == "--scene") {
       const char* v = value("--scene");
       if (!v) return usage("--scene needs a file");
@@ -273,13 +350,19 @@ int main(int argc, char** argv) {
     ObservationHistoryConfig hc;
     hc.resolution_m = opt.resolution_m;
     hc.block_size_m = opt.block_m;
+    if (opt.ray_cast) hc.free_space = ObservationHistoryConfig::FreeSpace::ClearOccupiedRayCast;
     ConvexHullMapConfig cc;
     cc.resolution_m = opt.resolution_m;
     cc.block_size_m = opt.block_m;
     ObservationHistory check(hc);  // validates the config before any work
     ConvexHullMap check2(cc);
     std::printf("aquanav_map_bench: scene %s (%zu obstacles), camera 100x75 rays, 120x90 deg, "
-                "tilt 40 deg, range 6 m\n", opt.scene.c_str(), scene.obstacles.size());
+                "tilt 40 deg, range 6 m\n", opt.only == "hover" ? "wall (built in)" : opt.scene.c_str(),
+                opt.only == "hover" ? std::size_t{1} : scene.obstacles.size());
+    if (opt.only == "hover") {
+      hoverTable(opt, hc, cc);
+      return 0;
+    }
     if (opt.only != "size") swimTable(scene, opt, hc, cc);
     if (opt.only != "swim") sizeTable(scene, opt, hc, cc);
   } catch (const std::exception& e) {

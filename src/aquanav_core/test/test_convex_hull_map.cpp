@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -375,6 +376,89 @@ TEST(ConvexHullMap, PolytopesFromPointsCoverACloud) {
   ASSERT_EQ(tiny.size(), 1u);
   EXPECT_EQ(tiny[0].vertices_map.size(), 8u);
   EXPECT_TRUE(polytopesFromPoints({}, cfg).empty());
+}
+
+/// Everything that could grow with the number of clouds, history and hull map.
+struct MapSize {
+  std::size_t nodes, occupied, indexed, octree_bytes, polytopes, hull_blocks, hull_states,
+      built_from, vertices, hull_bytes;
+};
+MapSize mapSize(const ObservationHistory& h, const ConvexHullMap& m) {
+  const HullMapMemory mem = m.memory();
+  return {h.numNodes(), h.numOccupiedVoxels(), h.numIndexedVoxels(), h.memoryBytes(),
+          m.snapshot()->polytopes.size(), mem.blocks, mem.block_states, mem.built_from_points,
+          mem.polytope_vertices, mem.bytes};
+}
+
+TEST(ConvexHullMap, MemoryIsBoundedByTheExploredVolumeWhileHovering) {
+  // Issue 5: "hovering ten simulated minutes in front of a wall does not grow it". The camera at
+  // 5 Hz for 10 min (3000 clouds) with 2 cm range noise and uniform pose jitter of +-2 cm /
+  // +-1 deg (fixed seeds); the camera's angular ray spacing (1.2 deg) over a 24 x 18 deg field of
+  // view to keep the test fast (the full camera: aquanav_map_bench --only hover). The wall's face
+  // (x = 2.81) lies 1 cm from a voxel boundary, so the noise keeps flipping voxels and blocks
+  // keep being rebuilt (hundreds of rebuilds, checked): a map keeping anything per cloud or per
+  // rebuild fails this. Note: on a face mid-voxel seen obliquely, 2 cm noise tails slowly fill the
+  // voxel layer behind the surface (never observable as free): bounded by the explored volume.
+  Scene scene;
+  scene.floor_z = -6.0;
+  scene.obstacles.push_back(box("wall", {0.3, 8.0, 5.0}, pose({2.96, 0.0, -3.0})));
+  CameraModelConfig cam_cfg;
+  cam_cfg.hfov_deg = 24.0;
+  cam_cfg.vfov_deg = 18.0;
+  cam_cfg.cols = 20;
+  cam_cfg.rows = 15;
+  cam_cfg.range_noise_sigma_m = 0.02;
+  cam_cfg.seed = 5;
+  CameraModel camera(scene, cam_cfg);
+  ObservationHistory history;
+  ConvexHullMap map;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> jitter(-1.0, 1.0);
+  auto hover = [&](const Eigen::Vector3d& at, int clouds) {
+    for (int i = 0; i < clouds; ++i) {
+      const Eigen::Vector3d p = at + 0.02 * Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
+      const Eigen::Isometry3d T_map_body = pose(p, 0.0175 * jitter(rng), 0.0175 * jitter(rng));
+      const CameraFrame f = camera.capture(T_map_body);
+      const InsertStats s = history.insert(f.points_camera, T_map_body * f.T_body_camera, f.no_return_camera);
+      map.update(history, s.changed_blocks);
+    }
+  };
+  const Eigen::Vector3d station(0.8, 0.0, -1.5);
+  hover(station, 300);  // the first simulated minute: warm-up
+  const MapSize warm = mapSize(history, map);
+  const std::size_t rebuilt_warm = map.totalBlocksRebuilt();
+  ASSERT_GT(warm.occupied, 200u);
+  ASSERT_GT(warm.polytopes, 3u);
+  for (int minute = 2; minute <= 10; ++minute) {
+    hover(station, 300);
+    const MapSize now = mapSize(history, map);
+    SCOPED_TRACE("minute " + std::to_string(minute));
+    // Voxel measures: at most 5 % above the first minute. The decomposition of a (noisy) voxel
+    // set into polytopes fluctuates from rebuild to rebuild: 20 % (accumulation would be ~10x).
+    auto bounded = [](std::size_t value, std::size_t warm_value, double fraction, const char* what) {
+      EXPECT_LE(static_cast<double>(value), (1.0 + fraction) * static_cast<double>(warm_value) + 2.0)
+          << what << " grew: " << warm_value << " -> " << value;
+    };
+    bounded(now.nodes, warm.nodes, 0.05, "octree nodes");
+    bounded(now.occupied, warm.occupied, 0.05, "occupied voxels");
+    bounded(now.indexed, warm.indexed, 0.05, "occupied-key index");
+    bounded(now.octree_bytes, warm.octree_bytes, 0.05, "octree bytes");
+    bounded(now.hull_blocks, warm.hull_blocks, 0.05, "hull blocks");
+    bounded(now.hull_states, warm.hull_states, 0.05, "hull block states");
+    bounded(now.built_from, warm.built_from, 0.05, "built-from voxels");
+    bounded(now.polytopes, warm.polytopes, 0.2, "polytopes");
+    bounded(now.vertices, warm.vertices, 0.2, "polytope vertices");
+    bounded(now.hull_bytes, warm.hull_bytes, 0.2, "hull map bytes");
+  }
+  EXPECT_EQ(history.numInsertions(), 3000u);
+  EXPECT_GT(map.totalBlocksRebuilt(), rebuilt_warm + 200) << "the hover must keep the map changing";
+  EXPECT_EQ(history.numIndexedVoxels(), history.numOccupiedVoxels());
+  // Control: the same measures do see growth when new volume is explored (1.5 m to the side).
+  hover(station + Eigen::Vector3d(0.0, 1.5, 0.0), 25);
+  const MapSize moved = mapSize(history, map);
+  EXPECT_GT(moved.occupied, warm.occupied + warm.occupied / 10);
+  EXPECT_GT(moved.octree_bytes, warm.octree_bytes + warm.octree_bytes / 20);
+  EXPECT_GT(moved.hull_states, warm.hull_states);
 }
 
 TEST(ConvexHullMap, BadConfigAndMismatchedHistoryAreClearErrors) {

@@ -386,7 +386,7 @@ void validate(const ConvexHullMapConfig& c) {
 struct ConvexHullMap::Impl {
   ConvexHullMapConfig config;
   /// Writer state, guarded by update_mutex.
-  std::mutex update_mutex;
+  mutable std::mutex update_mutex;
   std::map<BlockIndex, std::shared_ptr<const std::vector<ConvexPolytope>>> blocks;
   std::size_t total_rebuilt = 0;
   /// Published snapshot, guarded by snapshot_mutex (held only to copy / swap the pointer).
@@ -560,6 +560,28 @@ std::shared_ptr<const MapSnapshot> ConvexHullMap::snapshot() const { return impl
 std::size_t ConvexHullMap::totalBlocksRebuilt() const {
   std::lock_guard<std::mutex> lock(impl_->update_mutex);
   return impl_->total_rebuilt;
+}
+
+HullMapMemory ConvexHullMap::memory() const {
+  std::lock_guard<std::mutex> lock(impl_->update_mutex);
+  HullMapMemory m;
+  m.blocks = impl_->blocks.size();
+  m.block_states = impl_->states.size();
+  for (const auto& kv : impl_->states) m.built_from_points += kv.second.built_from.size();
+  std::size_t name_chars = 0;
+  for (const auto& kv : impl_->blocks) {
+    m.polytopes += kv.second->size();
+    for (const ConvexPolytope& p : *kv.second) {
+      m.polytope_vertices += p.vertices_map.size();
+      name_chars += p.name.size();
+    }
+  }
+  const std::size_t map_node = 4 * sizeof(void*);  // std::map node overhead (colour, links)
+  m.bytes = m.blocks * (map_node + sizeof(BlockIndex) + 2 * sizeof(void*) + sizeof(std::vector<ConvexPolytope>)) +
+            m.block_states * (map_node + sizeof(BlockIndex) + sizeof(Impl::BlockState)) +
+            (m.built_from_points + m.polytope_vertices) * sizeof(Eigen::Vector3d) +
+            m.polytopes * sizeof(ConvexPolytope) + name_chars;
+  return m;
 }
 
 const ConvexHullMapConfig& ConvexHullMap::config() const { return impl_->config; }

@@ -121,6 +121,17 @@ struct HullMapUpdateStats {
   double time_ms = 0.0;             ///< whole update incl. voxel extraction and publication [ms]
 };
 
+/// The writer-side state a ConvexHullMap holds (all of it is per block, so it is bounded by the
+/// explored volume; snapshots handed out are the readers').
+struct HullMapMemory {
+  std::size_t blocks = 0;             ///< blocks with polytopes [-]
+  std::size_t block_states = 0;       ///< blocks with rebuild state (built-from voxels, deferral) [-]
+  std::size_t built_from_points = 0;  ///< voxel centres kept for the deferral test [-]
+  std::size_t polytopes = 0;          ///< polytopes of all blocks [-]
+  std::size_t polytope_vertices = 0;  ///< their vertices [-]
+  std::size_t bytes = 0;              ///< heap estimate of the above (element sizes) [byte]
+};
+
 /// Incremental block-wise convex-hull map with snapshot publication.
 class ConvexHullMap {
  public:
@@ -152,6 +163,8 @@ class ConvexHullMap {
 
   /// Blocks rebuilt over the map's lifetime [-].
   std::size_t totalBlocksRebuilt() const;
+  /// Size of the writer-side per-block state. Thread-safe (takes the writer's lock).
+  HullMapMemory memory() const;
   const ConvexHullMapConfig& config() const;
 
  private:
