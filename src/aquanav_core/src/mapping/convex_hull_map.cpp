@@ -263,7 +263,7 @@ class BlockDecomposer {
         return;
       }
     }
-    emitGrown(vertices);
+    emitGrown(vertices, &facets);
   }
 
   /**
@@ -301,12 +301,45 @@ class BlockDecomposer {
     return std::sqrt(gap2);
   }
 
-  /// Hull of the vertices grown by the cube [-g, g]^3 (Minkowski sum), re-hulled to its vertices.
-  void emitGrown(const std::vector<Eigen::Vector3d>& vertices) {
+  /**
+   * Hull of the vertices grown by the cube [-g, g]^3 (Minkowski sum), re-hulled to its vertices.
+   * With the hull's facets (triangles, indices into vertices), only the candidates v + g * s that
+   * can be vertices of the sum go to qhull: v + g * s is a vertex iff the normal cone of v meets
+   * the open orthant of the sign vector s, which needs, on every axis j, an incident facet normal
+   * n with s_j * n_j > 0 (a superset test, so the re-hull is exact; typically 2-3 of the 8 corners).
+   */
+  void emitGrown(const std::vector<Eigen::Vector3d>& vertices,
+                 const std::vector<Eigen::Vector3i>* facets = nullptr) {
+    // Per vertex: bit (2 j) set if some incident outward normal has n_j > 0, bit (2 j + 1) if < 0.
+    std::vector<unsigned> signs(vertices.size(), facets != nullptr ? 0u : 0x3fu);
+    if (facets != nullptr) {
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (const Eigen::Vector3d& v : vertices) centroid += v;
+      centroid /= static_cast<double>(std::max<std::size_t>(1, vertices.size()));
+      for (const Eigen::Vector3i& f : *facets) {
+        const Eigen::Vector3d& a = vertices[f[0]];
+        Eigen::Vector3d n = (vertices[f[1]] - a).cross(vertices[f[2]] - a);
+        if (n.dot(a - centroid) < 0.0) n = -n;  // outward (the centroid is inside the hull)
+        const double tiny = 1e-12 * std::max(1.0, n.cwiseAbs().maxCoeff());
+        unsigned bits = 0;
+        for (int j = 0; j < 3; ++j) {
+          if (n[j] > tiny) bits |= 1u << (2 * j);
+          if (n[j] < -tiny) bits |= 1u << (2 * j + 1);
+        }
+        for (int k = 0; k < 3; ++k) signs[f[k]] |= bits;
+      }
+    }
     std::vector<Eigen::Vector3d> grown;
     grown.reserve(8 * vertices.size());
-    for (const Eigen::Vector3d& v : vertices) {
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      const Eigen::Vector3d& v = vertices[i];
       for (int k = 0; k < 8; ++k) {
+        bool possible = true;
+        for (int j = 0; j < 3 && possible; ++j) {
+          const bool positive = (k >> j) & 1;
+          possible = (signs[i] >> (2 * j + (positive ? 0 : 1))) & 1u;
+        }
+        if (!possible) continue;
         grown.emplace_back(v.x() + ((k & 1) ? grow_m_ : -grow_m_), v.y() + ((k & 2) ? grow_m_ : -grow_m_),
                            v.z() + ((k & 4) ? grow_m_ : -grow_m_));
       }
