@@ -158,29 +158,36 @@ class RayGrid {
   bool empty() const { return rays_.empty(); }
   double maxLength() const { return max_length_; }
 
+  /// Bins [a0, a1] x [e0, e1] covering the directions of the ball of radius r at c (relative to
+  /// the ray origin); false if no ray can reach the ball (outside the grid or beyond the rays).
+  bool footprint(const Eigen::Vector3d& c, double r, double margin, int& a0, int& a1, int& e0,
+                 int& e1) const {
+    const double d = c.norm();
+    if (d - r + margin > max_length_) return false;
+    a0 = 0, a1 = n_az_ - 1, e0 = 0, e1 = n_el_ - 1;
+    if (d <= r) return true;  // the origin is inside the ball: every direction
+    const Eigen::Vector2d ae = azEl(R_F_map_ * (c / d));
+    const double ang = std::asin(r / d);  // angular radius of the ball
+    const double el_lo = ae.y() - ang, el_hi = ae.y() + ang;
+    if (el_hi < el_min_ || el_lo > el_min_ + n_el_ * bin_) return false;
+    e0 = std::max(0, elBin(el_lo));
+    e1 = std::min(n_el_ - 1, elBin(el_hi));
+    const double cos_el = std::cos(std::min(0.5 * kPi, std::max(std::abs(el_lo), std::abs(el_hi))));
+    const double half_az = cos_el > 1e-3 ? ang / cos_el : kPi;
+    if (half_az < 0.5 * kPi && ae.x() - half_az > -kPi && ae.x() + half_az < kPi) {  // no wrap
+      const double az_lo = ae.x() - half_az, az_hi = ae.x() + half_az;
+      if (az_hi < az_min_ || az_lo > az_min_ + n_az_ * bin_) return false;
+      a0 = std::max(0, azBin(az_lo));
+      a1 = std::min(n_az_ - 1, azBin(az_hi));
+    }
+    return true;
+  }
+
   /// Whether some ray crosses the axis-aligned cube of half edge h centred at c (relative to the
   /// ray origin) and leaves it at least margin before its end.
   bool clears(const Eigen::Vector3d& c, double h, double margin) const {
-    const double d = c.norm();
-    const double r_sphere = std::sqrt(3.0) * h;  // circumscribed sphere of the voxel
-    if (d - r_sphere + margin > max_length_) return false;
-    int a0 = 0, a1 = n_az_ - 1, e0 = 0, e1 = n_el_ - 1;
-    if (d > r_sphere) {
-      const Eigen::Vector2d ae = azEl(R_F_map_ * (c / d));
-      const double ang = std::asin(r_sphere / d);  // angular radius of the footprint
-      const double el_lo = ae.y() - ang, el_hi = ae.y() + ang;
-      if (el_hi < el_min_ || el_lo > el_min_ + n_el_ * bin_) return false;
-      e0 = std::max(0, elBin(el_lo));
-      e1 = std::min(n_el_ - 1, elBin(el_hi));
-      const double cos_el = std::cos(std::min(0.5 * kPi, std::max(std::abs(el_lo), std::abs(el_hi))));
-      const double half_az = cos_el > 1e-3 ? ang / cos_el : kPi;
-      if (half_az < 0.5 * kPi && ae.x() - half_az > -kPi && ae.x() + half_az < kPi) {  // no wrap
-        const double az_lo = ae.x() - half_az, az_hi = ae.x() + half_az;
-        if (az_hi < az_min_ || az_lo > az_min_ + n_az_ * bin_) return false;
-        a0 = std::max(0, azBin(az_lo));
-        a1 = std::min(n_az_ - 1, azBin(az_hi));
-      }
-    }
+    int a0, a1, e0, e1;
+    if (!footprint(c, std::sqrt(3.0) * h, margin, a0, a1, e0, e1)) return false;
     const Eigen::Vector3d lo = c.array() - h, hi = c.array() + h;
     for (int e = e0; e <= e1; ++e) {
       for (int a = a0; a <= a1; ++a) {
@@ -239,11 +246,11 @@ void ObservationHistory::Impl::projectiveClear(const Eigen::Vector3d& origin,
   const double res = tree.getResolution();
   const double h = 0.5 * res;
   const double margin = config.clear_margin_voxels * res;
-  const double reach = grid.maxLength() - margin + std::sqrt(3.0) * h;
   const double block_radius = 0.5 * std::sqrt(3.0) * config.block_size_m;
+  int a0, a1, e0, e1;
   for (const auto& kv : occupied_by_block) {
-    const Eigen::AlignedBox3d box = blockBox(kv.first);
-    if ((box.center() - origin).norm() - block_radius > reach) continue;
+    // Blocks out of reach or out of the cloud's field of view: no voxel of theirs can clear.
+    if (!grid.footprint(blockBox(kv.first).center() - origin, block_radius, margin, a0, a1, e0, e1)) continue;
     for (const octomap::OcTreeKey& k : kv.second) {
       if (hit_cells.count(k) != 0) continue;  // octomap: occupied wins within one cloud
       const Eigen::Vector3d c(tree.keyToCoord(k[0]), tree.keyToCoord(k[1]), tree.keyToCoord(k[2]));
