@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <limits>
 
@@ -21,6 +22,13 @@ using Clock = std::chrono::steady_clock;
 
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// CPU time of the calling thread [ms] (AQUANAV_PLAN_DEBUG: a load-independent cost measure).
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 /// Smallest body-corner clearance below the surface [m]; negative = a corner is above it.
@@ -195,6 +203,9 @@ CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s
   query.time_limit_s = std::max(1e-3, time_limit_s);
   query.seed = seed;
   query.simplify = true;
+  // The path only initialises the optimiser, which shortens it anyway: one shortcutting pass
+  // instead of OMPL's full simplify() (measured on wreck: simplify() was ~40 % of a correction).
+  query.quick_simplify = true;
   query.is_valid = [this](const Eigen::Isometry3d& T) { return isValid(T); };
   try {
     const OmplResult r = solveOmpl("bitrrt", *context_.scene, config_, query);
@@ -212,6 +223,7 @@ CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s
 PlanResult planWithCorrections(const PlanningContext& context, const PlannerConfig& config,
                                const PlanRequest& request) {
   const auto t0 = Clock::now();
+  const double cpu0_ms = threadCpuMs();
   PlanResult result;
   // AQUANAV_PLAN_DEBUG time split [ms]
   double debug_opt_ms = 0.0, debug_val_ms = 0.0, debug_rrt_ms = 0.0, debug_dist_ms = 0.0,
@@ -254,6 +266,7 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
 
     Corrector corrector(context, config);
     const int max_corrections = std::max(0, config.max_corrections);
+
     double best_clearance_m = -std::numeric_limits<double>::infinity();
     std::string reason;
     bool need_optimise = true;
@@ -381,6 +394,7 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
   result.path_length_m = pathLength(result.waypoints_map);
   result.time_ms = msSince(t0);
   if (std::getenv("AQUANAV_PLAN_DEBUG")) {
+    std::fprintf(stderr, "plan cpu: %.2f ms\n", threadCpuMs() - cpu0_ms);
     std::fprintf(stderr,
                  "plan: %.1f ms, optimiser %.1f ms (distances %.1f, QPs %.1f, %d iterations), "
                  "validator %.1f ms, BiT-RRT %.1f ms\n",

@@ -427,7 +427,14 @@ OmplResult solveOmpl(const std::string& planner_name, const Scene& scene,
     SeededRng<og::PathSimplifier> simplifier(
         mixSeed(seed, 2), si, setup.getGoal(),
         std::make_shared<ob::PathLengthOptimizationObjective>(si));
-    simplifier.simplify(path, query.time_limit_s);
+    if (query.quick_simplify) {
+      // One pass of each: drop redundant vertices, then random shortcuts (OMPL's building
+      // blocks of simplify()).
+      simplifier.reduceVertices(path);
+      simplifier.shortcutPath(path);
+    } else {
+      simplifier.simplify(path, query.time_limit_s);
+    }
   }
   result.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -31,6 +31,10 @@ struct OmplQuery {
   std::function<bool(const Eigen::Isometry3d&)> is_valid;
   /// Run OMPL's path simplification on the solution.
   bool simplify = true;
+  /// With simplify: false = PathSimplifier::simplify() until it stops improving or the time
+  /// limit (the baselines); true = one reduceVertices and one shortcutPath pass (the correction
+  /// step, whose path only initialises the optimiser, paper III-C).
+  bool quick_simplify = false;
   /// Optional signed clearance of the body at a pose [m]. When set, BiT-RRT plans on the
   /// clearance costmap c(x) = 1 / max(clearance, 0.01 m) [1/m] (T-RRT transition test on
   /// mechanical work, Jaillet et al. 2010); when empty BiT-RRT uses OMPL's default objective
