@@ -271,12 +271,13 @@ void hoverTable(const Options& opt, const ObservationHistoryConfig& hc, const Co
   std::printf("\n3) Hover: camera at %d Hz for %d simulated minutes 2.2 m in front of a 8 x 5 m wall "
               "(2 cm range noise, +-2 cm / +-1 deg jitter), %s clearing\n", rate_hz, minutes,
               opt.ray_cast ? "ray-cast" : "projective");
-  std::printf("%6s %7s %9s %10s %8s %9s %11s %10s %9s %8s | %11s %11s\n", "minute", "clouds",
+  std::printf("%6s %7s %9s %10s %8s %9s %11s %10s %9s %8s | %11s %11s %9s\n", "minute", "clouds",
               "nodes", "occ.voxels", "oct. MB", "polytopes", "hull blocks", "built-from",
-              "hull MB", "RSS MB", "total CPU ms", "(interval)");
-  std::printf("%6s %7s %9s %10s %8s %9s %11s %10s %9s %8s | %5s %5s\n", "", "", "", "", "", "", "",
-              "voxels", "", "", "med", "p90");
+              "hull MB", "RSS MB", "total CPU ms", "(interval)", "rebuilt");
+  std::printf("%6s %7s %9s %10s %8s %9s %11s %10s %9s %8s | %5s %5s %9s\n", "", "", "", "", "", "", "",
+              "voxels", "", "", "med", "p90", "/cloud");
   std::vector<double> cpu;
+  std::size_t rebuilt_before = 0;
   for (int k = 1; k <= minutes * 60 * rate_hz; ++k) {
     const Eigen::Vector3d p = station + 0.02 * Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
     Eigen::Isometry3d T = bodyPose(p, 0.0175 * jitter(rng));
@@ -286,10 +287,13 @@ void hoverTable(const Options& opt, const ObservationHistoryConfig& hc, const Co
     const int minute = k / (60 * rate_hz);
     if (k % (60 * rate_hz) == 0 && (minute == 1 || minute == 5 || minute == minutes)) {
       const HullMapMemory mem = m.hulls.memory();
-      std::printf("%6d %7d %9zu %10zu %8.2f %9zu %11zu %10zu %9.2f %8.1f | %5.1f %5.1f\n", minute, k,
-                  m.history.numNodes(), m.history.numOccupiedVoxels(), m.history.memoryBytes() / 1e6,
+      const std::size_t rebuilt = m.hulls.totalBlocksRebuilt();
+      std::printf("%6d %7d %9zu %10zu %8.2f %9zu %11zu %10zu %9.2f %8.1f | %5.1f %5.1f %9.2f\n", minute,
+                  k, m.history.numNodes(), m.history.numOccupiedVoxels(), m.history.memoryBytes() / 1e6,
                   m.hulls.snapshot()->polytopes.size(), mem.block_states, mem.built_from_points,
-                  mem.bytes / 1e6, residentKb() / 1e3, percentile(cpu, 0.5), percentile(cpu, 0.9));
+                  mem.bytes / 1e6, residentKb() / 1e3, percentile(cpu, 0.5), percentile(cpu, 0.9),
+                  static_cast<double>(rebuilt - rebuilt_before) / static_cast<double>(cpu.size()));
+      rebuilt_before = rebuilt;
       cpu.clear();
     }
   }
