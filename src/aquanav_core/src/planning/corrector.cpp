@@ -208,7 +208,15 @@ CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s
   query.quick_simplify = true;
   query.is_valid = [this](const Eigen::Isometry3d& T) { return isValid(T); };
   try {
-    const OmplResult r = solveOmpl("bitrrt", *context_.scene, config_, query);
+    // Motion checks every correction_check_step_ratio * (correction clearance) of body-point
+    // displacement (never finer than the baselines' ompl_check_step_m): between two checks the
+    // body keeps at least (1 - ratio / 2) of the correction clearance, so the initialisation is
+    // still collision-free; only the final path has to keep d_min (validator).
+    PlannerConfig ompl_config = config_;
+    ompl_config.ompl_check_step_m =
+        std::max(config_.ompl_check_step_m, config_.correction_check_step_ratio *
+                                                config_.correction_clearance_ratio * config_.d_min);
+    const OmplResult r = solveOmpl("bitrrt", *context_.scene, ompl_config, query);
     step.ok = r.solved && r.path_map.size() >= 2;
     step.path_map = r.path_map;
     step.time_ms = r.time_ms;

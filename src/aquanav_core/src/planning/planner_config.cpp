@@ -66,6 +66,8 @@ const std::vector<Entry>& table() {
       {"virtual_obstacle_ratio", &PlannerConfig::virtual_obstacle_ratio,
        "virtual obstacle radius, fraction of d_min"},
       {"correction_time_s", &PlannerConfig::correction_time_s, "time budget of one correction [s]"},
+      {"correction_check_step_ratio", &PlannerConfig::correction_check_step_ratio,
+       "BiT-RRT motion-check step in corrections, fraction of their clearance"},
       {"ompl_range_m", &PlannerConfig::ompl_range_m, "RRT-family extension range [m]"},
       {"ompl_motion_resolution", &PlannerConfig::ompl_motion_resolution,
        "motion check resolution, fraction of the space extent (upper bound)"},
