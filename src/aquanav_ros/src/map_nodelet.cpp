@@ -22,7 +22,8 @@
  *
  * Parameters (private): frames, max_points_per_cloud (20000), voxel_leaf_m (0.1), tf_wait_s
  * (0.1), markers_period_s (1.0), warn_throttle_s (5.0), use_no_return (true), and the map's
- * Config fields: resolution_m, block_size_m, max_range_m (ObservationHistoryConfig) and
+ * Config fields: resolution_m, block_size_m, max_range_m, clear_margin_voxels
+ * (ObservationHistoryConfig) and
  * concavity_tolerance_m, inflation_factor, rebuild_min_changed_voxels,
  * rebuild_max_deferred_updates (ConvexHullMapConfig). resolution_m / block_size_m set both.
  */

@@ -212,6 +212,7 @@ aquanav::ObservationHistoryConfig loadObservationHistoryConfig(const ros::NodeHa
   get(nh, "resolution_m", c.resolution_m);
   get(nh, "block_size_m", c.block_size_m);
   get(nh, "max_range_m", c.max_range_m);
+  get(nh, "clear_margin_voxels", c.clear_margin_voxels);
   return c;
 }
 
