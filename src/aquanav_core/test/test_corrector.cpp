@@ -82,6 +82,33 @@ TEST(Corrector, VirtualObstaclesBlockBitRrtAndSpareStartAndGoal) {
   EXPECT_FALSE(corrector.isValid(pose({-4, -2, -20})));
 }
 
+// The correction's BiT-RRT checks motions every correction_check_step_ratio x its clearance:
+// between checks the body must still keep (1 - ratio / 2) of that clearance from the real
+// obstacles (dense PathValidator re-check) and stay out of the virtual obstacle.
+TEST(Corrector, CoarseCorrectionChecksKeepTheirShareOfTheClearance) {
+  Fixture f = makeFixture(windowScene());
+  for (const double ratio : {0.5, 1.0}) {
+    f.config.correction_check_step_ratio = ratio;
+    Corrector corrector(f.context, f.config);
+    const Eigen::Vector3d wall_point(2.0, -2.0, -5.0);  // on the straight line, in the wall
+    ASSERT_TRUE(corrector.addVirtualObstacle(wall_point, f.request));
+    const CorrectionStep step = corrector.replan(f.request, 1.0, 7);
+    ASSERT_TRUE(step.ok) << step.reason;
+    const double clearance_m = f.config.correction_clearance_ratio * f.config.d_min;
+    const ValidationResult v = f.context.validator->validate(step.path_map, 0.0, 0.0);
+    EXPECT_GE(v.min_clearance_m, (1.0 - 0.5 * ratio) * clearance_m - 0.01) << "ratio " << ratio;
+    const VirtualObstacle& sphere = corrector.virtualObstacles().front();
+    for (size_t i = 0; i + 1 < step.path_map.size(); ++i) {
+      for (int k = 0; k <= 100; ++k) {
+        const Eigen::Isometry3d T = interpolatePose(step.path_map[i], step.path_map[i + 1], k / 100.0);
+        // Between checks the body may move up to half a check step into the sphere.
+        EXPECT_GE(bodyPointDistance(T, f.scene->vehicle_size_m, sphere.center_map),
+                  sphere.radius_m - 0.5 * ratio * clearance_m - 1e-6);
+      }
+    }
+  }
+}
+
 TEST(OptimizerPlanners, WindowTrajoptFailsAquanavSucceeds) {
   Fixture f = makeFixture(windowScene());
   const auto trajopt = makePlanner("trajopt", f.context, f.config);
