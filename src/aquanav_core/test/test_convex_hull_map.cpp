@@ -3,7 +3,7 @@
  * @brief ConvexHullMap: polytopes of scanned obstacles contain the true surface and give the
  * true body distance within ~one voxel; concave shapes are split; only touched blocks are
  * rebuilt; snapshots are immutable and consistent under a concurrent writer;
- * polytopesFromPoints; config errors.
+ * polytopesFromPoints; memory bounded while hovering ten simulated minutes; config errors.
  */
 #include "aquanav_core/mapping/convex_hull_map.h"
 

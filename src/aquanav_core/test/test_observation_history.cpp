@@ -1,6 +1,7 @@
 /**
  * @file test_observation_history.cpp
- * @brief ObservationHistory: free-space clearing of a moved obstacle, non-finite points dropped
+ * @brief ObservationHistory: free-space clearing of a moved obstacle (all three modes), projective
+ * clearing keeps voxels behind / at the return and matches ray casting, non-finite points dropped
  * and counted, range limit, per-block change detection, voxels per block, bounded memory.
  */
 #include "aquanav_core/mapping/observation_history.h"
@@ -259,6 +260,7 @@ TEST(ObservationHistory, OccupiedVoxelsInBlockPartitionTheMap) {
     total += voxels.size();
   }
   EXPECT_EQ(total, map.numOccupiedVoxels());
+  EXPECT_EQ(map.numIndexedVoxels(), map.numOccupiedVoxels());
   EXPECT_GT(total, 400u);  // 2 x 2 m wall at 0.1 m: ~21 x 21 voxels (+ the blob)
 }
 

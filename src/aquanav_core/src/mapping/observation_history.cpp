@@ -460,11 +460,7 @@ std::size_t ObservationHistory::numOccupiedVoxels() const {
 }
 
 std::size_t ObservationHistory::memoryBytes() const { return impl_->tree.memoryUsage(); }
-std::size_t ObservationHistory::numIndexedVoxels() const {
-  std::size_t in_blocks = 0;
-  for (const auto& kv : impl_->occupied_by_block) in_blocks += kv.second.size();
-  return std::max(in_blocks, impl_->occupied_keys.size());
-}
+std::size_t ObservationHistory::numIndexedVoxels() const { return impl_->occupied_keys.size(); }
 std::uint64_t ObservationHistory::numInsertions() const { return impl_->insertions; }
 const ObservationHistoryConfig& ObservationHistory::config() const { return impl_->config; }
 

@@ -148,10 +148,10 @@ class ObservationHistory {
   std::size_t numNodes() const;
   /// Occupied leaves at resolution (pruned nodes counted by the voxels they cover) [-].
   std::size_t numOccupiedVoxels() const;
-  /// Octree memory as octomap reports it [byte].
+  /// Octree memory as octomap reports it (octomap counts the leaves: a traversal) [byte].
   std::size_t memoryBytes() const;
-  /// Keys in the occupied-voxel index of ClearOccupied (global and per block; bounded by the
-  /// occupied voxels, not by the clouds inserted) [-].
+  /// Keys in the occupied-voxel index (kept in step with the tree: equals numOccupiedVoxels(),
+  /// in O(1) instead of a traversal of the octree) [-].
   std::size_t numIndexedVoxels() const;
   /// Clouds inserted so far [-].
   std::uint64_t numInsertions() const;
