@@ -290,6 +290,13 @@ class MapNodelet : public GuardedNodelet {
     const std::shared_ptr<const aquanav::MapSnapshot> snapshot = hulls_->snapshot();
     const double update_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    // Map size for the diagnostics, outside the lock: the occupied count is O(1); octomap's
+    // memoryUsage() traverses the tree, so it is refreshed at most once per second.
+    const std::size_t occupied_voxels = history_->numIndexedVoxels();
+    if (last_memory_.isZero() || (ros::WallTime::now() - last_memory_).toSec() >= 1.0) {
+      last_memory_ = ros::WallTime::now();
+      octree_bytes_now_ = history_->memoryBytes();
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       ++clouds_integrated_;
@@ -298,8 +305,8 @@ class MapNodelet : public GuardedNodelet {
       last_hull_ms_ = update.time_ms;
       last_points_ = points_sensor.size();
       polytopes_ = snapshot->polytopes.size();
-      octree_bytes_ = history_->memoryBytes();
-      occupied_voxels_ = history_->numOccupiedVoxels();
+      occupied_voxels_ = occupied_voxels;
+      octree_bytes_ = octree_bytes_now_;
     }
     std_msgs::Float64 ms;
     ms.data = update_ms;
@@ -434,6 +441,8 @@ class MapNodelet : public GuardedNodelet {
   bool published_once_ = false;
   std::uint64_t markers_version_ = ~std::uint64_t(0);
   ros::WallTime last_markers_;
+  ros::WallTime last_memory_;          ///< last refresh of octree_bytes_now_
+  std::size_t octree_bytes_now_ = 0;   ///< history_->memoryBytes() at last_memory_ [byte]
 
   /// Guards the cloud slot and the counters below (callbacks, worker, diagnostics).
   std::mutex mutex_;
