@@ -17,55 +17,17 @@
 #include "aquanav_core/collision/collision_world.h"
 #include "aquanav_core/collision/path_validator.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
-const Eigen::Vector3d kBody(0.65, 0.45, 0.13);
-const Eigen::Vector3d kHalf = 0.5 * kBody;
-
-Eigen::Isometry3d pose(const Eigen::Vector3d& p,
-                       const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = p;
-  return T;
-}
-
-Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& p,
-             const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
-  Obstacle o;
-  o.type = Obstacle::Type::Box;
-  o.name = name;
-  o.box_size_m = size;
-  o.T_map_obstacle = pose(p, R);
-  return o;
-}
-
-Obstacle sphere(const std::string& name, double r, const Eigen::Vector3d& p) {
-  Obstacle o;
-  o.type = Obstacle::Type::Sphere;
-  o.name = name;
-  o.radius_m = r;
-  o.T_map_obstacle = pose(p);
-  return o;
-}
-
-Obstacle cylinder(const std::string& name, double r, double length, const Eigen::Vector3d& p,
-                  const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
-  Obstacle o;
-  o.type = Obstacle::Type::Cylinder;
-  o.name = name;
-  o.radius_m = r;
-  o.length_m = length;
-  o.T_map_obstacle = pose(p, R);
-  return o;
-}
+// Builders and the body box of test_builders.h.
+using namespace test;
 
 /// Closed triangle mesh of an axis-aligned cube of edge `edge` centred at the obstacle origin.
 Obstacle meshCube(const std::string& name, double edge, const Eigen::Vector3d& p) {
-  Obstacle o;
-  o.type = Obstacle::Type::Mesh;
-  o.name = name;
+  Obstacle o = obstacleAt(Obstacle::Type::Mesh, name, at(p));
   const double h = 0.5 * edge;
   for (int i = 0; i < 8; ++i) {
     o.mesh_vertices_obstacle.emplace_back((i & 1) ? h : -h, (i & 2) ? h : -h, (i & 4) ? h : -h);
@@ -76,7 +38,6 @@ Obstacle meshCube(const std::string& name, double edge, const Eigen::Vector3d& p
     o.mesh_triangles.emplace_back(q[0], q[1], q[2]);
     o.mesh_triangles.emplace_back(q[0], q[2], q[3]);
   }
-  o.T_map_obstacle = pose(p);
   return o;
 }
 
@@ -87,19 +48,9 @@ Eigen::Matrix3d randomRotation(std::mt19937& rng, double max_angle = M_PI) {
   return Eigen::AngleAxisd(u(rng), axis).toRotationMatrix();
 }
 
-Eigen::Matrix3d yawRotation(double rad) {
-  return Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
-
 Eigen::Vector3d randomUnit(std::mt19937& rng) {
   std::normal_distribution<double> g;
   return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-}
-
-/// Signed distance of point p (box frame) to a centred box with half extents h [m].
-double pointBoxSd(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
-  const Eigen::Vector3d q = p.cwiseAbs() - h;
-  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
 }
 
 /// Points on the vertices and edges of a centred box, spacing <= step [m].
@@ -173,26 +124,26 @@ double goldenMin(F f, double lo, double hi) {
 // ================================================================== (a) analytic body distances
 
 TEST(CollisionWorld, EmptyWorldIsInfinitelyFar) {
-  CollisionWorld world(kBody);
-  const DistanceResult r = world.bodyDistance(pose({0, 0, -1}));
+  CollisionWorld world(kBodySize_m);
+  const DistanceResult r = world.bodyDistance(at({0, 0, -1}));
   EXPECT_EQ(r.obstacle_index, -1);
   EXPECT_TRUE(std::isinf(r.distance_m));
-  EXPECT_TRUE(world.bodyClear(pose({0, 0, -1}), 10.0));
-  EXPECT_TRUE(world.bodyDistances(pose({0, 0, -1}), 10.0).empty());
-  EXPECT_TRUE(std::isinf(world.sweptDistance(pose({0, 0, -1}), pose({1, 0, -1})).distance_m));
+  EXPECT_TRUE(world.bodyClear(at({0, 0, -1}), 10.0));
+  EXPECT_TRUE(world.bodyDistances(at({0, 0, -1}), 10.0).empty());
+  EXPECT_TRUE(std::isinf(world.sweptDistance(at({0, 0, -1}), at({1, 0, -1})).distance_m));
 }
 
 TEST(CollisionWorld, NonFinitePosesAreReportedAsCollisionWithoutReachingFcl) {
-  CollisionWorld world(kBody);
+  CollisionWorld world(kBodySize_m);
   world.addSphere(Eigen::Vector3d(1, 0, 0), 0.2, "s");
-  Eigen::Isometry3d bad = pose({0, 0, 0});
+  Eigen::Isometry3d bad = at({0, 0, 0});
   bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(world.bodyDistance(bad).distance_m, -std::numeric_limits<double>::infinity());
   EXPECT_FALSE(world.bodyClear(bad, 0.0));
-  EXPECT_FALSE(world.bodyClear(pose({0, 0, 0}), std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_FALSE(world.bodyClear(at({0, 0, 0}), std::numeric_limits<double>::quiet_NaN()));
   ASSERT_EQ(world.bodyDistances(bad, 1.0).size(), 1u);
-  EXPECT_LT(world.sweptDistance(pose({0, 0, 0}), bad).distance_m, 0.0);
-  EXPECT_LT(world.sweptDistances(bad, pose({0, 0, 0}), 1.0).front().distance_m, 0.0);
+  EXPECT_LT(world.sweptDistance(at({0, 0, 0}), bad).distance_m, 0.0);
+  EXPECT_LT(world.sweptDistances(bad, at({0, 0, 0}), 1.0).front().distance_m, 0.0);
   EXPECT_THROW(world.addSphere(Eigen::Vector3d(0, 0, 0), -1.0, "neg"), std::invalid_argument);
   EXPECT_THROW(world.setMaxHullRotation(0.0), std::invalid_argument);
   Obstacle empty_mesh;
@@ -213,9 +164,10 @@ TEST(CollisionWorld, AxisAlignedBoxMatchesAnalyticGapsAndOverlap) {
   for (int i = 0; i < 300; ++i) {
     const Eigen::Vector3d size(usize(rng), usize(rng), usize(rng));
     const Eigen::Vector3d c(u(rng), u(rng), u(rng));
-    CollisionWorld world(kBody);
+    CollisionWorld world(kBodySize_m);
     world.addObstacle(box("b", size, c));
-    const Eigen::Vector3d gap = c.cwiseAbs() - 0.5 * size - kHalf;  // per-axis gap (<0: overlap)
+    // Per-axis gap (< 0: overlap).
+    const Eigen::Vector3d gap = c.cwiseAbs() - 0.5 * size - kBodyHalf_m;
     double expected;
     if ((gap.array() > 0.0).any()) {
       expected = gap.cwiseMax(0.0).norm();
@@ -225,12 +177,12 @@ TEST(CollisionWorld, AxisAlignedBoxMatchesAnalyticGapsAndOverlap) {
       ++penetrating;
       if (expected < -0.3) continue;  // EPA on deep overlaps is not what we rely on
     }
-    const DistanceResult r = world.bodyDistance(pose(Eigen::Vector3d::Zero()));
+    const DistanceResult r = world.bodyDistance(at(Eigen::Vector3d::Zero()));
     ASSERT_EQ(r.obstacle_index, 0);
     EXPECT_NEAR(r.distance_m, expected, 1e-4) << "centre " << c.transpose() << " size "
                                               << size.transpose();
     // Witnesses: on the body and on the obstacle surfaces, |p_body - p_obs| = |d|.
-    EXPECT_NEAR(pointBoxSd(r.point_body_map, kHalf), 0.0, 1e-4);
+    EXPECT_NEAR(pointBoxSd(r.point_body_map, kBodyHalf_m), 0.0, 1e-4);
     EXPECT_NEAR(pointBoxSd(r.point_obstacle_map - c, 0.5 * size), 0.0, 1e-4);
     EXPECT_NEAR((r.point_body_map - r.point_obstacle_map).norm(), std::abs(r.distance_m), 1e-4);
     EXPECT_NEAR(r.normal_map.norm(), 1.0, 1e-9);
@@ -246,11 +198,11 @@ TEST(CollisionWorld, RotatedBodyToSphereMatchesPointBoxDistance) {
   for (int i = 0; i < 300; ++i) {
     const Eigen::Vector3d c(u(rng), u(rng), u(rng));
     const double radius = ur(rng);
-    const Eigen::Isometry3d T = pose(Eigen::Vector3d(0.1, -0.2, -3.0), randomRotation(rng));
+    const Eigen::Isometry3d T = at(Eigen::Vector3d(0.1, -0.2, -3.0), randomRotation(rng));
     const Eigen::Vector3d c_map = T.translation() + c;
-    const double centre_distance = pointBoxSd(T.inverse() * c_map, kHalf);
+    const double centre_distance = pointBoxSd(T.inverse() * c_map, kBodyHalf_m);
     if (centre_distance <= 0.0) continue;  // centre inside the body: not a shallow case
-    CollisionWorld world(kBody);
+    CollisionWorld world(kBodySize_m);
     world.addSphere(c_map, radius, "s");
     const DistanceResult r = world.bodyDistance(T);
     EXPECT_NEAR(r.distance_m, centre_distance - radius, 2e-4);
@@ -273,12 +225,12 @@ TEST(CollisionWorld, VerticalCylinderMatchesPlanarRectangleDistance) {
     const double radius = ur(rng);
     // Long vertical cylinder: the body (level) is far from its caps, so the distance is the
     // planar distance from the axis to the body's rectangle minus the radius.
-    const Eigen::Vector2d q = c.cwiseAbs() - kHalf.head<2>();
+    const Eigen::Vector2d q = c.cwiseAbs() - kBodyHalf_m.head<2>();
     const double axis_distance = q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
     if (axis_distance <= 0.0) continue;
-    CollisionWorld world(kBody);
+    CollisionWorld world(kBodySize_m);
     world.addObstacle(cylinder("c", radius, 4.0, Eigen::Vector3d(c.x(), c.y(), -2.0)));
-    const DistanceResult r = world.bodyDistance(pose({0, 0, -2.0}));
+    const DistanceResult r = world.bodyDistance(at({0, 0, -2.0}));
     EXPECT_NEAR(r.distance_m, axis_distance - radius, 5e-4) << c.transpose() << " r " << radius;
     ++n;
   }
@@ -288,14 +240,14 @@ TEST(CollisionWorld, VerticalCylinderMatchesPlanarRectangleDistance) {
 TEST(CollisionWorld, FloorIsExactLowestCornerHeight) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> uz(-4.2, -3.0);
-  CollisionWorld world(kBody);
+  CollisionWorld world(kBodySize_m);
   world.setFloor(-4.0);
   ASSERT_EQ(world.numObstacles(), 1);
   EXPECT_EQ(world.obstacleName(0), "floor");
   for (int i = 0; i < 100; ++i) {
     const Eigen::Matrix3d R = randomRotation(rng);
-    const Eigen::Isometry3d T = pose(Eigen::Vector3d(1.0, 2.0, uz(rng)), R);
-    const double lowest = T.translation().z() - (R.row(2).cwiseAbs().dot(kHalf));
+    const Eigen::Isometry3d T = at(Eigen::Vector3d(1.0, 2.0, uz(rng)), R);
+    const double lowest = T.translation().z() - (R.row(2).cwiseAbs().dot(kBodyHalf_m));
     const DistanceResult r = world.bodyDistance(T);
     EXPECT_NEAR(r.distance_m, lowest + 4.0, 1e-12);
     EXPECT_NEAR(r.normal_map.z(), 1.0, 1e-12);
@@ -307,7 +259,7 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   const double edge = 0.8;
-  CollisionWorld box_world(kBody), mesh_world(kBody), poly_world(kBody);
+  CollisionWorld box_world(kBodySize_m), mesh_world(kBodySize_m), poly_world(kBodySize_m);
   box_world.addObstacle(box("b", Eigen::Vector3d::Constant(edge), Eigen::Vector3d::Zero()));
   mesh_world.addObstacle(meshCube("m", edge, Eigen::Vector3d::Zero()));
   ConvexPolytope poly;
@@ -321,7 +273,7 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
   EXPECT_EQ(poly_world.obstacleName(0), "hull");
   int separated = 0, touching = 0;
   for (int i = 0; i < 200; ++i) {
-    const Eigen::Isometry3d T = pose(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng));
+    const Eigen::Isometry3d T = at(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng));
     const double d_box = box_world.bodyDistance(T).distance_m;
     const double d_mesh = mesh_world.bodyDistance(T).distance_m;
     const double d_poly = poly_world.bodyDistance(T).distance_m;
@@ -333,7 +285,7 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
       EXPECT_GT(poly_world.bodyDistance(T).normal_map.dot(n_box), 0.99);
       // Swept hulls (fcl::Convex) against the mesh: same values and normals as against the box.
       const Eigen::Isometry3d T1 =
-          pose(T.translation() + Eigen::Vector3d(0.2, -0.1, 0.1), T.linear() * yawRotation(0.1));
+          at(T.translation() + Eigen::Vector3d(0.2, -0.1, 0.1), T.linear() * yawRotation(0.1));
       const DistanceResult s_box = box_world.sweptDistance(T, T1);
       const DistanceResult s_mesh = mesh_world.sweptDistance(T, T1);
       if (s_box.distance_m > 1e-3) {
@@ -350,8 +302,9 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
       bool body_inside_mesh = true;
       for (int c = 0; c < 8; ++c) {
         const Eigen::Vector3d corner =
-            T * Eigen::Vector3d((c & 1) ? kHalf.x() : -kHalf.x(), (c & 2) ? kHalf.y() : -kHalf.y(),
-                                (c & 4) ? kHalf.z() : -kHalf.z());
+            T * Eigen::Vector3d((c & 1) ? kBodyHalf_m.x() : -kBodyHalf_m.x(),
+                                (c & 2) ? kBodyHalf_m.y() : -kBodyHalf_m.y(),
+                                (c & 4) ? kBodyHalf_m.z() : -kBodyHalf_m.z());
         body_inside_mesh = body_inside_mesh && (corner.cwiseAbs().array() < 0.4).all();
       }
       if (!body_inside_mesh) {
@@ -365,16 +318,16 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
 }
 
 TEST(CollisionWorld, MeshPenetrationIsNegativeWithOutwardNormal) {
-  CollisionWorld world(kBody);
+  CollisionWorld world(kBodySize_m);
   world.addObstacle(meshCube("crate", 1.0, Eigen::Vector3d::Zero()));
   // Body front face 3 cm inside the crate's -x face (x = -0.5).
-  const DistanceResult r = world.bodyDistance(pose({-0.5 - kHalf.x() + 0.03, 0.1, 0.05}));
+  const DistanceResult r = world.bodyDistance(at({-0.5 - kBodyHalf_m.x() + 0.03, 0.1, 0.05}));
   EXPECT_LE(r.distance_m, -0.01);
   EXPECT_GE(r.distance_m, -0.05);
   EXPECT_GT(r.normal_map.dot(-Eigen::Vector3d::UnitX()), 0.9) << r.normal_map.transpose();
-  EXPECT_FALSE(world.bodyClear(pose({-0.5 - kHalf.x() + 0.03, 0.1, 0.05}), 0.0));
+  EXPECT_FALSE(world.bodyClear(at({-0.5 - kBodyHalf_m.x() + 0.03, 0.1, 0.05}), 0.0));
   // Separated by 5 cm: exact positive distance, normal -x.
-  const DistanceResult s = world.bodyDistance(pose({-0.5 - kHalf.x() - 0.05, 0.1, 0.05}));
+  const DistanceResult s = world.bodyDistance(at({-0.5 - kBodyHalf_m.x() - 0.05, 0.1, 0.05}));
   EXPECT_NEAR(s.distance_m, 0.05, 1e-6);
   EXPECT_GT(s.normal_map.dot(-Eigen::Vector3d::UnitX()), 0.999);
 }
@@ -391,7 +344,7 @@ TEST(CollisionWorld, ConstQueriesAreThreadSafe) {
   std::uniform_real_distribution<double> u(-1.5, 1.5);
   std::vector<Eigen::Isometry3d> poses;
   for (int i = 0; i < 60; ++i) {
-    poses.push_back(pose(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng, 0.5)));
+    poses.push_back(at(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng, 0.5)));
   }
   auto run = [&](std::vector<double>* out) {
     for (size_t i = 0; i + 1 < poses.size(); ++i) {
@@ -415,7 +368,7 @@ TEST(CollisionWorld, ConstQueriesAreThreadSafe) {
 TEST(CollisionWorld, NormalIsDistanceGradientWrtBodyTranslation) {
   std::mt19937 rng(6);
   std::uniform_real_distribution<double> u(-1.2, 1.2);
-  CollisionWorld world(kBody);
+  CollisionWorld world(kBodySize_m);
   world.addObstacle(box("b", Eigen::Vector3d(0.6, 0.5, 0.7), Eigen::Vector3d::Zero(),
                         randomRotation(rng)));
   world.addObstacle(cylinder("c", 0.2, 1.0, Eigen::Vector3d(2.0, 0, 0), randomRotation(rng)));
@@ -424,7 +377,7 @@ TEST(CollisionWorld, NormalIsDistanceGradientWrtBodyTranslation) {
   int checked = 0, penetrating = 0;
   for (int i = 0; i < 300; ++i) {
     const Eigen::Isometry3d T =
-        pose(Eigen::Vector3d(3.0 * u(rng), u(rng), u(rng)), randomRotation(rng));
+        at(Eigen::Vector3d(3.0 * u(rng), u(rng), u(rng)), randomRotation(rng));
     const DistanceResult r = world.bodyDistance(T);
     if (r.distance_m < -0.1 || r.distance_m > 0.8) continue;
     Eigen::Vector3d grad;
@@ -440,7 +393,7 @@ TEST(CollisionWorld, NormalIsDistanceGradientWrtBodyTranslation) {
         << r.normal_map.transpose();
     // Witness on the body in the body frame.
     EXPECT_LT((T * r.point_body_local - r.point_body_map).norm(), 1e-9);
-    EXPECT_LT(pointBoxSd(r.point_body_local, kHalf), 1e-4);
+    EXPECT_LT(pointBoxSd(r.point_body_local, kBodyHalf_m), 1e-4);
     ++checked;
     if (r.distance_m < 0.0) ++penetrating;
   }
@@ -463,15 +416,15 @@ TEST(CollisionWorld, BodyClearAgreesWithBodyDistanceAndBodyDistancesCulls) {
   ASSERT_EQ(world.numObstacles(), 5);
   std::vector<std::unique_ptr<CollisionWorld>> singles;
   for (const Obstacle& o : scene.obstacles) {
-    singles.push_back(std::make_unique<CollisionWorld>(kBody));
+    singles.push_back(std::make_unique<CollisionWorld>(kBodySize_m));
     singles.back()->addObstacle(o);
   }
-  singles.push_back(std::make_unique<CollisionWorld>(kBody));
+  singles.push_back(std::make_unique<CollisionWorld>(kBodySize_m));
   singles.back()->setFloor(-1.5);
   int clear = 0, blocked = 0;
   for (int i = 0; i < 500; ++i) {
     const Eigen::Isometry3d T =
-        pose(Eigen::Vector3d(u(rng), u(rng), 0.5 * u(rng)), randomRotation(rng));
+        at(Eigen::Vector3d(u(rng), u(rng), 0.5 * u(rng)), randomRotation(rng));
     const double c = uc(rng);
     const double d = world.bodyDistance(T).distance_m;
     // The broadphase nearest query finds the true minimum over all obstacles.
@@ -530,7 +483,7 @@ struct BruteForce {
     const Eigen::Isometry3d T_body_map = T.inverse();
     switch (kind) {
       case ObsKind::Sphere: {
-        const double dc = pointBoxSd(T_body_map * T_map_obs.translation(), kHalf);
+        const double dc = pointBoxSd(T_body_map * T_map_obs.translation(), kBodyHalf_m);
         if (dc <= 0.0) deep = true;
         return dc - radius;
       }
@@ -538,18 +491,18 @@ struct BruteForce {
         const Eigen::Vector3d a = T_map_obs.translation();
         const Eigen::Vector3d e = T_map_obs.linear().col(2);
         const double da = goldenMin(
-            [&](double s) { return pointBoxSd(T_body_map * (a + s * e), kHalf); }, -1.5, 1.5);
+            [&](double s) { return pointBoxSd(T_body_map * (a + s * e), kBodyHalf_m); }, -1.5, 1.5);
         if (da <= 1e-6) deep = true;
         return da - radius;
       }
       case ObsKind::Box: {
-        const double depth = satPenetrationDepth(T, kHalf, T_map_obs, obs_half);
+        const double depth = satPenetrationDepth(T, kBodyHalf_m, T_map_obs, obs_half);
         if (depth > 0.0) return -depth;
         const Eigen::Isometry3d T_obs_body = T_map_obs.inverse() * T;
         const Eigen::Isometry3d T_body_obs = T_obs_body.inverse();
         double d = std::numeric_limits<double>::infinity();
         for (const auto& p : body_samples) d = std::min(d, pointBoxSd(T_obs_body * p, obs_half));
-        for (const auto& p : obs_samples) d = std::min(d, pointBoxSd(T_body_obs * p, kHalf));
+        for (const auto& p : obs_samples) d = std::min(d, pointBoxSd(T_body_obs * p, kBodyHalf_m));
         return d;
       }
     }
@@ -580,7 +533,7 @@ TEST(CollisionWorld, SweptHullMatchesBruteForceSweptDistance) {
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> uoff(-0.06, 0.35), utrans(0.0, 1.0),
       urot(0.0, M_PI / 2), usize(0.3, 1.0), ur(0.1, 0.5), unit(0.0, 1.0);
-  const std::vector<Eigen::Vector3d> body_samples = boxEdgeSamples(kHalf, 0.004);
+  const std::vector<Eigen::Vector3d> body_samples = boxEdgeSamples(kBodyHalf_m, 0.004);
   int accepted[3] = {0, 0, 0}, penetrating = 0, rotated_large = 0;
   double max_err = 0.0;
   for (int trial = 0; trial < 3000 && std::min({accepted[0], accepted[1], accepted[2]}) < 70;
@@ -589,16 +542,16 @@ TEST(CollisionWorld, SweptHullMatchesBruteForceSweptDistance) {
     if (accepted[trial % 3] >= 70) continue;
     BruteForce bf;
     bf.kind = kind;
-    CollisionWorld world(kBody);
+    CollisionWorld world(kBodySize_m);
     double obstacle_extent = 0.0;
     if (kind == ObsKind::Sphere) {
       bf.radius = ur(rng);
-      bf.T_map_obs = pose(Eigen::Vector3d::Zero());
+      bf.T_map_obs = at(Eigen::Vector3d::Zero());
       world.addSphere(Eigen::Vector3d::Zero(), bf.radius, "s");
       obstacle_extent = bf.radius;
     } else if (kind == ObsKind::Box) {
       bf.obs_half = 0.5 * Eigen::Vector3d(usize(rng), usize(rng), usize(rng));
-      bf.T_map_obs = pose(Eigen::Vector3d::Zero(), randomRotation(rng));
+      bf.T_map_obs = at(Eigen::Vector3d::Zero(), randomRotation(rng));
       world.addObstacle(
           box("b", 2.0 * bf.obs_half, Eigen::Vector3d::Zero(), bf.T_map_obs.linear()));
       bf.obs_samples = boxEdgeSamples(bf.obs_half, 0.004);
@@ -606,7 +559,7 @@ TEST(CollisionWorld, SweptHullMatchesBruteForceSweptDistance) {
       obstacle_extent = bf.obs_half.minCoeff();
     } else {
       bf.radius = ur(rng);
-      bf.T_map_obs = pose(Eigen::Vector3d::Zero());
+      bf.T_map_obs = at(Eigen::Vector3d::Zero());
       world.addObstacle(cylinder("c", bf.radius, 6.0, Eigen::Vector3d::Zero()));
       obstacle_extent = bf.radius;
     }
@@ -614,13 +567,13 @@ TEST(CollisionWorld, SweptHullMatchesBruteForceSweptDistance) {
     Eigen::Vector3d dir = randomUnit(rng);
     if (kind == ObsKind::Cylinder) dir.z() *= 0.2;  // stay away from the caps (|z| < 3)
     dir.normalize();
-    const double offset = obstacle_extent + kHalf.x() * unit(rng) + uoff(rng);
-    const Eigen::Isometry3d T0 = pose(offset * dir, randomRotation(rng));
+    const double offset = obstacle_extent + kBodyHalf_m.x() * unit(rng) + uoff(rng);
+    const Eigen::Isometry3d T0 = at(offset * dir, randomRotation(rng));
     Eigen::Vector3d move = utrans(rng) * randomUnit(rng);
     if (kind == ObsKind::Cylinder) move.z() *= 0.2;
     const double angle = urot(rng);
     const Eigen::Isometry3d T1 =
-        pose(T0.translation() + move, Eigen::AngleAxisd(angle, randomUnit(rng)) * T0.linear());
+        at(T0.translation() + move, Eigen::AngleAxisd(angle, randomUnit(rng)) * T0.linear());
 
     const double brute = bf.swept(T0, T1);
     if (bf.deep || brute < -0.04 || brute > 0.6) continue;
@@ -648,25 +601,25 @@ TEST(CollisionWorld, SweptHullMatchesBruteForceSweptDistance) {
 }
 
 TEST(CollisionWorld, SweptWithoutMotionEqualsBodyDistanceAndSubdivisionHelps) {
-  CollisionWorld world(kBody);
+  CollisionWorld world(kBodySize_m);
   world.addObstacle(box("b", {0.4, 0.4, 0.4}, {1.0, 0.0, 0.0}));
-  const Eigen::Isometry3d T = pose({0, 0, 0}, yawRotation(0.3));
+  const Eigen::Isometry3d T = at({0, 0, 0}, yawRotation(0.3));
   EXPECT_NEAR(world.sweptDistance(T, T).distance_m, world.bodyDistance(T).distance_m, 1e-9);
   // Pure translation: the hull is the exact swept volume. Moving 0.5 m toward the box along x:
   // the body front (x = 0.325) reaches 0.825; the box face is at 0.8 -> -0.025.
-  const DistanceResult r = world.sweptDistance(pose({0, 0, 0}), pose({0.5, 0, 0}));
+  const DistanceResult r = world.sweptDistance(at({0, 0, 0}), at({0.5, 0, 0}));
   EXPECT_NEAR(r.distance_m, -0.025, 1e-4);
   EXPECT_NEAR(r.t, 1.0, 1e-9);
   // A 180 deg yaw in place: one hull of the two end poses would be the end box itself (same
   // corners), missing the corners sweeping through x up to the half-diagonal (0.395 m).
-  CollisionWorld near(kBody);
+  CollisionWorld near(kBodySize_m);
   near.addObstacle(box("b", {0.4, 0.4, 0.4}, {0.55, 0.0, 0.0}));  // face at x = 0.35
-  const Eigen::Isometry3d Tb = pose({0, 0, 0}, yawRotation(M_PI - 1e-3));
-  const double half_diag = kHalf.head<2>().norm();
-  EXPECT_NEAR(near.sweptDistance(pose({0, 0, 0}), Tb).distance_m, 0.35 - half_diag, 0.01);
+  const Eigen::Isometry3d Tb = at({0, 0, 0}, yawRotation(M_PI - 1e-3));
+  const double half_diag = kBodyHalf_m.head<2>().norm();
+  EXPECT_NEAR(near.sweptDistance(at({0, 0, 0}), Tb).distance_m, 0.35 - half_diag, 0.01);
   near.setMaxHullRotation(10.0);  // no subdivision: misses the sweep
   near.setMaxHullError(10.0);
-  EXPECT_GT(near.sweptDistance(pose({0, 0, 0}), Tb).distance_m, 0.0);
+  EXPECT_GT(near.sweptDistance(at({0, 0, 0}), Tb).distance_m, 0.0);
 }
 
 TEST(CollisionWorld, SweptDistancesReportsEachObstacleOnce) {
@@ -675,9 +628,9 @@ TEST(CollisionWorld, SweptDistancesReportsEachObstacleOnce) {
   scene.obstacles = {sphere("a", 0.3, {1.0, 0.8, -2.0}), sphere("b", 0.3, {2.0, -0.8, -2.0}),
                      sphere("far", 0.3, {10.0, 0.0, -2.0})};
   CollisionWorld world(scene);
-  const Eigen::Isometry3d T0 = pose({0, 0, -2.0});
+  const Eigen::Isometry3d T0 = at({0, 0, -2.0});
   const Eigen::Isometry3d T1 =
-      pose({3, 0, -2.0}, Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+      at({3, 0, -2.0}, Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitZ()).toRotationMatrix());
   const std::vector<DistanceResult> all = world.sweptDistances(T0, T1, 1.5);
   std::vector<std::string> names;
   for (const auto& r : all) names.push_back(world.obstacleName(r.obstacle_index));
@@ -686,7 +639,7 @@ TEST(CollisionWorld, SweptDistancesReportsEachObstacleOnce) {
   for (const auto& r : all) {
     EXPECT_LT(r.distance_m, 1.5);
     if (world.obstacleName(r.obstacle_index) == "floor") {
-      EXPECT_NEAR(r.distance_m, 1.0 - kHalf.z(), 1e-9);  // level motion
+      EXPECT_NEAR(r.distance_m, 1.0 - kBodyHalf_m.z(), 1e-9);  // level motion
     }
   }
   EXPECT_NEAR(world.sweptDistance(T0, T1).distance_m, all.front().distance_m, 1e-12);
@@ -697,16 +650,16 @@ TEST(CollisionWorld, SweptDistancesReportsEachObstacleOnce) {
 TEST(CollisionWorld, SweptNormalAndSupportWeightsMatchFiniteDifferences) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-1.0, 1.0), urot(0.0, 0.3);
-  CollisionWorld world(kBody);
+  CollisionWorld world(kBodySize_m);
   world.addObstacle(box("b", {0.5, 0.6, 0.4}, {0, 0, 0}, randomRotation(rng)));
   world.addSphere(Eigen::Vector3d(0, 2.0, 0), 0.3, "s");
   const double h = 1e-5;
   int checked_rigid = 0, checked_ends = 0;
   for (int i = 0; i < 150 && checked_rigid < 80; ++i) {
     const Eigen::Isometry3d T0 =
-        pose(Eigen::Vector3d(u(rng), 1.0 + 1.5 * u(rng), u(rng)), randomRotation(rng));
+        at(Eigen::Vector3d(u(rng), 1.0 + 1.5 * u(rng), u(rng)), randomRotation(rng));
     const Eigen::Isometry3d T1 =
-        pose(T0.translation() + 0.6 * randomUnit(rng),
+        at(T0.translation() + 0.6 * randomUnit(rng),
              Eigen::AngleAxisd(urot(rng), randomUnit(rng)) * T0.linear());
     const DistanceResult r = world.sweptDistance(T0, T1);
     if (r.distance_m < -0.05 || r.distance_m > 0.6) continue;
@@ -745,14 +698,14 @@ TEST(CollisionWorld, SweptWitnessGivesRotationGradientAtTheSupportingEnd) {
   // rotation dw changes the distance by dw . (point_body_local x R^T normal_map).
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  CollisionWorld world(kBody);
+  CollisionWorld world(kBodySize_m);
   world.addObstacle(box("b", {0.5, 0.6, 0.4}, {0, 0, 0}, randomRotation(rng)));
   const double h = 1e-5;
   int checked = 0;
   for (int i = 0; i < 200 && checked < 40; ++i) {
-    const Eigen::Isometry3d T0 = pose(0.9 * randomUnit(rng), randomRotation(rng));
+    const Eigen::Isometry3d T0 = at(0.9 * randomUnit(rng), randomRotation(rng));
     const Eigen::Isometry3d T1 =
-        pose(T0.translation() + 0.4 * randomUnit(rng),
+        at(T0.translation() + 0.4 * randomUnit(rng),
              Eigen::AngleAxisd(0.04 * u(rng), randomUnit(rng)) * T0.linear());  // one hull
     const DistanceResult r = world.sweptDistance(T0, T1);
     if (r.distance_m < 0.01 || r.distance_m > 0.6 || (r.t > 1e-9 && r.t < 1.0 - 1e-9)) continue;
@@ -780,14 +733,8 @@ TEST(CollisionWorld, SweptWitnessGivesRotationGradientAtTheSupportingEnd) {
 // ================================================================== (f) checkQuery
 
 Scene queryScene() {
-  Scene scene;
-  scene.name = "q";
-  scene.surface_z = 0.0;
+  Scene scene = sceneWithQuery("q", {-5, -5, -4}, {15, 5, 0}, {0, 0, -2}, {10, 0, -2});
   scene.floor_z = -4.0;
-  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -5, -4), Eigen::Vector3d(15, 5, 0));
-  scene.start.position_map = {0, 0, -2};
-  scene.start.orientation_map = Eigen::Quaterniond::Identity();
-  scene.goal.position_map = {10, 0, -2};
   scene.goal.orientation_map = Eigen::Quaterniond::Identity();
   scene.obstacles = {box("wall", {2.0, 0.2, 4.0}, {5, 0, -2}),
                      cylinder("pillar", 0.15, 4.0, {0, 0.6, -2})};

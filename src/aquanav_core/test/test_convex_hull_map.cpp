@@ -21,6 +21,8 @@
 #include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_core/sim/camera_model.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
@@ -35,24 +37,8 @@ Eigen::Isometry3d pose(const Eigen::Vector3d& p, double yaw = 0.0, double pitch 
   return T;
 }
 
-Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Isometry3d& T) {
-  Obstacle o;
-  o.type = Obstacle::Type::Box;
-  o.name = name;
-  o.box_size_m = size;
-  o.T_map_obstacle = T;
-  return o;
-}
-
-Obstacle cylinder(const std::string& name, double r, double len, const Eigen::Isometry3d& T) {
-  Obstacle o;
-  o.type = Obstacle::Type::Cylinder;
-  o.name = name;
-  o.radius_m = r;
-  o.length_m = len;
-  o.T_map_obstacle = T;
-  return o;
-}
+using test::box;
+using test::cylinder;
 
 /// 2 m blocks (the block indices of the tests below are for 2 m).
 ObservationHistoryConfig history2m() {

@@ -13,28 +13,26 @@
 #include "aquanav_core/planning/planner.h"
 #include "aquanav_core/scene/scene.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
-Eigen::Isometry3d pose(const Eigen::Vector3d& p, double roll = 0, double pitch = 0,
-                       double yaw = 0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = rotationFromRpy(roll, pitch, yaw);
-  T.translation() = p;
-  return T;
-}
+using test::at;
+using test::atRpy;
+using test::box;
 
 TEST(BodyPointDistance, BoxGeometry) {
   const Eigen::Vector3d size(0.65, 0.45, 0.13);
-  EXPECT_DOUBLE_EQ(bodyPointDistance(pose({0, 0, 0}), size, {0.1, 0.1, 0}), 0.0);
-  EXPECT_NEAR(bodyPointDistance(pose({0, 0, 0}), size, {1.325, 0, 0}), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(bodyPointDistance(at({0, 0, 0}), size, {0.1, 0.1, 0}), 0.0);
+  EXPECT_NEAR(bodyPointDistance(at({0, 0, 0}), size, {1.325, 0, 0}), 1.0, 1e-12);
   // Rolled 90 deg: the body's y axis points up, so a point 1 m above the centre is 0.775 m away.
-  EXPECT_NEAR(bodyPointDistance(pose({0, 0, 0}, M_PI / 2), size, {0, 0, 1}), 0.775, 1e-9);
+  EXPECT_NEAR(bodyPointDistance(atRpy({0, 0, 0}, M_PI / 2), size, {0, 0, 1}), 0.775, 1e-9);
 }
 
 TEST(WorstWaypoint, HighestInteriorCostElseNearestToFallback) {
   std::vector<Eigen::Isometry3d> wps;
-  for (int k = 0; k < 5; ++k) wps.push_back(pose({1.0 * k, 0, 0}));
+  for (int k = 0; k < 5; ++k) wps.push_back(at({1.0 * k, 0, 0}));
   EXPECT_EQ(worstWaypoint(wps, {9, 0.1, 0.5, 0.2, 9}, {0, 0, 0}), 2);  // ends never chosen
   EXPECT_EQ(worstWaypoint(wps, {0, 0, 0, 0, 0}, {3.2, 0, 0}), 3);
   EXPECT_EQ(worstWaypoint({wps[0], wps[1]}, {1, 1}, {0, 0, 0}), -1);
@@ -54,7 +52,7 @@ Fixture makeFixture(Scene scene) {
   f.context.world = std::make_shared<CollisionWorld>(*f.scene);
   f.context.validator = std::make_shared<PathValidator>(*f.scene);
   for (const auto& [name, value] : f.scene->planner_params) setPlannerParam(f.config, name, value);
-  f.request.start_map = pose(f.scene->start.position_map);
+  f.request.start_map = at(f.scene->start.position_map);
   f.request.start_map.linear() = f.scene->start.orientation_map->toRotationMatrix();
   f.request.goal_position_map = f.scene->goal.position_map;
   f.request.goal_orientation_map = f.scene->goal.orientation_map;
@@ -68,9 +66,9 @@ TEST(Corrector, VirtualObstaclesBlockBitRrtAndSpareStartAndGoal) {
   Fixture f = makeFixture(windowScene());
   Corrector corrector(f.context, f.config);
   const Eigen::Vector3d free_point(-2.0, -2.0, -5.0);
-  EXPECT_TRUE(corrector.isValid(pose(free_point)));
+  EXPECT_TRUE(corrector.isValid(at(free_point)));
   ASSERT_TRUE(corrector.addVirtualObstacle(free_point, f.request));
-  EXPECT_FALSE(corrector.isValid(pose(free_point)));
+  EXPECT_FALSE(corrector.isValid(at(free_point)));
   EXPECT_NEAR(corrector.virtualObstacles().back().radius_m, f.config.d_min, 1e-12);
   // A sphere on top of the start is shrunk until the start body is outside it.
   corrector.addVirtualObstacle(f.request.start_map.translation() + Eigen::Vector3d(0.5, 0, 0),
@@ -78,8 +76,8 @@ TEST(Corrector, VirtualObstaclesBlockBitRrtAndSpareStartAndGoal) {
   EXPECT_LT(corrector.virtualObstacles().back().radius_m, 0.5 - 0.325);
   EXPECT_TRUE(corrector.isValid(f.request.start_map));
   // Above the surface and out of bounds are invalid.
-  EXPECT_FALSE(corrector.isValid(pose({-4, -2, -0.02})));
-  EXPECT_FALSE(corrector.isValid(pose({-4, -2, -20})));
+  EXPECT_FALSE(corrector.isValid(at({-4, -2, -0.02})));
+  EXPECT_FALSE(corrector.isValid(at({-4, -2, -20})));
 }
 
 // The correction's BiT-RRT checks motions every correction_check_step_ratio x its clearance:
@@ -138,9 +136,9 @@ TEST(OptimizerPlanners, WindowTrajoptFailsAquanavSucceeds) {
 TEST(OptimizerPlanners, InitialGuessIsUsed) {
   // The window scene from a guess through the window: trajopt (no corrections) succeeds.
   Fixture f = makeFixture(windowScene());
-  f.request.initial_guess_map = {f.request.start_map, pose({0.0, 2.75, -3.5}),
-                                 pose({4.0, 2.75, -3.5}),
-                                 pose(f.request.goal_position_map)};
+  f.request.initial_guess_map = {f.request.start_map, at({0.0, 2.75, -3.5}),
+                                 at({4.0, 2.75, -3.5}),
+                                 at(f.request.goal_position_map)};
   const PlanResult r = makePlanner("trajopt", f.context, f.config)->plan(f.request);
   EXPECT_TRUE(r.success) << r.reason;
   EXPECT_EQ(r.corrections, 0);
@@ -166,24 +164,10 @@ TEST(OptimizerPlanners, InfeasibleWindowFailsCleanlyWithinTimeLimit) {
   EXPECT_FALSE(r.waypoints_map.empty());
 }
 
-Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& centre) {
-  Obstacle o;
-  o.type = Obstacle::Type::Box;
-  o.name = name;
-  o.box_size_m = size;
-  o.T_map_obstacle = Eigen::Isometry3d::Identity();
-  o.T_map_obstacle.translation() = centre;
-  return o;
-}
-
-/// Level start at (0, 0, -3), goal (10, 0, -3) with free attitude, d_min 0.3 m, no obstacle.
+/// test::openWaterScene (level start at (0, 0, -3), goal (10, 0, -3) [m] with free attitude, no
+/// obstacle) with d_min 0.3 m.
 Scene openScene() {
-  Scene s;
-  s.name = "test";
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-2, -5, -6), Eigen::Vector3d(12, 5, 0));
-  s.start.position_map = Eigen::Vector3d(0, 0, -3);
-  s.start.orientation_map = Eigen::Quaterniond::Identity();
-  s.goal.position_map = Eigen::Vector3d(10, 0, -3);
+  Scene s = test::openWaterScene();
   s.planner_params = {{"d_min", "0.3"}};
   return s;
 }

@@ -13,29 +13,17 @@
 #include "aquanav_core/planning/ompl_planners.h"
 #include "aquanav_core/planning/planner.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
-Obstacle box(const std::string& name, const Eigen::Vector3d& size_m,
-             const Eigen::Vector3d& position_map) {
-  Obstacle o;
-  o.type = Obstacle::Type::Box;
-  o.name = name;
-  o.box_size_m = size_m;
-  o.T_map_obstacle.translation() = position_map;
-  return o;
-}
+using test::box;
 
 /// Two staggered walls across a 14 x 8 x 4 m volume: the path must weave left then right.
 /// Each wall leaves a 3 m gap (body 0.45 m wide + 2 x d_min 0.6 m needs 1.65 m).
 Scene twoWallScene() {
-  Scene s;
-  s.name = "two_walls";
-  s.surface_z = 0.0;
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-2, -4, -4), Eigen::Vector3d(12, 4, 0));
-  s.start.position_map = Eigen::Vector3d(0, 0, -2);
-  s.start.orientation_map = Eigen::Quaterniond::Identity();
-  s.goal.position_map = Eigen::Vector3d(10, 0, -2);
+  Scene s = test::sceneWithQuery("two_walls", {-2, -4, -4}, {12, 4, 0}, {0, 0, -2}, {10, 0, -2});
   s.obstacles.push_back(box("wall_a", {0.4, 5.0, 5.0}, {3.5, -1.5, -2.0}));  // gap y in [1, 4]
   s.obstacles.push_back(box("wall_b", {0.4, 5.0, 5.0}, {6.5, 1.5, -2.0}));   // gap y in [-4, -1]
   return s;

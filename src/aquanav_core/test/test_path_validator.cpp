@@ -14,73 +14,22 @@
 #include "aquanav_core/collision/collision_world.h"
 #include "aquanav_core/collision/path_validator.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
-const Eigen::Vector3d kBody(0.65, 0.45, 0.13);
-const Eigen::Vector3d kHalf = 0.5 * kBody;
+// Builders and the body box of test_builders.h.
+using namespace test;
 
-Eigen::Isometry3d pose(const Eigen::Vector3d& p,
-                       const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = R;
-  T.translation() = p;
-  return T;
-}
-
-Eigen::Matrix3d yaw(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-}
-Eigen::Matrix3d roll(double a) {
-  return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
-}
-
-Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& p) {
-  Obstacle o;
-  o.type = Obstacle::Type::Box;
-  o.name = name;
-  o.box_size_m = size;
-  o.T_map_obstacle = pose(p);
-  return o;
-}
-
-Obstacle sphere(const std::string& name, double r, const Eigen::Vector3d& p) {
-  Obstacle o;
-  o.type = Obstacle::Type::Sphere;
-  o.name = name;
-  o.radius_m = r;
-  o.T_map_obstacle = pose(p);
-  return o;
-}
-
-Obstacle cylinder(const std::string& name, double r, double length, const Eigen::Vector3d& p) {
-  Obstacle o;
-  o.type = Obstacle::Type::Cylinder;
-  o.name = name;
-  o.radius_m = r;
-  o.length_m = length;
-  o.T_map_obstacle = pose(p);
-  return o;
-}
-
-Scene baseScene() {
-  Scene scene;
-  scene.name = "test";
-  scene.surface_z = 0.0;
-  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -5, -6), Eigen::Vector3d(15, 5, 0));
-  return scene;
-}
-
-double pointBoxSd(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
-  const Eigen::Vector3d q = p.cwiseAbs() - h;
-  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
-}
+/// Empty scene "test" in x [-5, 15], y [-5, 5], z [-6, 0] [m], surface at z = 0.
+Scene baseScene() { return test::boundedScene("test", {-5, -5, -6}, {15, 5, 0}); }
 
 TEST(PathValidator, PathThroughObstacleIsInvalidWithNegativeClearance) {
   Scene scene = baseScene();
   scene.obstacles = {box("wall", {0.2, 2.0, 2.0}, {5, 0, -2})};
   PathValidator validator(scene);
-  const ValidationResult r = validator.validate({pose({0, 0, -2}), pose({10, 0, -2})}, 0.5);
+  const ValidationResult r = validator.validate({at({0, 0, -2}), at({10, 0, -2})}, 0.5);
   EXPECT_FALSE(r.valid);
   // Body centred in the wall: the smallest push-out is along x, (0.65 + 0.2) / 2 = 0.425 m.
   EXPECT_NEAR(r.min_clearance_m, -0.425, 0.011);
@@ -100,21 +49,21 @@ TEST(PathValidator, ClearStraightPathMatchesAnalyticClearance) {
   PathValidator validator(scene, config);
   // Level pass: the sphere centre is 1.0 m off the path, the body side 0.225 m -> 0.275 m.
   const ValidationResult r =
-      validator.validate({pose({0, 0, -2}), pose({4, 0, -2}), pose({10, 0, -2})}, 0.25);
+      validator.validate({at({0, 0, -2}), at({4, 0, -2}), at({10, 0, -2})}, 0.25);
   EXPECT_TRUE(r.valid) << r.reason;
   EXPECT_EQ(r.reason, "");
   EXPECT_GE(r.min_clearance_m, 0.275 - 1e-6);  // exact at samples: never below the truth
   EXPECT_LE(r.min_clearance_m, 0.275 + config.max_sample_displacement_m);
   EXPECT_EQ(r.worst_obstacle, "ball");
   EXPECT_EQ(r.worst_segment, 1);
-  EXPECT_NEAR(r.max_body_z, -2.0 + kHalf.z(), 1e-12);
+  EXPECT_NEAR(r.max_body_z, -2.0 + kBodyHalf_m.z(), 1e-12);
   // Same path, d_min above the clearance: invalid with the documented reason.
   const ValidationResult bad =
-      validator.validate({pose({0, 0, -2}), pose({4, 0, -2}), pose({10, 0, -2})}, 0.6);
+      validator.validate({at({0, 0, -2}), at({4, 0, -2}), at({10, 0, -2})}, 0.6);
   EXPECT_FALSE(bad.valid);
   EXPECT_EQ(bad.reason, "clearance 0.28 m < d_min 0.60 m near obstacle 'ball' (segment 1)");
   // Tolerance lets a clearance just below d_min pass.
-  EXPECT_TRUE(validator.validate({pose({0, 0, -2}), pose({10, 0, -2})}, 0.3, 0.03).valid);
+  EXPECT_TRUE(validator.validate({at({0, 0, -2}), at({10, 0, -2})}, 0.3, 0.03).valid);
 }
 
 TEST(PathValidator, RotatingPathMatchesDenseAnalyticReference) {
@@ -129,14 +78,14 @@ TEST(PathValidator, RotatingPathMatchesDenseAnalyticReference) {
       PathValidatorConfig config;
       config.max_sample_displacement_m = step;
       PathValidator validator(scene, config);
-      const std::vector<Eigen::Isometry3d> path = {pose({0, 0, -2}, yaw(uyaw(rng))),
-                                                   pose({6, 0, -2}, yaw(uyaw(rng)))};
+      const std::vector<Eigen::Isometry3d> path = {at({0, 0, -2}, yawRotation(uyaw(rng))),
+                                                   at({6, 0, -2}, yawRotation(uyaw(rng)))};
       // Reference: 0.5 mm displacement steps, analytic sphere-box distance.
       double reference = std::numeric_limits<double>::infinity();
       const int n = 20000;
       for (int i = 0; i <= n; ++i) {
         const Eigen::Isometry3d T = interpolatePose(path[0], path[1], double(i) / n);
-        reference = std::min(reference, pointBoxSd(T.inverse() * c, kHalf) - radius);
+        reference = std::min(reference, pointBoxSd(T.inverse() * c, kBodyHalf_m) - radius);
       }
       const ValidationResult r = validator.validate(path, 0.0);
       EXPECT_GE(r.min_clearance_m, reference - 1e-3);
@@ -166,7 +115,7 @@ TEST(PathValidator, MultiSegmentPathsMatchDenseCollisionWorldSampling) {
   for (int trial = 0; trial < 6; ++trial) {
     std::vector<Eigen::Isometry3d> path;
     for (int k = 0; k < 4; ++k) {
-      path.push_back(pose(Eigen::Vector3d(ux(rng), uy(rng), uz(rng)),
+      path.push_back(at(Eigen::Vector3d(ux(rng), uy(rng), uz(rng)),
                           (Eigen::AngleAxisd(ua(rng), Eigen::Vector3d::UnitZ()) *
                            Eigen::AngleAxisd(ua(rng), Eigen::Vector3d::UnitY()))
                               .toRotationMatrix()));
@@ -178,7 +127,7 @@ TEST(PathValidator, MultiSegmentPathsMatchDenseCollisionWorldSampling) {
       const double angle = Eigen::Quaterniond(path[i].linear())
                                .angularDistance(Eigen::Quaterniond(path[i + 1].linear()));
       const double L = (path[i + 1].translation() - path[i].translation()).norm() +
-                       angle * 0.5 * kBody.norm();
+                       angle * 0.5 * kBodySize_m.norm();
       const int n = std::max(1, static_cast<int>(std::ceil(L / 0.002)));
       for (int j = 0; j <= n; ++j) {
         const DistanceResult d =
@@ -215,7 +164,7 @@ TEST(PathValidator, AgreesWithSweptHullsOfCollisionWorld) {
   for (int trial = 0; trial < 200 && compared < 8; ++trial) {
     std::vector<Eigen::Isometry3d> path;
     for (int k = 0; k < 4; ++k) {
-      path.push_back(pose(Eigen::Vector3d(ux(rng), uy(rng), uz(rng)),
+      path.push_back(at(Eigen::Vector3d(ux(rng), uy(rng), uz(rng)),
                           (Eigen::AngleAxisd(ua(rng), Eigen::Vector3d::UnitZ()) *
                            Eigen::AngleAxisd(0.5 * ua(rng), Eigen::Vector3d::UnitX()))
                               .toRotationMatrix()));
@@ -236,9 +185,9 @@ TEST(PathValidator, AgreesWithSweptHullsOfCollisionWorld) {
 TEST(PathValidator, ConservativeAdvancementDoesNotSkipASmallObstacle) {
   Scene scene = baseScene();
   // A 2 cm ball 5 cm beside the body's path after a long free run.
-  scene.obstacles = {sphere("pebble", 0.02, {7.3, kHalf.y() + 0.07, -2.0})};
+  scene.obstacles = {sphere("pebble", 0.02, {7.3, kBodyHalf_m.y() + 0.07, -2.0})};
   PathValidator validator(scene);
-  const ValidationResult r = validator.validate({pose({-4, 0, -2}), pose({14, 0, -2})}, 0.0);
+  const ValidationResult r = validator.validate({at({-4, 0, -2}), at({14, 0, -2})}, 0.0);
   EXPECT_NEAR(r.min_clearance_m, 0.05, 0.01);
   EXPECT_GE(r.min_clearance_m, 0.05 - 1e-9);
   EXPECT_EQ(r.worst_obstacle, "pebble");
@@ -248,11 +197,11 @@ TEST(PathValidator, FloorClearance) {
   Scene scene = baseScene();
   scene.floor_z = -4.0;
   PathValidator validator(scene);
-  const ValidationResult r = validator.validate({pose({0, 0, -2}), pose({5, 0, -3.5})}, 0.3);
+  const ValidationResult r = validator.validate({at({0, 0, -2}), at({5, 0, -3.5})}, 0.3);
   EXPECT_TRUE(r.valid) << r.reason;
-  EXPECT_NEAR(r.min_clearance_m, 0.5 - kHalf.z(), 1e-9);  // endpoint sample is exact
+  EXPECT_NEAR(r.min_clearance_m, 0.5 - kBodyHalf_m.z(), 1e-9);  // endpoint sample is exact
   EXPECT_EQ(r.worst_obstacle, "floor");
-  const ValidationResult low = validator.validate({pose({0, 0, -2}), pose({5, 0, -3.9})}, 0.3);
+  const ValidationResult low = validator.validate({at({0, 0, -2}), at({5, 0, -3.9})}, 0.3);
   EXPECT_FALSE(low.valid);
   EXPECT_NE(low.reason.find("near obstacle 'floor'"), std::string::npos) << low.reason;
 }
@@ -261,44 +210,45 @@ TEST(PathValidator, BodyAboveSurfaceIsRejectedEvenBetweenWaypoints) {
   Scene scene = baseScene();
   PathValidator validator(scene);
   // Endpoint too shallow: top face at -0.03 + 0.065 = 0.035 m.
-  const ValidationResult r = validator.validate({pose({0, 0, -1}), pose({2, 0, -0.03})}, 0.0);
+  const ValidationResult r = validator.validate({at({0, 0, -1}), at({2, 0, -0.03})}, 0.0);
   EXPECT_FALSE(r.valid);
   EXPECT_NEAR(r.max_body_z, 0.035, 1e-9);
   EXPECT_EQ(r.reason, "body rises above the surface: max body z 0.04 m > surface_z 0.00 m");
   // Both waypoints fine (level and rolled 170 deg: top at -0.15 + ~0.07), but the roll through
   // 85 deg in between lifts the body's side to about -0.15 + 0.23 > 0.
-  const std::vector<Eigen::Isometry3d> rolling = {pose({0, 0, -0.15}),
-                                                  pose({2, 0, -0.15}, roll(170.0 * M_PI / 180.0))};
+  const std::vector<Eigen::Isometry3d> rolling = {
+      at({0, 0, -0.15}), at({2, 0, -0.15}, rollRotation(170.0 * M_PI / 180.0))};
   const ValidationResult m = validator.validate(rolling, 0.0);
   EXPECT_FALSE(m.valid);
   EXPECT_GT(m.max_body_z, 0.07);
   EXPECT_LT(m.max_body_z, 0.09);
   EXPECT_NE(m.reason.find("above the surface"), std::string::npos) << m.reason;
   // Deep enough: fine.
-  EXPECT_TRUE(validator.validate({pose({0, 0, -0.4}), pose({2, 0, -0.4}, roll(3.0))}, 0.0).valid);
+  EXPECT_TRUE(
+      validator.validate({at({0, 0, -0.4}), at({2, 0, -0.4}, rollRotation(3.0))}, 0.0).valid);
 }
 
 TEST(PathValidator, OutOfBoundsAndMalformedPathsAreRejected) {
   Scene scene = baseScene();
   PathValidator validator(scene);
   const ValidationResult out =
-      validator.validate({pose({0, 0, -2}), pose({16, 0, -2}), pose({10, 0, -2})}, 0.0);
+      validator.validate({at({0, 0, -2}), at({16, 0, -2}), at({10, 0, -2})}, 0.0);
   EXPECT_FALSE(out.valid);
   EXPECT_EQ(out.reason, "waypoint 1 at (16.00, 0.00, -2.00) is outside bounds");
 
-  const ValidationResult one = validator.validate({pose({0, 0, -2})}, 0.0);
+  const ValidationResult one = validator.validate({at({0, 0, -2})}, 0.0);
   EXPECT_FALSE(one.valid);
   EXPECT_EQ(one.reason, "path has 1 waypoint(s), needs at least 2");
 
-  Eigen::Isometry3d nan_pose = pose({0, 0, -2});
+  Eigen::Isometry3d nan_pose = at({0, 0, -2});
   nan_pose.translation().y() = std::numeric_limits<double>::quiet_NaN();
-  const ValidationResult nan = validator.validate({pose({0, 0, -2}), nan_pose}, 0.0);
+  const ValidationResult nan = validator.validate({at({0, 0, -2}), nan_pose}, 0.0);
   EXPECT_FALSE(nan.valid);
   EXPECT_EQ(nan.reason, "waypoint 1: non-finite pose");
 
-  Eigen::Isometry3d sheared = pose({1, 0, -2});
+  Eigen::Isometry3d sheared = at({1, 0, -2});
   sheared.linear()(0, 1) = 0.3;
-  const ValidationResult bad_rot = validator.validate({pose({0, 0, -2}), sheared}, 0.0);
+  const ValidationResult bad_rot = validator.validate({at({0, 0, -2}), sheared}, 0.0);
   EXPECT_FALSE(bad_rot.valid);
   EXPECT_EQ(bad_rot.reason, "waypoint 1: orientation is not a rotation");
 
@@ -314,8 +264,8 @@ TEST(PathValidator, OutOfBoundsAndMalformedPathsAreRejected) {
   flat.name = "flat";
   flat.vertices_map = {{0, -1, -3}, {2, -1, -3}, {0, 1, -3}, {2, 1, -3}};
   const PathValidator plate(scene, {}, {flat});
-  const ValidationResult over = plate.validate({pose({1, 0, -2}), pose({1.5, 0, -2})}, 0.0);
-  EXPECT_NEAR(over.min_clearance_m, 1.0 - kHalf.z(), 1e-6);
+  const ValidationResult over = plate.validate({at({1, 0, -2}), at({1.5, 0, -2})}, 0.0);
+  EXPECT_NEAR(over.min_clearance_m, 1.0 - kBodyHalf_m.z(), 1e-6);
   EXPECT_EQ(over.worst_obstacle, "flat");
 }
 
@@ -330,7 +280,7 @@ TEST(PathValidator, ExtraPolytopesCountAndValidateIsThreadSafe) {
   }
   PathValidator without(scene);
   PathValidator with(scene, {}, {block});
-  const std::vector<Eigen::Isometry3d> path = {pose({0, 0, -2}), pose({10, 0, -2}, yaw(0.5))};
+  const std::vector<Eigen::Isometry3d> path = {at({0, 0, -2}), at({10, 0, -2}, yawRotation(0.5))};
   EXPECT_TRUE(without.validate(path, 0.0).valid);
   const ValidationResult blocked = with.validate(path, 0.0);
   EXPECT_FALSE(blocked.valid);
@@ -350,11 +300,11 @@ TEST(PathValidator, ExtraPolytopesCountAndValidateIsThreadSafe) {
 }
 
 TEST(InterpolatePose, LerpsPositionAndSlerpsOrientation) {
-  const Eigen::Isometry3d T0 = pose({0, 0, 0}, yaw(0.2));
-  const Eigen::Isometry3d T1 = pose({2, -4, 6}, yaw(1.0));
+  const Eigen::Isometry3d T0 = at({0, 0, 0}, yawRotation(0.2));
+  const Eigen::Isometry3d T1 = at({2, -4, 6}, yawRotation(1.0));
   const Eigen::Isometry3d Tm = interpolatePose(T0, T1, 0.25);
   EXPECT_LT((Tm.translation() - Eigen::Vector3d(0.5, -1.0, 1.5)).norm(), 1e-12);
-  EXPECT_LT((Tm.linear() - yaw(0.4)).norm(), 1e-12);
+  EXPECT_LT((Tm.linear() - yawRotation(0.4)).norm(), 1e-12);
   EXPECT_LT((interpolatePose(T0, T1, 0.0).matrix() - T0.matrix()).norm(), 1e-12);
   EXPECT_LT((interpolatePose(T0, T1, 1.0).matrix() - T1.matrix()).norm(), 1e-12);
 }

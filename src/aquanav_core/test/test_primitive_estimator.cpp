@@ -5,19 +5,16 @@
 
 #include "aquanav_core/estimation/primitive_estimator.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
-Eigen::Isometry3d pose(double x, double y, double z, double yaw = 0.0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, z);
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
+using test::at;
 
 TEST(PrimitiveEstimator, DeadReckonsAlongHeadingAndCovarianceGrows) {
   PrimitiveEstimator estimator;
-  estimator.reset(pose(1, 2, -2, M_PI / 2), 0.0);
+  estimator.reset(at(1, 2, -2, M_PI / 2), 0.0);
   const double var0 = estimator.estimate().covariance_xyz_ypr.trace();
   for (int i = 1; i <= 100; ++i) estimator.predict(0.1 * i, 0.4, 0.0);
   const PoseEstimate e = estimator.estimate();
@@ -34,7 +31,7 @@ TEST(PrimitiveEstimator, DeadReckonsAlongHeadingAndCovarianceGrows) {
 
 TEST(PrimitiveEstimator, DepthUpdateCorrectsZAndShrinksVariance) {
   PrimitiveEstimator estimator;
-  estimator.reset(pose(0, 0, -2), 0.0, 0.5, 0.01);
+  estimator.reset(at(0, 0, -2), 0.0, 0.5, 0.01);
   const double var_before = estimator.estimate().covariance_xyz_ypr(2, 2);
   estimator.updateDepth(-3.0);
   const PoseEstimate e = estimator.estimate();
@@ -46,7 +43,7 @@ TEST(PrimitiveEstimator, DepthUpdateCorrectsZAndShrinksVariance) {
 TEST(PrimitiveEstimator, AttitudeUpdateFollowsImu) {
   PrimitiveEstimatorConfig config;
   PrimitiveEstimator estimator(config);
-  estimator.reset(pose(0, 0, -2, 0.0), 0.0, 0.01, 0.3);
+  estimator.reset(at(0, 0, -2, 0.0), 0.0, 0.01, 0.3);
   const Eigen::Quaterniond q_imu(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()) *
                                  Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()));
   estimator.updateAttitude(q_imu);
@@ -63,7 +60,7 @@ TEST(PrimitiveEstimator, IgnoresOldStampsAndUninitialisedUse) {
   EXPECT_FALSE(estimator.initialized());
   estimator.predict(1.0, 0.4, 0.0);  // no-op, no crash
   estimator.updateDepth(-1.0);
-  estimator.reset(pose(0, 0, -2), 5.0);
+  estimator.reset(at(0, 0, -2), 5.0);
   estimator.predict(4.0, 0.4, 0.0);  // older stamp: no-op
   EXPECT_NEAR(estimator.estimate().T_odom_body.translation().x(), 0.0, 1e-12);
   estimator.predict(6.0, 0.0, -0.1);  // heave only

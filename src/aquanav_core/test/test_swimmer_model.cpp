@@ -6,15 +6,12 @@
 #include "aquanav_core/control/waypoint_controller.h"
 #include "aquanav_core/sim/swimmer_model.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
-Eigen::Isometry3d pose(double x, double y, double z, double yaw = 0.0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, z);
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
+using test::at;
 
 VehicleCommand forward(double v, double yaw = 0.0) {
   VehicleCommand c;
@@ -28,7 +25,7 @@ TEST(SwimmerModel, ForwardSpeedFollowsFirstOrderLag) {
   SwimmerModelConfig config;
   config.speed_time_constant_s = 0.5;
   SwimmerModel swimmer(config);
-  swimmer.reset(pose(0, 0, -2));
+  swimmer.reset(at(0, 0, -2));
   swimmer.step(forward(0.4), 0.5);  // one time constant: 1 - 1/e of the command
   EXPECT_NEAR(swimmer.state().forward_speed_mps, 0.4 * (1 - std::exp(-1.0)), 1e-3);
   swimmer.step(forward(0.4), 5.0);
@@ -45,7 +42,7 @@ TEST(SwimmerModel, RatesAreBounded) {
   config.max_speed_mps = 0.6;
   config.max_heave_mps = 0.2;
   SwimmerModel swimmer(config);
-  swimmer.reset(pose(0, 0, -2));
+  swimmer.reset(at(0, 0, -2));
   VehicleCommand c = forward(3.0, M_PI / 2);
   c.heave_mps = -5.0;
   swimmer.step(c, 1.0);
@@ -60,7 +57,7 @@ TEST(SwimmerModel, HoldKeepsDepthAndCurrentDrifts) {
   SwimmerModelConfig config;
   config.current_map_mps = Eigen::Vector3d(0.1, 0.0, 0.0);
   SwimmerModel swimmer(config);
-  swimmer.reset(pose(0, 0, -1.5));
+  swimmer.reset(at(0, 0, -1.5));
   VehicleCommand hold;
   hold.hold = true;
   hold.depth_z_m = -2.0;
@@ -74,8 +71,8 @@ TEST(SwimmerModel, NoiseIsSeededAndReproducible) {
   config.velocity_noise_std_mps = 0.05;
   config.seed = 7;
   SwimmerModel a(config), b(config);
-  a.reset(pose(0, 0, -2));
-  b.reset(pose(0, 0, -2));
+  a.reset(at(0, 0, -2));
+  b.reset(at(0, 0, -2));
   for (int i = 0; i < 100; ++i) {
     a.step(forward(0.4), 0.05);
     b.step(forward(0.4), 0.05);
@@ -83,16 +80,16 @@ TEST(SwimmerModel, NoiseIsSeededAndReproducible) {
   EXPECT_TRUE(a.state().T_map_body.isApprox(b.state().T_map_body, 1e-12));
   config.seed = 8;
   SwimmerModel c(config);
-  c.reset(pose(0, 0, -2));
+  c.reset(at(0, 0, -2));
   for (int i = 0; i < 100; ++i) c.step(forward(0.4), 0.05);
   EXPECT_GT((c.state().T_map_body.translation() - a.state().T_map_body.translation()).norm(), 1e-4);
 }
 
 TEST(ClosedLoop, ControllerDrivesSwimmerThroughWaypoints) {
   // A path with turns and depth changes, 1.5 m waypoint spacing like the paper's plans.
-  const std::vector<Eigen::Isometry3d> path = {pose(0, 0, -2),   pose(1.5, 0, -2),
-                                               pose(3, 1, -2.5), pose(4.5, 1, -3),
-                                               pose(5, 2.5, -3), pose(6.5, 3, -2)};
+  const std::vector<Eigen::Isometry3d> path = {at(0, 0, -2),   at(1.5, 0, -2),
+                                               at(3, 1, -2.5), at(4.5, 1, -3),
+                                               at(5, 2.5, -3), at(6.5, 3, -2)};
   WaypointController controller;
   SwimmerModel swimmer;
   swimmer.reset(path.front());

@@ -9,6 +9,8 @@
 #include "aquanav_core/planning/trajectory_optimizer.h"
 #include "aquanav_core/scene/scene.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
@@ -45,17 +47,13 @@ SweptDistanceFn ballOracle(std::vector<Ball> balls, double body_radius_m = 0.0) 
   };
 }
 
-Eigen::Isometry3d pose(const Eigen::Vector3d& p, double roll = 0, double pitch = 0,
-                       double yaw = 0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = rotationFromRpy(roll, pitch, yaw);
-  T.translation() = p;
-  return T;
-}
+using test::at;
+using test::atRpy;
+using test::box;
 
 OptimizerProblem lineProblem(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, int n) {
   OptimizerProblem p;
-  p.initial_map = straightLineTrajectory(pose(start), goal, Eigen::Quaterniond::Identity(), n);
+  p.initial_map = straightLineTrajectory(at(start), goal, Eigen::Quaterniond::Identity(), n);
   p.goal_position_map = goal;
   p.goal_orientation_map = Eigen::Quaterniond::Identity();
   p.bounds_map = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -10, -10), Eigen::Vector3d(15, 10, 0));
@@ -92,8 +90,8 @@ TEST(WaypointCount, SpacingAndClamp) {
 }
 
 TEST(ResamplePath, EvenArcLength) {
-  std::vector<Eigen::Isometry3d> path = {pose({0, 0, -1}), pose({1, 0, -1}),
-                                         pose({1, 3, -1}, 0, 0, M_PI / 2)};
+  std::vector<Eigen::Isometry3d> path = {at({0, 0, -1}), at({1, 0, -1}),
+                                         atRpy({1, 3, -1}, 0, 0, M_PI / 2)};
   const auto out = resamplePath(path, 5);
   ASSERT_EQ(out.size(), 5u);
   for (size_t i = 1; i < out.size(); ++i) {
@@ -199,7 +197,7 @@ TEST(TrajectoryOptimizer, KeepLevelDrivesRollAndPitchToZero) {
   PlannerConfig c;
   OptimizerProblem p = lineProblem({0, 0, -3}, {9, 0, -3}, 7);
   p.goal_orientation_map.reset();  // free goal attitude
-  p.initial_map = straightLineTrajectory(pose({0, 0, -3}, 0.5, -0.3, 0.2), {9, 0, -3},
+  p.initial_map = straightLineTrajectory(atRpy({0, 0, -3}, 0.5, -0.3, 0.2), {9, 0, -3},
                                          std::nullopt, 7);
   c.keep_level = true;
   const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
@@ -234,26 +232,6 @@ TEST(TrajectoryOptimizer, SkippedPenaltyRoundsStartAtLaterWeights) {
 }
 
 // ---------------------------------------------------------------- body box on the FCL world
-Obstacle box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& centre) {
-  Obstacle o;
-  o.type = Obstacle::Type::Box;
-  o.name = name;
-  o.box_size_m = size;
-  o.T_map_obstacle = Eigen::Isometry3d::Identity();
-  o.T_map_obstacle.translation() = centre;
-  return o;
-}
-
-Scene emptyScene() {
-  Scene s;
-  s.name = "test";
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-2, -5, -6), Eigen::Vector3d(12, 5, 0));
-  s.start.position_map = Eigen::Vector3d(0, 0, -3);
-  s.start.orientation_map = Eigen::Quaterniond::Identity();
-  s.goal.position_map = Eigen::Vector3d(10, 0, -3);
-  return s;
-}
-
 OptimizerProblem worldProblem(const Scene& scene, const CollisionWorld& world,
                               const Eigen::Isometry3d& start, const Eigen::Vector3d& goal,
                               int n) {
@@ -271,7 +249,7 @@ OptimizerProblem worldProblem(const Scene& scene, const CollisionWorld& world,
 TEST(TrajectoryOptimizerWorld, PassesThroughHoleInWall) {
   // Wall at x = 5 with a 2 m x 2 m hole centred at (y, z) = (1, -3); the straight line crosses
   // the wall 0.5 m off the hole's centre, too close to its edge for d_min = 0.4.
-  Scene s = emptyScene();
+  Scene s = test::openWaterScene();
   const double x = 5, t = 0.2;
   s.obstacles = {box("left", {t, 10, 8}, {x, 1 - 1 - 5, -3}), box("right", {t, 10, 8}, {x, 1 + 1 + 5, -3}),
                  box("below", {t, 2, 8}, {x, 1, -3 - 1 - 4}), box("above", {t, 2, 8}, {x, 1, -3 + 1 + 4})};
@@ -279,7 +257,7 @@ TEST(TrajectoryOptimizerWorld, PassesThroughHoleInWall) {
   PathValidator validator(s);
   PlannerConfig c;
   c.d_min = 0.4;
-  OptimizerProblem p = worldProblem(s, world, pose({0, 1.5, -3}), {10, 1.5, -3}, 8);
+  OptimizerProblem p = worldProblem(s, world, at({0, 1.5, -3}), {10, 1.5, -3}, 8);
   const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
   EXPECT_TRUE(r.converged) << r.status;
   const ValidationResult v = validator.validate(r.waypoints_map, c.d_min, 0.01);
@@ -290,7 +268,7 @@ TEST(TrajectoryOptimizerWorld, PassesThroughHoleInWall) {
 TEST(TrajectoryOptimizerWorld, RollsThroughNarrowVerticalSlot) {
   // A vertical slot 0.9 m wide in a wall spanning the whole water column: upright the body
   // needs 0.45 + 2 * 0.3 = 1.05 m, rolled 90 deg only 0.13 + 0.6 = 0.73 m.
-  Scene s = emptyScene();
+  Scene s = test::openWaterScene();
   const double gap = 0.9;
   s.obstacles = {box("left", {0.2, 10, 8}, {5, -gap / 2 - 5, -3}),
                  box("right", {0.2, 10, 8}, {5, gap / 2 + 5, -3})};
@@ -302,7 +280,7 @@ TEST(TrajectoryOptimizerWorld, RollsThroughNarrowVerticalSlot) {
   // 16 deg), so upright is a local optimum of any local method; a start rolled 0.5 rad is past
   // that hump (the `aquanav` planner finds the roll from a level start by its turned
   // re-initialisation, test_corrector RollSlot).
-  OptimizerProblem p = worldProblem(s, world, pose({0, 0, -3}, 0.5, 0, 0), {10, 0, -3}, 8);
+  OptimizerProblem p = worldProblem(s, world, atRpy({0, 0, -3}, 0.5, 0, 0), {10, 0, -3}, 8);
   const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
   const ValidationResult v = validator.validate(r.waypoints_map, c.d_min, 0.01);
   EXPECT_TRUE(v.valid) << v.reason << " clearance " << v.min_clearance_m << " " << r.status;

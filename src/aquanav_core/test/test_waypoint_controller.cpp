@@ -6,15 +6,12 @@
 
 #include "aquanav_core/control/waypoint_controller.h"
 
+#include "test_builders.h"
+
 namespace aquanav {
 namespace {
 
-Eigen::Isometry3d pose(double x, double y, double z, double yaw = 0.0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, y, z);
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
+using test::at;
 
 VehicleState stateAt(const Eigen::Isometry3d& T, double stamp_s) {
   VehicleState s;
@@ -46,11 +43,11 @@ TEST(TrackingError, MatchesBruteForceDistanceToLine) {
 TEST(WaypointController, DesiredDepthInterpolatesAlongSegment) {
   // Paper eq. 3: at 40% of the segment from z=-1 to z=-3, the desired depth is z = -1.8.
   WaypointController controller;
-  controller.setPath({pose(0, 0, -1), pose(10, 0, -3)});
+  controller.setPath({at(0, 0, -1), at(10, 0, -3)});
   for (double fraction : {0.1, 0.4, 0.7}) {
     // On the segment, offset sideways by 0.5 m (perpendicular: same progress).
     const Eigen::Vector3d p(10 * fraction, 0.5, -1.0 - 2.0 * fraction);
-    const ControlOutput out = controller.update(stateAt(pose(p.x(), p.y(), p.z()), 1.0), 1.0);
+    const ControlOutput out = controller.update(stateAt(at(p.x(), p.y(), p.z()), 1.0), 1.0);
     EXPECT_FALSE(out.command.hold);
     EXPECT_NEAR(out.progress, fraction, 1e-9);
     EXPECT_NEAR(out.command.depth_z_m, -1.0 - 2.0 * fraction, 1e-9);
@@ -59,15 +56,15 @@ TEST(WaypointController, DesiredDepthInterpolatesAlongSegment) {
     EXPECT_LT(out.command.heave_mps, 0.0);
     // 0.3 m below the desired depth: the PD law commands a larger (upward) heave.
     const ControlOutput below =
-        controller.update(stateAt(pose(p.x(), p.y(), p.z() - 0.3), 1.0), 1.0);
+        controller.update(stateAt(at(p.x(), p.y(), p.z() - 0.3), 1.0), 1.0);
     EXPECT_GT(below.command.heave_mps, out.command.heave_mps + 0.2);
   }
 }
 
 TEST(WaypointController, YawFacesCurrentWaypoint) {
   WaypointController controller;
-  controller.setPath({pose(0, 0, -2), pose(0, 5, -2), pose(5, 5, -2)});
-  const ControlOutput out = controller.update(stateAt(pose(0, 0, -2, 0.0), 0.0), 0.0);
+  controller.setPath({at(0, 0, -2), at(0, 5, -2), at(5, 5, -2)});
+  const ControlOutput out = controller.update(stateAt(at(0, 0, -2, 0.0), 0.0), 0.0);
   EXPECT_NEAR(yawOf(out.command.orientation_map), M_PI / 2, 1e-9);
   // Heading error of 90 deg (above turn_in_place_rad=1.2? no: 1.57 > 1.2): slow turn in place.
   EXPECT_NEAR(out.command.forward_speed_mps, controller.config().min_speed_mps, 1e-12);
@@ -75,14 +72,14 @@ TEST(WaypointController, YawFacesCurrentWaypoint) {
 
 TEST(WaypointController, AdvancesWhenPassingTheNormalPlane) {
   WaypointController controller;
-  controller.setPath({pose(0, 0, -2), pose(5, 0, -2), pose(10, 0, -2)});
+  controller.setPath({at(0, 0, -2), at(5, 0, -2), at(10, 0, -2)});
   // Far from waypoint 1 laterally (2 m > d_reached) but past its normal plane: reached.
-  ControlOutput out = controller.update(stateAt(pose(5.1, 2.0, -2), 0.0), 0.0);
+  ControlOutput out = controller.update(stateAt(at(5.1, 2.0, -2), 0.0), 0.0);
   EXPECT_EQ(out.waypoint_index, 2);
   EXPECT_TRUE(out.waypoint_reached);
   // Before the plane and outside d_reached: not reached.
-  controller.setPath({pose(0, 0, -2), pose(5, 0, -2), pose(10, 0, -2)});
-  out = controller.update(stateAt(pose(4.0, 2.0, -2), 0.0), 0.0);
+  controller.setPath({at(0, 0, -2), at(5, 0, -2), at(10, 0, -2)});
+  out = controller.update(stateAt(at(4.0, 2.0, -2), 0.0), 0.0);
   EXPECT_EQ(out.waypoint_index, 1);
   EXPECT_FALSE(out.waypoint_reached);
 }
@@ -91,56 +88,56 @@ TEST(WaypointController, ReachedOnlyWhenDistanceStopsShrinking) {
   WaypointControllerConfig config;
   config.d_reached_m = 0.5;
   WaypointController controller(config);
-  controller.setPath({pose(0, 0, -2), pose(5, 0, -2), pose(5, 5, -2)});
+  controller.setPath({at(0, 0, -2), at(5, 0, -2), at(5, 5, -2)});
   // Inside d_reached, approaching (shrinking distance, sideways so the plane is not crossed).
-  ControlOutput out = controller.update(stateAt(pose(4.8, -0.4, -2), 0.0), 0.0);
+  ControlOutput out = controller.update(stateAt(at(4.8, -0.4, -2), 0.0), 0.0);
   EXPECT_EQ(out.waypoint_index, 1);
-  out = controller.update(stateAt(pose(4.85, -0.3, -2), 0.1), 0.1);
+  out = controller.update(stateAt(at(4.85, -0.3, -2), 0.1), 0.1);
   EXPECT_EQ(out.waypoint_index, 1);
   // Distance grows again: reached.
-  out = controller.update(stateAt(pose(4.7, -0.4, -2), 0.2), 0.2);
+  out = controller.update(stateAt(at(4.7, -0.4, -2), 0.2), 0.2);
   EXPECT_EQ(out.waypoint_index, 2);
   EXPECT_TRUE(out.waypoint_reached);
 }
 
 TEST(WaypointController, GoalReachedHoldsAndSlowsDownBefore) {
   WaypointController controller;
-  controller.setPath({pose(0, 0, -2), pose(5, 0, -2)});
-  const ControlOutput far = controller.update(stateAt(pose(1, 0, -2), 0.0), 0.0);
-  const ControlOutput near = controller.update(stateAt(pose(4.5, 0, -2), 0.1), 0.1);
+  controller.setPath({at(0, 0, -2), at(5, 0, -2)});
+  const ControlOutput far = controller.update(stateAt(at(1, 0, -2), 0.0), 0.0);
+  const ControlOutput near = controller.update(stateAt(at(4.5, 0, -2), 0.1), 0.1);
   EXPECT_NEAR(far.command.forward_speed_mps, controller.config().cruise_speed_mps, 1e-9);
   EXPECT_LT(near.command.forward_speed_mps, 0.75 * far.command.forward_speed_mps);
-  const ControlOutput at = controller.update(stateAt(pose(4.9, 0, -2.05), 0.2), 0.2);
-  EXPECT_EQ(at.state, ControllerState::GoalReached);
-  EXPECT_TRUE(at.command.hold);
-  EXPECT_DOUBLE_EQ(at.command.forward_speed_mps, 0.0);
-  EXPECT_NEAR(at.command.depth_z_m, -2.05, 1e-12);
+  const ControlOutput at_goal = controller.update(stateAt(at(4.9, 0, -2.05), 0.2), 0.2);
+  EXPECT_EQ(at_goal.state, ControllerState::GoalReached);
+  EXPECT_TRUE(at_goal.command.hold);
+  EXPECT_DOUBLE_EQ(at_goal.command.forward_speed_mps, 0.0);
+  EXPECT_NEAR(at_goal.command.depth_z_m, -2.05, 1e-12);
   // Stays in hold afterwards.
-  EXPECT_TRUE(controller.update(stateAt(pose(4.0, 0, -2), 0.3), 0.3).command.hold);
+  EXPECT_TRUE(controller.update(stateAt(at(4.0, 0, -2), 0.3), 0.3).command.hold);
 }
 
 TEST(WaypointController, StaleOdometryHoldsDepthThenResumes) {
   WaypointControllerConfig config;
   config.stale_odom_s = 0.5;
   WaypointController controller(config);
-  controller.setPath({pose(0, 0, -2), pose(10, 0, -3)});
-  ControlOutput out = controller.update(stateAt(pose(1, 0, -2.1), 1.0), 1.2);
+  controller.setPath({at(0, 0, -2), at(10, 0, -3)});
+  ControlOutput out = controller.update(stateAt(at(1, 0, -2.1), 1.0), 1.2);
   EXPECT_FALSE(out.command.hold);
   // Odometry stamped 1.0 s, now 1.6 s: stale.
-  out = controller.update(stateAt(pose(1, 0, -2.1), 1.0), 1.6);
+  out = controller.update(stateAt(at(1, 0, -2.1), 1.0), 1.6);
   EXPECT_EQ(out.state, ControllerState::StaleOdometry);
   EXPECT_TRUE(out.command.hold);
   EXPECT_DOUBLE_EQ(out.command.forward_speed_mps, 0.0);
   EXPECT_NEAR(out.command.depth_z_m, -2.1, 1e-12);
   // Fresh odometry again: following.
-  out = controller.update(stateAt(pose(1, 0, -2.1), 2.0), 2.0);
+  out = controller.update(stateAt(at(1, 0, -2.1), 2.0), 2.0);
   EXPECT_EQ(out.state, ControllerState::Following);
   EXPECT_GT(out.command.forward_speed_mps, 0.0);
 }
 
 TEST(WaypointController, NoPathHolds) {
   WaypointController controller;
-  const ControlOutput out = controller.update(stateAt(pose(1, 2, -3), 0.0), 0.0);
+  const ControlOutput out = controller.update(stateAt(at(1, 2, -3), 0.0), 0.0);
   EXPECT_EQ(out.state, ControllerState::Idle);
   EXPECT_TRUE(out.command.hold);
   EXPECT_NEAR(out.command.depth_z_m, -3.0, 1e-12);
