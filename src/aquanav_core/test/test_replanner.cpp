@@ -190,5 +190,91 @@ TEST(Replanner, BadConfigNamesTheField) {
   }
 }
 
+
+// ------------------------------------------------------------------ observed space
+
+/// Camera optical frame (z forward, x right, y down) of a level body at position_map heading +x,
+/// the camera tilted tilt_deg down (the Aqua2 front camera: 40 deg).
+Eigen::Isometry3d camera(const Eigen::Vector3d& position_map, double tilt_deg) {
+  Eigen::Matrix3d R_body_optical;
+  R_body_optical.col(0) = Eigen::Vector3d(0, -1, 0);
+  R_body_optical.col(1) = Eigen::Vector3d(0, 0, -1);
+  R_body_optical.col(2) = Eigen::Vector3d(1, 0, 0);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = position_map;
+  T.linear() =
+      Eigen::AngleAxisd(tilt_deg * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+      R_body_optical;
+  return T;
+}
+
+TEST(ObservedSpace, FrustumOfTheDownTiltedCamera) {
+  ObservedSpaceConfig c;
+  c.voxel_m = 0.1;
+  ObservedSpace space(c);
+  EXPECT_FALSE(space.observed(Eigen::Vector3d(2, 0, -0.5)));
+  space.addView(camera(Eigen::Vector3d::Zero(), 40.0));
+  EXPECT_GT(space.size(), 0u);
+  EXPECT_TRUE(space.observed(Eigen::Vector3d(2.0, 0.0, -0.5)));   // ahead, below the horizon
+  EXPECT_TRUE(space.observed(Eigen::Vector3d(2.0, 1.5, -1.0)));   // to the side, inside 120 deg
+  EXPECT_TRUE(space.observed(Eigen::Vector3d(1.0, 0.0, -3.0)));   // steeply down (-72 deg)
+  // The top edge of the image is 5 deg above the horizon: 0.5 m above at 2 m (14 deg) is unseen.
+  EXPECT_FALSE(space.observed(Eigen::Vector3d(2.0, 0.0, 0.5)));
+  EXPECT_FALSE(space.observed(Eigen::Vector3d(-2.0, 0.0, -0.5)));  // behind
+  EXPECT_FALSE(space.observed(Eigen::Vector3d(6.5, 0.0, -1.0)));   // beyond range (6 m)
+  EXPECT_FALSE(space.observed(Eigen::Vector3d(0.5, 2.0, -0.5)));   // beyond the 60 deg half-width
+}
+
+TEST(ObservedSpace, BodyBoxIsObservedAndMemoryIsBoundedByVolume) {
+  ObservedSpace space;
+  space.addBox(Eigen::Isometry3d(Eigen::Translation3d(5, 5, -5)),
+               Eigen::Vector3d(0.65, 0.45, 0.13));
+  EXPECT_TRUE(space.observed(Eigen::Vector3d(5.3, 5.2, -5.0)));
+  EXPECT_FALSE(space.observed(Eigen::Vector3d(5.0, 5.0, -4.5)));
+  space.addView(camera(Eigen::Vector3d(0, 0, -2), 40.0));
+  const std::size_t once = space.size();
+  for (int i = 0; i < 20; ++i) space.addView(camera(Eigen::Vector3d(0, 0, -2), 40.0));
+  EXPECT_EQ(space.size(), once);  // hovering: the same view adds nothing
+}
+
+TEST(ObservedSpace, SeenObstacleTopIsExtrudedUntilTheWaterAboveItIsSeen) {
+  ObservedSpaceConfig c;
+  c.voxel_m = 0.1;
+  ObservedSpace space(c);
+  // A wall 1.5 m ahead of a level camera at z = 0, seen up to z = 0.1 (the image top, +5 deg,
+  // reaches only z = 0.13 there): the water above its seen top was never observed.
+  space.addView(camera(Eigen::Vector3d::Zero(), 40.0));
+  const std::vector<Eigen::Vector3d> wall{{1.5, -1, -2},  {1.6, -1, -2},  {1.5, 1, -2},
+                                          {1.6, 1, -2},   {1.5, -1, 0.1}, {1.6, -1, 0.1},
+                                          {1.5, 1, 0.1},  {1.6, 1, 0.1}};
+  double lifted_m = 0.0;
+  const auto extruded = extrudeIntoUnobserved(wall, space, 1.5, 0.05, 0.7, &lifted_m);
+  EXPECT_GT(lifted_m, 1.0);
+  EXPECT_GT(extruded.size(), wall.size());
+  double top = -1e9;
+  for (const auto& p : extruded) top = std::max(top, p.z());
+  EXPECT_NEAR(top, 0.1 + 1.5, 1e-9);
+  // Only the first 0.7 m above the top matter: seen from 2.5 m back at 0.4 m, the image top
+  // reaches 0.62 m at the wall, the voxel [0.7, 0.8] stays unseen: still extruded.
+  space.addView(camera(Eigen::Vector3d(-1.0, 0, 0.4), 40.0));
+  extrudeIntoUnobserved(wall, space, 1.5, 0.05, 0.7, &lifted_m);
+  EXPECT_DOUBLE_EQ(lifted_m, 1.5);
+  // Seen from 5 m back at 0.5 m, the water above the wall's top is in the image (up to 0.94 m at
+  // the wall): no extrusion any more.
+  space.addView(camera(Eigen::Vector3d(-3.5, 0, 0.5), 40.0));
+  const auto again = extrudeIntoUnobserved(wall, space, 1.5, 0.05, 0.7, &lifted_m);
+  EXPECT_DOUBLE_EQ(lifted_m, 0.0);
+  EXPECT_EQ(again.size(), wall.size());
+}
+
+TEST(ObservedSpace, RejectsBadConfig) {
+  ObservedSpaceConfig c;
+  c.voxel_m = 0.0;
+  EXPECT_THROW(ObservedSpace{c}, std::invalid_argument);
+  c = ObservedSpaceConfig();
+  c.hfov_rad = 4.0;
+  EXPECT_THROW(ObservedSpace{c}, std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace aquanav

@@ -4,6 +4,8 @@
  */
 #include "aquanav_core/planning/replanner.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -136,6 +138,120 @@ double Replanner::requiredClearance(double d_min_m, double start_clearance_m) co
   // Never demand more than the start keeps (the plan could not start), nor more than needed.
   const double floor_m = std::min(config_.min_escape_clearance_m, 0.5 * start_clearance_m);
   return std::max({floor_m, start_clearance_m - config_.escape_margin_m, 0.0});
+}
+
+ObservedSpace::ObservedSpace(const ObservedSpaceConfig& config) : config_(config) {
+  if (!(config.voxel_m > 0.0) || !std::isfinite(config.voxel_m)) {
+    throw std::invalid_argument("ObservedSpaceConfig.voxel_m: must be > 0 and finite");
+  }
+  if (!(config.hfov_rad > 0.0 && config.hfov_rad < M_PI)) {
+    throw std::invalid_argument("ObservedSpaceConfig.hfov_rad: must be in (0, pi)");
+  }
+  if (!(config.vfov_rad > 0.0 && config.vfov_rad < M_PI)) {
+    throw std::invalid_argument("ObservedSpaceConfig.vfov_rad: must be in (0, pi)");
+  }
+  if (!(config.range_m > 0.0) || !std::isfinite(config.range_m)) {
+    throw std::invalid_argument("ObservedSpaceConfig.range_m: must be > 0 and finite");
+  }
+}
+
+std::uint64_t ObservedSpace::key(long ix, long iy, long iz) const {
+  // 21 bits per axis (+-2^20 voxels: +-262 km at 0.25 m).
+  constexpr long kOffset = 1L << 20;
+  constexpr std::uint64_t kMask = (1ULL << 21) - 1;
+  return ((static_cast<std::uint64_t>(ix + kOffset) & kMask) << 42) |
+         ((static_cast<std::uint64_t>(iy + kOffset) & kMask) << 21) |
+         (static_cast<std::uint64_t>(iz + kOffset) & kMask);
+}
+
+std::uint64_t ObservedSpace::key(const Eigen::Vector3d& p_map) const {
+  const double v = config_.voxel_m;
+  return key(static_cast<long>(std::floor(p_map.x() / v)),
+             static_cast<long>(std::floor(p_map.y() / v)),
+             static_cast<long>(std::floor(p_map.z() / v)));
+}
+
+void ObservedSpace::addView(const Eigen::Isometry3d& T_map_camera) {
+  const double tx = std::tan(0.5 * config_.hfov_rad), ty = std::tan(0.5 * config_.vfov_rad);
+  const double r = config_.range_m, v = config_.voxel_m;
+  // Bounding box of the frustum clipped at range r: the apex and a 9 x 9 grid of directions at
+  // range r (the sphere between grid directions bulges < 0.02 r), padded by a voxel.
+  Eigen::AlignedBox3d box;
+  box.extend(T_map_camera.translation());
+  for (int i = 0; i <= 8; ++i) {
+    for (int j = 0; j <= 8; ++j) {
+      const Eigen::Vector3d d(tx * (i / 4.0 - 1.0), ty * (j / 4.0 - 1.0), 1.0);
+      box.extend(T_map_camera * Eigen::Vector3d(d.normalized() * r));
+    }
+  }
+  const Eigen::Vector3d pad = Eigen::Vector3d::Constant(v + 0.02 * r);
+  box = Eigen::AlignedBox3d(box.min() - pad, box.max() + pad);
+  const Eigen::Isometry3d T_camera_map = T_map_camera.inverse();
+  const auto index = [v](double x) { return static_cast<long>(std::floor(x / v)); };
+  const Eigen::Vector3d lo = box.min(), hi = box.max();
+  for (long ix = index(lo.x()); ix <= index(hi.x()); ++ix) {
+    for (long iy = index(lo.y()); iy <= index(hi.y()); ++iy) {
+      for (long iz = index(lo.z()); iz <= index(hi.z()); ++iz) {
+        const Eigen::Vector3d c((ix + 0.5) * v, (iy + 0.5) * v, (iz + 0.5) * v);
+        const Eigen::Vector3d p = T_camera_map * c;
+        if (p.z() <= 0.0 || p.squaredNorm() > r * r) continue;
+        if (std::abs(p.x()) > tx * p.z() || std::abs(p.y()) > ty * p.z()) continue;
+        mark(ix, iy, iz);
+      }
+    }
+  }
+}
+
+void ObservedSpace::addBox(const Eigen::Isometry3d& T_map_box, const Eigen::Vector3d& size_m) {
+  const double v = config_.voxel_m;
+  const Eigen::Vector3i n = (size_m / (0.5 * v)).array().ceil().cast<int>().max(1);
+  for (int i = 0; i <= n.x(); ++i) {
+    for (int j = 0; j <= n.y(); ++j) {
+      for (int k = 0; k <= n.z(); ++k) {
+        const Eigen::Vector3d local(size_m.x() * (static_cast<double>(i) / n.x() - 0.5),
+                                    size_m.y() * (static_cast<double>(j) / n.y() - 0.5),
+                                    size_m.z() * (static_cast<double>(k) / n.z() - 0.5));
+        voxels_.insert(key(T_map_box * local));
+      }
+    }
+  }
+}
+
+bool ObservedSpace::observed(const Eigen::Vector3d& p_map) const {
+  return voxels_.count(key(p_map)) > 0;
+}
+
+bool ObservedSpace::observedAbove(const Eigen::Vector3d& p_map, double height_m) const {
+  const double v = config_.voxel_m;
+  const long ix = static_cast<long>(std::floor(p_map.x() / v));
+  const long iy = static_cast<long>(std::floor(p_map.y() / v));
+  const long iz = static_cast<long>(std::floor(p_map.z() / v));
+  const long top = static_cast<long>(std::floor((p_map.z() + height_m) / v));
+  for (long k = iz + 1; k <= top; ++k) {
+    if (voxels_.count(key(ix, iy, k)) == 0) return false;
+  }
+  return true;
+}
+
+std::vector<Eigen::Vector3d> extrudeIntoUnobserved(const std::vector<Eigen::Vector3d>& vertices_map,
+                                                   const ObservedSpace& observed,
+                                                   double max_height_m, double top_band_m,
+                                                   double required_m, double* lifted_m) {
+  if (lifted_m) *lifted_m = 0.0;
+  if (vertices_map.empty() || !(max_height_m > 0.0)) return vertices_map;
+  double top_z = -std::numeric_limits<double>::infinity();
+  for (const auto& p : vertices_map) top_z = std::max(top_z, p.z());
+  std::vector<Eigen::Vector3d> out = vertices_map;
+  double largest_m = 0.0;
+  for (const auto& p : vertices_map) {
+    if (p.z() < top_z - top_band_m) continue;
+    // Seen up to the clearance a body passing over needs: a real top, nothing to add.
+    if (observed.observedAbove(p, required_m)) continue;
+    out.push_back(p + Eigen::Vector3d(0.0, 0.0, max_height_m));
+    largest_m = max_height_m;
+  }
+  if (lifted_m) *lifted_m = largest_m;
+  return out;
 }
 
 }  // namespace aquanav

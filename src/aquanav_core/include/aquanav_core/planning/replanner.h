@@ -23,7 +23,9 @@
 
 #include <Eigen/Geometry>
 
+#include <cstdint>
 #include <string>
+#include <unordered_set>
 #include <vector>
 
 namespace aquanav {
@@ -112,5 +114,74 @@ class Replanner {
   double next_due_s_ = 0.0;   ///< next slot of the fixed-rate schedule [s]
   std::vector<Eigen::Isometry3d> path_map_;
 };
+
+/// Parameters of ObservedSpace (defaults: the simulated front camera of the issue, 120 x 90 deg).
+struct ObservedSpaceConfig {
+  /// Voxel edge of the observed-space grid [m].
+  double voxel_m = 0.25;
+  /// Horizontal field of view of the camera [rad].
+  double hfov_rad = 120.0 * 3.14159265358979323846 / 180.0;
+  /// Vertical field of view of the camera [rad].
+  double vfov_rad = 90.0 * 3.14159265358979323846 / 180.0;
+  /// A voxel centre counts as observed up to this distance from the camera [m].
+  double range_m = 6.0;
+};
+
+/**
+ * @brief The part of the water the camera has looked at: the union of the camera's view frustums
+ * (rectangular, clipped at range_m; occlusion ignored, so space behind a seen obstacle counts as
+ * observed) and of the volumes the body occupied, on a voxel grid. Memory grows with the explored
+ * volume, not with time.
+ *
+ * Online navigation treats unknown space as free (paper section III-B1); with the Aqua2 front
+ * camera tilted 40 deg down the top of the image is only 5 deg above the horizon, so an obstacle
+ * seen from below is seen only up to about the vehicle's height and the water above its seen top
+ * is never observed. ObservedSpace lets the planner tell "free, observed" from "never looked at"
+ * there (see extrudeIntoUnobserved()).
+ *
+ * Thread safety: none (the planner's worker thread owns it).
+ */
+class ObservedSpace {
+ public:
+  /// @throws std::invalid_argument on a bad config, naming the field.
+  explicit ObservedSpace(const ObservedSpaceConfig& config = ObservedSpaceConfig());
+
+  /// Marks every voxel whose centre lies in the camera's frustum: optical frame of T_map_camera
+  /// z forward, x right, y down, |x/z| <= tan(hfov/2), |y/z| <= tan(vfov/2), distance <= range.
+  void addView(const Eigen::Isometry3d& T_map_camera);
+  /// Marks the voxels a box of size_m [m] centred at T_map_box touches (the water the body
+  /// occupies is free).
+  void addBox(const Eigen::Isometry3d& T_map_box, const Eigen::Vector3d& size_m);
+  /// True iff the voxel containing p_map [m] was observed.
+  bool observed(const Eigen::Vector3d& p_map) const;
+  /// True iff every voxel above p_map's voxel up to the one containing p_map + height_m [m] (up)
+  /// was observed.
+  bool observedAbove(const Eigen::Vector3d& p_map, double height_m) const;
+  /// Number of observed voxels.
+  std::size_t size() const { return voxels_.size(); }
+  const ObservedSpaceConfig& config() const { return config_; }
+
+ private:
+  std::uint64_t key(const Eigen::Vector3d& p_map) const;
+  std::uint64_t key(long ix, long iy, long iz) const;
+  void mark(long ix, long iy, long iz) { voxels_.insert(key(ix, iy, iz)); }
+  ObservedSpaceConfig config_;
+  std::unordered_set<std::uint64_t> voxels_;
+};
+
+/**
+ * @brief "The unseen top of a seen obstacle": a convex polytope (vertices_map [m]) extended
+ * straight up over never-observed water above its top. A vertex within top_band_m [m] of the
+ * polytope's highest vertex is lifted by max_height_m [m] unless every voxel above it up to
+ * required_m [m] (the clearance a body passing over needs: D_min plus half the body height) was
+ * observed; the result is the convex hull of the original and lifted vertices, i.e. the polytope
+ * swept upwards (still convex). Unchanged when the water above its top was observed.
+ * @param lifted_m if not null, receives the largest lift applied [m].
+ */
+std::vector<Eigen::Vector3d> extrudeIntoUnobserved(const std::vector<Eigen::Vector3d>& vertices_map,
+                                                   const ObservedSpace& observed,
+                                                   double max_height_m, double top_band_m,
+                                                   double required_m,
+                                                   double* lifted_m = nullptr);
 
 }  // namespace aquanav
