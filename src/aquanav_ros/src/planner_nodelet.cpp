@@ -22,6 +22,18 @@
  * Optional (off by default): waypoints pitched along the path's slope (~max_look_pitch_deg) so
  * the down-tilted camera sees more of a climb; hulls enclosing the body left out
  * (~leave_out_enclosing_hulls).
+ * Unseen tops (~shadow_height_m > 0; experimental, off by default): the camera, tilted 40 deg
+ * down, sees only 5 deg above the horizon, so an obstacle met from below is mapped only up to
+ * about the vehicle's height and "unknown = free" then routes the vehicle over a top it has never
+ * seen (measured: into the wreck's side, into the upper arms of the cluttered scene's X). With the
+ * option the planner keeps the space its camera has looked at (aquanav::ObservedSpace: view
+ * frustums from the headers of `camera/points` and tf, plus the volumes the body occupied) and
+ * extends every map hull straight up over never-observed water above its top
+ * (aquanav::extrudeIntoUnobserved) by ~shadow_height_m: passing over an obstacle needs the water
+ * above it (D_min + half the body height) seen first. Measured (rate 2, 1.5 m): wreck no contact
+ * (min 0.03 m; without it the side was touched, -0.16 m) but still stuck at the side; cluttered
+ * 1 of 2 reached (without: 4 of 7): the X's upper arms are not seen at all, so there is no hull
+ * to extend. Hence off; see README "Known limitations".
  */
 #include <actionlib/server/simple_action_server.h>
 #include <aquanav_msgs/ControllerStatus.h>
@@ -33,6 +45,7 @@
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Path.h>
+#include <sensor_msgs/PointCloud2.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
@@ -46,6 +59,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <limits>
 #include <map>
 #include <memory>
@@ -147,6 +161,9 @@ class PlannerNodelet : public GuardedNodelet {
     goal_sub_ = nh_.subscribe("goal", 1, &PlannerNodelet::onGoalTopic, this);
     controller_sub_ = nh_.subscribe("controller/status", 10, &PlannerNodelet::onControllerStatus, this);
     if (online_) map_sub_ = nh_.subscribe("map/snapshot", 1, &PlannerNodelet::onMapSnapshot, this);
+    if (online_ && shadow_height_m_ > 0.0) {
+      views_sub_ = nh_.subscribe("camera/points", 5, &PlannerNodelet::onCameraCloud, this);
+    }
   }
 
   // ------------------------------------------------------------------ callbacks (never plan here)
@@ -351,6 +368,19 @@ class PlannerNodelet : public GuardedNodelet {
                online_leave_out_enclosing_hulls_);
     online_max_look_pitch_rad_ = look_pitch_deg * M_PI / 180.0;
     replanner_ = aquanav::Replanner(c);
+    pnh_.param("shadow_height_m", shadow_height_m_, shadow_height_m_);
+    if (!(shadow_height_m_ >= 0.0)) {
+      throw std::invalid_argument("parameter 'shadow_height_m' must be >= 0");
+    }
+    aquanav::ObservedSpaceConfig o;
+    double hfov_deg = o.hfov_rad * 180.0 / M_PI, vfov_deg = o.vfov_rad * 180.0 / M_PI;
+    pnh_.param("observed_voxel_m", o.voxel_m, o.voxel_m);
+    pnh_.param("camera_hfov_deg", hfov_deg, hfov_deg);
+    pnh_.param("camera_vfov_deg", vfov_deg, vfov_deg);
+    pnh_.param("observed_range_m", o.range_m, o.range_m);
+    o.hfov_rad = hfov_deg * M_PI / 180.0;
+    o.vfov_rad = vfov_deg * M_PI / 180.0;
+    observed_ = aquanav::ObservedSpace(o);  // throws naming the field on a bad value
   }
 
   void onMapSnapshot(const aquanav_msgs::ConvexHullMap::ConstPtr& msg) {
@@ -360,6 +390,32 @@ class PlannerNodelet : public GuardedNodelet {
       new_snapshot_ = true;
     }
     cv_.notify_all();
+  }
+
+  /// Unseen tops: only the cloud's frame and stamp are kept (the view, see prepareOnline()).
+  void onCameraCloud(const sensor_msgs::PointCloud2::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    views_.emplace_back(msg->header.frame_id, msg->header.stamp);
+    while (views_.size() > 20) views_.pop_front();
+  }
+
+  /// Worker thread: adds the queued camera views and the body's volume to observed_.
+  void updateObservedSpace(bool have_pose, const Eigen::Isometry3d& T_map_base) {
+    std::deque<std::pair<std::string, ros::Time>> views;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      views.swap(views_);
+    }
+    for (const auto& [frame, stamp] : views) {
+      try {
+        observed_.addView(tf2::transformToEigen(
+            tf_buffer_->lookupTransform(params_.frames.map_frame, frame, stamp)));
+      } catch (const tf2::TransformException& e) {
+        NODELET_WARN_THROTTLE(5.0, "camera/points: view not added to the observed space: %s",
+                              e.what());
+      }
+    }
+    if (have_pose && online_scene_) observed_.addBox(T_map_base, online_scene_->vehicle_size_m);
   }
 
   /// Latest vehicle pose (tf map -> base_link), no waiting.
@@ -390,14 +446,25 @@ class PlannerNodelet : public GuardedNodelet {
     if (!online_scene_) return new_goal;  // scene not loaded: process() reports why
     Eigen::Isometry3d T_map_base;
     const bool have_pose = currentPose(T_map_base);
+    if (shadow_height_m_ > 0.0) updateObservedSpace(have_pose, T_map_base);
     if (snapshot) {
       std::vector<aquanav::ConvexPolytope> polytopes(snapshot->polytopes.size());
+      unsigned long extruded = 0;
       for (std::size_t i = 0; i < polytopes.size(); ++i) {
         polytopes[i].name = snapshot->polytopes[i].name;
         for (const auto& v : snapshot->polytopes[i].vertices) {
           polytopes[i].vertices_map.emplace_back(v.x, v.y, v.z);
         }
+        if (shadow_height_m_ > 0.0) {
+          // Unseen top: the hull swept up through the never-observed water above it.
+          double lifted_m = 0.0;
+          polytopes[i].vertices_map = aquanav::extrudeIntoUnobserved(
+              polytopes[i].vertices_map, observed_, shadow_height_m_, kShadowTopBand_m,
+              config.d_min + 0.5 * online_scene_->vehicle_size_m.z(), &lifted_m);
+          if (lifted_m > 0.0) ++extruded;
+        }
       }
+      hulls_extruded_ = extruded;
       auto world = std::make_shared<aquanav::CollisionWorld>(*online_scene_);
       world->setMaxHullRotation(config.max_hull_rotation_rad);
       const int first = world->addPolytopes(polytopes);
@@ -1040,6 +1107,8 @@ class PlannerNodelet : public GuardedNodelet {
       stat.add("online clearance losses", clearance_losses_);
       stat.add("online failed replans", online_failures_);
       stat.add("online hulls left out (vehicle inside)", hulls_left_out_);
+      stat.add("online hulls extended over unseen tops", hulls_extruded_);
+      stat.add("online observed voxels", observed_.size());
     }
   }
 
@@ -1091,6 +1160,17 @@ class PlannerNodelet : public GuardedNodelet {
   /// entered can be a real obstacle, and leaving it out let the vehicle touch it (cluttered).
   bool online_leave_out_enclosing_hulls_ = false;
   ros::Subscriber map_sub_;
+  /// Unseen tops: extension of a hull up over never-observed water [m] (~shadow_height_m;
+  /// 0 = off, the default: it did not make cluttered or wreck reach, see the file comment). 1.5 m
+  /// is the value measured: the image top (+5 deg) sees at most ~0.5 m above the camera at its
+  /// 6 m range, so a wall seen from below is treated as at least 1.5 m taller than seen.
+  double shadow_height_m_ = 0.0;
+  /// Hull vertices this close below a hull's highest vertex count as its top [m].
+  static constexpr double kShadowTopBand_m = 0.15;
+  ros::Subscriber views_sub_;
+  aquanav::ObservedSpace observed_;  ///< worker thread only
+  std::deque<std::pair<std::string, ros::Time>> views_;  ///< camera views to add; mutex_
+  unsigned long hulls_extruded_ = 0;  ///< in the latest snapshot
   std::shared_ptr<const aquanav::Scene> online_scene_;  ///< scene without obstacles
   std::vector<Eigen::Isometry3d> online_warm_start_;
   double online_required_clearance_m_ = std::numeric_limits<double>::infinity();
