@@ -116,6 +116,7 @@ TEST(ObservationHistory, ProjectiveClearingKeepsVoxelsBehindOrAtTheReturn) {
     SCOPED_TRACE(mode == ObservationHistoryConfig::FreeSpace::ClearOccupied ? "projective" : "ray cast");
     ObservationHistoryConfig cfg;
     cfg.free_space = mode;
+    cfg.clear_margin_voxels = 1.0;  // the projective mode's noise margin under test
     ObservationHistory map(cfg);
     const Eigen::Vector3d in_front(3.05, 0.05, -1.95), at_margin(3.95, 0.05, -1.95),
         behind(5.05, 0.05, -1.95);

@@ -69,9 +69,12 @@ struct ObservationHistoryConfig {
   enum class FreeSpace { ClearOccupied, Full, ClearOccupiedRayCast };
   FreeSpace free_space = FreeSpace::ClearOccupied;
   /// ClearOccupied: a ray clears an occupied voxel only if it leaves the voxel at least this
-  /// many voxel edges (times resolution_m) before its return, so range noise of a few cm does
-  /// not erode the surface it hit (0 = any voxel the ray leaves before its return) [-].
-  double clear_margin_voxels = 1.0;
+  /// many voxel edges (times resolution_m) before its return (0 = any voxel the ray leaves
+  /// before its return: exactly ClearOccupiedRayCast). 1 keeps range noise of a few cm from
+  /// eroding the surface it hit, but leaves a trail behind a moving obstacle (the diver's
+  /// trailing voxels are seen through only within a voxel of its body): pool_diver at real
+  /// time (scripts/sim --rate 1) reached 0 of 3 runs with 1, 2 of 3 with 0 [-].
+  double clear_margin_voxels = 0.0;
 };
 
 /// Integer index of a cubic block: the block covers [i, i+1) * block_size_m on each axis.
