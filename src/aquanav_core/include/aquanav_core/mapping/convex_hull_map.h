@@ -92,8 +92,11 @@ struct ConvexHullMapConfig {
   /// frame. 1 = rebuild on every change [-]. New blocks and emptied blocks are always immediate.
   int rebuild_min_changed_voxels = 10;
   /// update(): a deferred block is rebuilt anyway after this many further update() calls
-  /// (bounds the latency of small changes: 5 = 1 s at 5 Hz) [-].
-  int rebuild_max_deferred_updates = 5;
+  /// (bounds the latency of small changes: 1 = 0.4 s at 5 Hz). A moving obstacle changes few
+  /// voxels per cloud, so its hull lags by up to this latency times its speed: with 5 (1 s) the
+  /// diver's stale hull reached the vehicle's body on the map and pool_diver at real time
+  /// (scripts/sim --rate 1) reached 2 of 4 runs; with 1, 3 of 3 (map median 23-25 ms) [-].
+  int rebuild_max_deferred_updates = 1;
 };
 
 /// An immutable view of the map: every polytope, by block, with the map version.
