@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "aquanav_core/common/timing.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_core/scene/scene.h"
@@ -68,13 +69,6 @@ long residentKb() {
   }
   std::fclose(f);
   return kb;
-}
-
-/// CPU time of the calling thread [ms]: unaffected by other processes competing for the cores.
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 double percentile(std::vector<double> v, double q) {

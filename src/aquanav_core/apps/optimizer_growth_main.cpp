@@ -23,23 +23,14 @@
 #include "aquanav_core/collision/path_validator.h"
 #include "aquanav_core/planning/planner.h"
 #include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/common/timing.h"
 #include "aquanav_core/scene/scene.h"
 
 namespace {
 
 using namespace aquanav;
-using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
-/// CPU time of this thread [ms] (independent of other processes' load on a shared machine).
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;

@@ -5,6 +5,7 @@
  * algorithm and its sources.
  */
 #include "aquanav_core/mapping/convex_hull_map.h"
+#include "aquanav_core/common/timing.h"
 
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_cloud.h>
@@ -30,12 +31,8 @@ namespace aquanav {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr double kPi = 3.14159265358979323846;
 
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 class UnionFind {
  public:

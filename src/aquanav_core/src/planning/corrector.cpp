@@ -13,23 +13,14 @@
 
 #include "aquanav_core/planning/ompl_planners.h"
 #include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/common/timing.h"
 #include "planner_factories.h"
 
 namespace aquanav {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
-/// CPU time of the calling thread [ms] (AQUANAV_PLAN_DEBUG: a load-independent cost measure).
-double threadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 /// Smallest body-corner clearance below the surface [m]; negative = a corner is above it.
 double surfaceMargin(const Eigen::Isometry3d& T_map_body, const std::vector<Eigen::Vector3d>& corners,

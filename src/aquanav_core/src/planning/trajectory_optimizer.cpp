@@ -19,6 +19,7 @@
 // previous primal-dual solution for each trust-region shrink. Objective scaled to O(1) entries,
 // finite tight bounds, and hinges that cannot become positive inside the box left out.
 #include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/common/timing.h"
 
 #include <proxsuite/proxqp/sparse/sparse.hpp>
 
@@ -37,7 +38,6 @@
 namespace aquanav {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// A collision hinge max(0, d_min - d) counts as satisfied below this [m]: half the 1 cm
@@ -52,9 +52,6 @@ bool debugEnabled(const char* variable) {
   return std::string(variable) == "AQUANAV_SQP_DEBUG" ? sqp : qp;
 }
 
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
