@@ -164,11 +164,12 @@ std::uint64_t ObservedSpace::key(long ix, long iy, long iz) const {
          (static_cast<std::uint64_t>(iz + kOffset) & kMask);
 }
 
+long ObservedSpace::index(double coordinate_m) const {
+  return static_cast<long>(std::floor(coordinate_m / config_.voxel_m));
+}
+
 std::uint64_t ObservedSpace::key(const Eigen::Vector3d& p_map) const {
-  const double v = config_.voxel_m;
-  return key(static_cast<long>(std::floor(p_map.x() / v)),
-             static_cast<long>(std::floor(p_map.y() / v)),
-             static_cast<long>(std::floor(p_map.z() / v)));
+  return key(index(p_map.x()), index(p_map.y()), index(p_map.z()));
 }
 
 void ObservedSpace::addView(const Eigen::Isometry3d& T_map_camera) {
@@ -187,7 +188,6 @@ void ObservedSpace::addView(const Eigen::Isometry3d& T_map_camera) {
   const Eigen::Vector3d pad = Eigen::Vector3d::Constant(v + 0.02 * r);
   box = Eigen::AlignedBox3d(box.min() - pad, box.max() + pad);
   const Eigen::Isometry3d T_camera_map = T_map_camera.inverse();
-  const auto index = [v](double x) { return static_cast<long>(std::floor(x / v)); };
   const Eigen::Vector3d lo = box.min(), hi = box.max();
   for (long ix = index(lo.x()); ix <= index(hi.x()); ++ix) {
     for (long iy = index(lo.y()); iy <= index(hi.y()); ++iy) {
@@ -222,12 +222,9 @@ bool ObservedSpace::observed(const Eigen::Vector3d& p_map) const {
 }
 
 bool ObservedSpace::observedAbove(const Eigen::Vector3d& p_map, double height_m) const {
-  const double v = config_.voxel_m;
-  const long ix = static_cast<long>(std::floor(p_map.x() / v));
-  const long iy = static_cast<long>(std::floor(p_map.y() / v));
-  const long iz = static_cast<long>(std::floor(p_map.z() / v));
-  const long top = static_cast<long>(std::floor((p_map.z() + height_m) / v));
-  for (long k = iz + 1; k <= top; ++k) {
+  const long ix = index(p_map.x()), iy = index(p_map.y());
+  const long top = index(p_map.z() + height_m);
+  for (long k = index(p_map.z()) + 1; k <= top; ++k) {
     if (voxels_.count(key(ix, iy, k)) == 0) return false;
   }
   return true;

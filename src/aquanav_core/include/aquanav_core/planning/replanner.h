@@ -162,6 +162,8 @@ class ObservedSpace {
   const ObservedSpaceConfig& config() const { return config_; }
 
  private:
+  /// Voxel index of a map coordinate [m] along one axis.
+  long index(double coordinate_m) const;
   std::uint64_t key(const Eigen::Vector3d& p_map) const;
   std::uint64_t key(long ix, long iy, long iz) const;
   void mark(long ix, long iy, long iz) { voxels_.insert(key(ix, iy, iz)); }
