@@ -301,6 +301,14 @@ TEST(ObservationHistory, BadConfigNamesTheField) {
   cfg = ObservationHistoryConfig();
   cfg.resolution_m = std::nan("");
   EXPECT_THROW(ObservationHistory{cfg}, std::invalid_argument);
+  cfg = ObservationHistoryConfig();
+  cfg.clear_margin_voxels = -1.0;
+  try {
+    ObservationHistory map(cfg);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("clear_margin_voxels"), std::string::npos);
+  }
 }
 
 }  // namespace

@@ -191,6 +191,7 @@ obstacles:
       {scene + " --planner rrt_sharp", "rrt_sharp"},
       {scene + " --param no_such_param=1", "no_such_param"},
       {scene + " --param d_min=abc", "d_min"},
+      {scene + " --param correction_check_step_ratio=3", "correction_check_step_ratio"},
       {(dir_ / "missing.yaml").string(), "missing.yaml"},
       {in_wall, "start_in_wall.yaml"},
       {"", "SCENE"},

@@ -162,6 +162,10 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
     throw std::invalid_argument(where + "must be > 0");
   if (name == "min_waypoints" && config.min_waypoints < 2)
     throw std::invalid_argument(where + "must be >= 2");
+  // Between checks the seed keeps (1 - ratio / 2) of the correction clearance: > 2 keeps nothing.
+  if (name == "correction_check_step_ratio" &&
+      !(config.correction_check_step_ratio >= 0.0 && config.correction_check_step_ratio <= 2.0))
+    throw std::invalid_argument(where + "must be in [0, 2]");
 }
 
 std::string getPlannerParam(const PlannerConfig& config, const std::string& name) {

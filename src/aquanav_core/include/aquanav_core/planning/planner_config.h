@@ -86,7 +86,8 @@ struct PlannerConfig {
   double correction_time_s = 0.3;
   /// BiT-RRT motion-check step in corrections as a fraction of the correction clearance
   /// (correction_clearance_ratio * d_min; never below ompl_check_step_m): between two checks the
-  /// body keeps >= (1 - ratio / 2) of that clearance. The path only initialises the optimiser.
+  /// body keeps >= (1 - ratio / 2) of that clearance, so it must be in [0, 2]. The path only
+  /// initialises the optimiser [-].
   double correction_check_step_ratio = 0.5;
 
   // ---------------------------------------------------------------- OMPL baselines
