@@ -118,5 +118,51 @@ TEST(ClosedLoop, ControllerDrivesSwimmerThroughWaypoints) {
   EXPECT_LT(t, 60.0);           // ~10 m at 0.4 m/s with turns
 }
 
+// Online replanning restarts the path at the vehicle's pose every 0.1 s with the warm start's
+// waypoint count, so near the goal waypoint 1 is a few cm away. Starting 0.7 m from the goal and
+// facing 90 deg away from it, the vehicle must still arrive (it used to circle the goal at
+// ~0.7 m: waypoint 1 gave no bearing, so it swam at the ramped speed along the path attitude).
+TEST(ClosedLoop, ArrivesWhenReplannedEveryTenthOfASecondNearTheGoal) {
+  const Eigen::Vector3d goal_map(8.0, 0.0, -2.0);
+  const int waypoint_count = 6;
+  auto freshPath = [&](const Eigen::Isometry3d& T_map_body) {
+    std::vector<Eigen::Isometry3d> path{T_map_body};
+    const Eigen::Vector3d p = T_map_body.translation();
+    const Eigen::Vector3d d = goal_map - p;
+    const double yaw = std::atan2(d.y(), d.x());
+    for (int i = 1; i < waypoint_count; ++i) {
+      const Eigen::Vector3d q = p + d * (static_cast<double>(i) / (waypoint_count - 1));
+      path.push_back(at(q.x(), q.y(), q.z(), yaw));
+    }
+    return path;
+  };
+  WaypointController controller;
+  SwimmerModel swimmer;
+  // 0.7 m from the goal (north-east of it), heading along +y: 90 deg away from the bearing.
+  swimmer.reset(at(8.5, 0.49, -2.0, M_PI / 2));
+  ControlOutput out;
+  double t = 0.0, next_plan_s = 0.0, farthest_m = 0.0;
+  const double dt = 0.05;
+  for (; t < 60.0; t += dt) {
+    if (t >= next_plan_s - 1e-9) {
+      controller.setPath(freshPath(swimmer.state().T_map_body));
+      next_plan_s += 0.1;
+    }
+    VehicleState s;
+    s.T_map_body = swimmer.state().T_map_body;
+    s.velocity_map = swimmer.state().velocity_map;
+    s.stamp_s = t;
+    out = controller.update(s, t);
+    farthest_m = std::max(farthest_m, (s.T_map_body.translation() - goal_map).norm());
+    if (out.state == ControllerState::GoalReached) break;
+    swimmer.step(out.command, dt);
+  }
+  EXPECT_EQ(out.state, ControllerState::GoalReached);
+  EXPECT_LT((swimmer.state().T_map_body.translation() - goal_map).norm(),
+            controller.config().d_reached_m);
+  EXPECT_LT(t, 20.0);
+  EXPECT_LT(farthest_m, 1.0);  // it turns towards the goal, it does not swim away first
+}
+
 }  // namespace
 }  // namespace aquanav

@@ -114,6 +114,16 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
   hold_latched_ = false;
 
   const int last = static_cast<int>(waypoints_.size()) - 1;
+  if ((waypoints_.back().translation() - p).norm() < config_.goal_tolerance_m) {
+    // Within the goal tolerance the goal is reached whatever waypoint is current: a path
+    // replanned from the vehicle's pose near the goal restarts at waypoint 1 and may never let
+    // the index reach the last waypoint.
+    out.waypoint_reached = true;
+    index_ = last;
+    has_previous_distance_ = false;
+    state_ = ControllerState::GoalReached;
+    return hold(ControllerState::GoalReached);
+  }
   // Advance over reached waypoints (several in one step if the path is dense).
   while (true) {
     const Eigen::Vector3d target = waypoints_[index_].translation();
@@ -156,8 +166,17 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
   // Orientation: yaw towards the current waypoint; roll/pitch from the path (slerp) if enabled.
   const Eigen::Quaterniond q_path =
       Eigen::Quaterniond(T_prev.rotation()).slerp(progress, Eigen::Quaterniond(T_cur.rotation()));
-  const Eigen::Vector3d to_target = b - p;
-  const double horizontal_m = to_target.head<2>().norm();
+  // The bearing target is the current waypoint, or, when that one is closer than
+  // min_bearing_distance_m horizontally, the first later waypoint that is not (a look-ahead).
+  // With dense or freshly replanned paths (online replanning at 10 Hz restarts the path at the
+  // vehicle's pose, so waypoint 1 is a few cm away) the current waypoint alone gives no bearing:
+  // the vehicle then swam at full speed along the path attitude and could circle the goal.
+  Eigen::Vector3d to_target = b - p;
+  double horizontal_m = to_target.head<2>().norm();
+  for (int j = index_ + 1; j <= last && horizontal_m <= config_.min_bearing_distance_m; ++j) {
+    to_target = waypoints_[j].translation() - p;
+    horizontal_m = to_target.head<2>().norm();
+  }
   const double yaw = horizontal_m > config_.min_bearing_distance_m
                          ? std::atan2(to_target.y(), to_target.x())
                          : yawOf(q_path.toRotationMatrix());

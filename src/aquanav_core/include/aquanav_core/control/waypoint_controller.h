@@ -54,7 +54,8 @@ struct WaypointControllerConfig {
   double d_reached_m = 0.4;
   /// A decrease of the distance smaller than this counts as "stopped shrinking" [m].
   double shrink_epsilon_m = 1e-3;
-  /// Final goal reached when closer than this [m] (or the d_reached rule at the goal).
+  /// Final goal reached when closer than this, whatever waypoint is current [m] (or the
+  /// d_reached rule once the last waypoint is the current one).
   double goal_tolerance_m = 0.25;
   /// Odometry older than this triggers hold-depth with zero speed [s].
   double stale_odom_s = 0.5;
@@ -66,8 +67,9 @@ struct WaypointControllerConfig {
   double max_heave_mps = 0.4;
   /// Take roll and pitch from the path (slerp between waypoints); false: keep level.
   bool follow_path_attitude = true;
-  /// Below this horizontal distance to the waypoint the yaw comes from the path, not the bearing
-  /// (a bearing is undefined straight above/below) [m].
+  /// Bearing look-ahead: a waypoint closer than this horizontally gives no bearing (undefined
+  /// straight above/below, erratic a few cm away); the yaw then faces the first later waypoint
+  /// beyond it, or comes from the path attitude when none is [m].
   double min_bearing_distance_m = 0.3;
 };
 

@@ -6,8 +6,8 @@
  *
  * Policy:
  *  - replan at a fixed rate (ReplannerConfig::replan_period_s, slots on a fixed schedule so that
- *    polling delays do not lengthen the period) while a goal is active, except
- *    close to the goal (goal_hold_distance_m) where the remaining straight piece is kept;
+ *    polling delays do not lengthen the period) while a goal is active, up to the goal by
+ *    default (optionally not within goal_hold_distance_m, where the remaining piece is kept);
  *  - replan at once when a new map snapshot arrives and the remaining part of the current path
  *    (from the vehicle's pose on) keeps less than D_min against it (clearance loss);
  *  - warm start (PlanRequest::initial_guess_map) from the remaining part of the previous solution;
@@ -35,8 +35,9 @@ struct ReplannerConfig {
   /// Period of the fixed-rate replanning [s] (0.1 s = 10 Hz).
   double replan_period_s = 0.1;
   /// No fixed-rate replanning when the vehicle is closer than this to the goal; clearance loss
-  /// still replans [m].
-  double goal_hold_distance_m = 0.75;
+  /// still replans [m]. 0: replan up to the goal (the controller arrives on paths replanned
+  /// every period, see WaypointController's look-ahead and goal tolerance).
+  double goal_hold_distance_m = 0.0;
   /// Escape: demanded clearance = start clearance minus this when the start keeps less than
   /// D_min [m].
   double escape_margin_m = 0.05;
