@@ -197,7 +197,9 @@ class MapNodelet : public GuardedNodelet {
 
   void integrate(const sensor_msgs::PointCloud2& cloud,
                  const sensor_msgs::PointCloud2::ConstPtr& no_return) {
-    const auto t0 = std::chrono::steady_clock::now();
+    // update_ms counts from the moment the cloud's transform is available: waiting for the
+    // odometry/tf of another node is latency (reported as tf_wait_ms), not map work.
+    const auto t_received = std::chrono::steady_clock::now();
     std::string tf_error;
     if (!tf_buffer_->canTransform(params_.frames.map_frame, cloud.header.frame_id,
                                   cloud.header.stamp, ros::Duration(0.0), &tf_error)) {
@@ -225,6 +227,8 @@ class MapNodelet : public GuardedNodelet {
         return;
       }
     }
+    const auto t0 = std::chrono::steady_clock::now();
+    const double tf_wait_ms = std::chrono::duration<double, std::milli>(t0 - t_received).count();
     const Eigen::Isometry3d T_map_sensor = tf2::transformToEigen(tf_buffer_->lookupTransform(
         params_.frames.map_frame, cloud.header.frame_id, cloud.header.stamp));
 
@@ -301,6 +305,7 @@ class MapNodelet : public GuardedNodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       ++clouds_integrated_;
       last_update_ms_ = update_ms;
+      last_tf_wait_ms_ = tf_wait_ms;
       last_insert_ms_ = insert.time_ms;
       last_hull_ms_ = update.time_ms;
       last_points_ = points_sensor.size();
@@ -417,6 +422,7 @@ class MapNodelet : public GuardedNodelet {
     stat.add("points non-finite", points_nonfinite_);
     stat.add("points subsampled away", points_capped_);
     stat.add("last update_ms", last_update_ms_);
+    stat.add("last tf_wait_ms", last_tf_wait_ms_);
     stat.add("last insert_ms", last_insert_ms_);
     stat.add("last hull_ms", last_hull_ms_);
     stat.add("last points inserted", last_points_);
@@ -454,6 +460,7 @@ class MapNodelet : public GuardedNodelet {
   unsigned long clouds_missing_tf_ = 0, clouds_empty_ = 0, clouds_all_nonfinite_ = 0;
   unsigned long clouds_malformed_ = 0, clouds_failed_ = 0;
   unsigned long points_nonfinite_ = 0, points_capped_ = 0;
+  double last_tf_wait_ms_ = 0.0;  ///< wait for the cloud's transform before the update [ms]
   double last_update_ms_ = 0.0, last_insert_ms_ = 0.0, last_hull_ms_ = 0.0;
   std::size_t last_points_ = 0, polytopes_ = 0, octree_bytes_ = 0, occupied_voxels_ = 0;
 };
