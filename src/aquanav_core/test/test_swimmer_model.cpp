@@ -164,5 +164,39 @@ TEST(ClosedLoop, ArrivesWhenReplannedEveryTenthOfASecondNearTheGoal) {
   EXPECT_LT(farthest_m, 1.0);  // it turns towards the goal, it does not swim away first
 }
 
+// The heave escape (replanner.h verticalEscape): a path straight down from the vehicle's pose.
+// The vehicle must heave there in place, not swim forward (towards whatever is ahead) at the
+// minimum speed while it does.
+TEST(ClosedLoop, HeavesStraightDownWithoutSwimmingForward) {
+  const Eigen::Isometry3d T0 = at(2.0, 1.0, -3.0, 0.7);
+  Eigen::Isometry3d T1 = T0;
+  T1.translation().z() -= 0.6;
+  WaypointController controller;
+  SwimmerModel swimmer;
+  swimmer.reset(T0);
+  controller.setPath({T0, T1});
+  ControlOutput out;
+  double t = 0.0, max_horizontal_m = 0.0;
+  const double dt = 0.05;
+  for (; t < 20.0; t += dt) {
+    VehicleState s;
+    s.T_map_body = swimmer.state().T_map_body;
+    s.velocity_map = swimmer.state().velocity_map;
+    s.stamp_s = t;
+    out = controller.update(s, t);
+    max_horizontal_m = std::max(
+        max_horizontal_m, (s.T_map_body.translation() - T0.translation()).head<2>().norm());
+    if (out.state == ControllerState::GoalReached) break;
+    if (t == 0.0) {
+      EXPECT_LT(out.command.forward_speed_mps, 1e-9);
+      EXPECT_LT(out.command.heave_mps, -0.1);
+    }
+    swimmer.step(out.command, dt);
+  }
+  EXPECT_EQ(out.state, ControllerState::GoalReached);
+  EXPECT_LT(t, 5.0);
+  EXPECT_LT(max_horizontal_m, 0.05);
+}
+
 }  // namespace
 }  // namespace aquanav

@@ -160,8 +160,12 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
   const Eigen::Vector3d b = T_cur.translation();
   const double progress = segmentProgress(p, a, b);
 
-  // Paper eq. 3: desired depth interpolated between the previous and the current waypoint.
-  const double depth_z_m = a.z() + progress * (b.z() - a.z());
+  // Paper eq. 3: desired depth interpolated between the previous and the current waypoint. A
+  // heave (a segment shorter than min_bearing_distance_m horizontally, e.g. a vertical escape)
+  // has no forward progress to interpolate with: its target depth is the waypoint's.
+  const bool heave_segment = (b - a).head<2>().norm() < config_.min_bearing_distance_m &&
+                             std::abs(b.z() - a.z()) > (b - a).head<2>().norm();
+  const double depth_z_m = heave_segment ? b.z() : a.z() + progress * (b.z() - a.z());
 
   // Orientation: yaw towards the current waypoint; roll/pitch from the path (slerp) if enabled.
   const Eigen::Quaterniond q_path =
@@ -197,8 +201,13 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     speed = heading_error > config_.turn_in_place_rad
                 ? config_.min_speed_mps
                 : speed * std::max(0.0, std::cos(heading_error));
+    speed = std::max(speed, config_.min_speed_mps);
+  } else {
+    // No bearing: what is left is (nearly) straight above or below. Forward motion would only
+    // carry the body away from it (towards whatever is ahead), so the speed fades out with the
+    // horizontal distance and the heave does the rest.
+    speed *= horizontal_m / config_.min_bearing_distance_m;
   }
-  speed = std::max(speed, config_.min_speed_mps);
 
   // Heave: PD on the depth error with the segment's depth-rate feed-forward.
   const double segment_m = (b - a).norm();

@@ -44,7 +44,9 @@ struct VehicleCommand {
 struct WaypointControllerConfig {
   /// Cruise forward speed v [m/s] (paper: 0.4).
   double cruise_speed_mps = 0.4;
-  /// Smallest forward speed while moving (near the goal, sharp turns) [m/s].
+  /// Smallest forward speed while the target has a bearing (near the goal, sharp turns); with
+  /// the target straight above or below (closer than min_bearing_distance_m horizontally) the
+  /// speed fades to 0 and the vehicle heaves to the waypoint's depth [m/s].
   double min_speed_mps = 0.08;
   /// Distance to the goal below which the speed ramps down linearly [m].
   double slow_down_radius_m = 1.0;
