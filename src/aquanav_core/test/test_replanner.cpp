@@ -7,7 +7,11 @@
 
 #include <stdexcept>
 
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/collision/path_validator.h"
 #include "aquanav_core/planning/replanner.h"
+
+#include "test_builders.h"
 
 namespace aquanav {
 namespace {
@@ -104,11 +108,21 @@ TEST(Replanner, PollingDelaysDoNotLowerTheRate) {
   EXPECT_EQ(r.decide(5.1, p), ReplanReason::Periodic);
 }
 
-TEST(Replanner, NoPeriodicReplanNearTheGoal) {
+TEST(Replanner, ReplansUpToTheGoalByDefault) {
   Replanner r;
   r.setGoal(Eigen::Vector3d(8, 4, -2));
   r.notePlanned(0.0, true, lPath());
+  EXPECT_EQ(r.decide(1.0, Eigen::Vector3d(7.8, 4, -2)), ReplanReason::Periodic);
+}
+
+TEST(Replanner, NoPeriodicReplanWithinTheGoalHoldDistance) {
+  ReplannerConfig c;
+  c.goal_hold_distance_m = 0.75;
+  Replanner r(c);
+  r.setGoal(Eigen::Vector3d(8, 4, -2));
+  r.notePlanned(0.0, true, lPath());
   EXPECT_EQ(r.decide(1.0, Eigen::Vector3d(7.8, 4, -2)), ReplanReason::None);
+  EXPECT_EQ(r.decide(1.0, Eigen::Vector3d(7.0, 4, -2)), ReplanReason::Periodic);
   // ... but a clearance loss still replans there.
   r.noteSnapshotCheck(0.1, 0.6);
   EXPECT_EQ(r.decide(1.0, Eigen::Vector3d(7.8, 4, -2)), ReplanReason::ClearanceLoss);
@@ -190,6 +204,107 @@ TEST(Replanner, BadConfigNamesTheField) {
   }
 }
 
+
+TEST(Replanner, BadEscapeHeaveConfigNamesTheField) {
+  ReplannerConfig c;
+  c.escape_heave_m = -0.1;
+  EXPECT_THROW(
+      {
+        try {
+          Replanner r(c);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("escape_heave_m"), std::string::npos);
+          throw;
+        }
+      },
+      std::invalid_argument);
+  c = ReplannerConfig();
+  c.escape_min_gain_m = 0.0;
+  EXPECT_THROW(Replanner r(c), std::invalid_argument);
+}
+
+// ------------------------------------------------------------------ heave escape
+
+/// Open water 20 x 20 x 10 m (z in [-10, 0]) with the given obstacles.
+Scene escapeScene(const std::vector<Obstacle>& obstacles) {
+  Scene s = test::boundedScene("escape", {-10, -10, -10}, {10, 10, 0});
+  s.obstacles = obstacles;
+  return s;
+}
+
+TEST(VerticalEscape, HeavesDownAwayFromAHullJustAbove) {
+  // A slab 0.2 m above the body's top face (D_min 0.6 violated), open water below.
+  const Scene scene = escapeScene({test::box("slab", {4, 4, 0.5}, {0, 0, -4.5 + 0.065 + 0.2 + 0.25})});
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, 0.2, 1e-6);
+  double end_m = 0.0;
+  const auto path = verticalEscape(world, validator, T, ReplannerConfig(), 0.01, &end_m);
+  ASSERT_EQ(path.size(), 2u);
+  EXPECT_TRUE(path[0].isApprox(T));
+  // Straight down by escape_heave_m, attitude kept.
+  EXPECT_NEAR(path[1].translation().z(), -4.5 - ReplannerConfig().escape_heave_m, 1e-9);
+  EXPECT_NEAR((path[1].translation() - T.translation()).head<2>().norm(), 0.0, 1e-12);
+  EXPECT_TRUE(path[1].rotation().isApprox(T.rotation()));
+  EXPECT_NEAR(end_m, 0.2 + ReplannerConfig().escape_heave_m, 1e-6);
+  EXPECT_TRUE(validator.validate(path, start_m, 0.01).valid);
+}
+
+TEST(VerticalEscape, NeverUpEvenWhenBelowIsBlocked) {
+  // A slab just below the body: down is blocked. Up is open on the map, but the down-tilted
+  // camera never looked there: no escape (the caller keeps holding).
+  const Scene scene =
+      escapeScene({test::box("floor_slab", {4, 4, 0.5}, {0, 0, -4.5 - 0.065 - 0.2 - 0.25})});
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  EXPECT_TRUE(verticalEscape(world, validator, test::at(0, 0, -4.5), ReplannerConfig(), 0.01).empty());
+  // The same slab above the body instead: down is taken.
+  const Scene above =
+      escapeScene({test::box("slab", {4, 4, 0.5}, {0, 0, -4.5 + 0.065 + 0.2 + 0.25})});
+  const CollisionWorld world_above(above);
+  const PathValidator validator_above(above);
+  EXPECT_EQ(verticalEscape(world_above, validator_above, test::at(0, 0, -4.5), ReplannerConfig(),
+                           0.01).size(), 2u);
+}
+
+TEST(VerticalEscape, HalfHeaveInsideTheBoundsAndNothingThatGainsTooLittle) {
+  // A pier 0.135 m above the body's top face, the bounds' bottom 0.4 m below the body's centre:
+  // 0.6 m down leaves the bounds, 0.3 m down is accepted.
+  Scene scene = test::boundedScene("shallow", {-10, -10, -5.0}, {10, 10, 0});
+  scene.obstacles = {test::box("pier", {4, 4, 0.2}, {0, 0, -4.3})};
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.6);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, 0.135, 1e-6);
+  const auto path = verticalEscape(world, validator, T, ReplannerConfig(), 0.01);
+  ASSERT_EQ(path.size(), 2u);
+  EXPECT_NEAR(path[1].translation().z(), -4.9, 1e-9);
+  // Demanding a gain of 1 m: neither 0.3 m down nor anything up gives it.
+  ReplannerConfig c;
+  c.escape_min_gain_m = 1.0;
+  EXPECT_TRUE(verticalEscape(world, validator, T, c, 0.01).empty());
+}
+
+TEST(VerticalEscape, NotThroughTheFloorOfTheBounds) {
+  // Bounds' bottom 0.2 m below the body's centre, a slab 0.1 m above it: no heave down fits.
+  Scene scene = test::boundedScene("shallow", {-10, -10, -5.0}, {10, 10, 0});
+  scene.obstacles = {test::box("pier", {4, 4, 0.2}, {0, 0, -4.8 + 0.065 + 0.1 + 0.1})};
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  EXPECT_TRUE(verticalEscape(world, validator, test::at(0, 0, -4.8), ReplannerConfig(), 0.01).empty());
+}
+
+TEST(VerticalEscape, OffWithAZeroHeave) {
+  const Scene scene = escapeScene({test::box("slab", {4, 4, 0.5}, {0, 0, -4.5 + 0.065 + 0.2 + 0.25})});
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  ReplannerConfig c;
+  c.escape_heave_m = 0.0;
+  EXPECT_TRUE(verticalEscape(world, validator, test::at(0, 0, -4.5), c, 0.01).empty());
+}
 
 // ------------------------------------------------------------------ observed space
 

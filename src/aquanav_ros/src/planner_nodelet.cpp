@@ -18,7 +18,10 @@
  * and re-checks the remaining current path; the aquanav::Replanner policy replans at
  * ~replan_rate_hz and at once on clearance loss, warm-started from the remaining path, with
  * ~replan_time_limit_s per replan. A failed replan keeps a still-valid path, else publishes an
- * empty path (the controller holds) and keeps trying; the action is not aborted for that.
+ * empty path (the controller holds) and keeps trying; the action is not aborted for that. When
+ * every plan from a start closer than D_min to the map is refused (a late-seen obstacle's or a
+ * mover's hull on the body), a heave escape (aquanav::verticalEscape, ~escape_heave_m) is
+ * published instead of holding; its end is not the goal.
  * Optional (off by default): waypoints pitched along the path's slope (~max_look_pitch_deg) so
  * the down-tilted camera sees more of a climb; hulls enclosing the body left out
  * (~leave_out_enclosing_hulls).
@@ -275,6 +278,12 @@ class PlannerNodelet : public GuardedNodelet {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!active_path_stamp_ || msg->path_stamp != *active_path_stamp_) return;
+      if (escape_path_stamp_ && msg->path_stamp == *escape_path_stamp_) {
+        // The end of a heave escape, not the goal: the controller holds there until the next
+        // periodic replan (which starts from the new pose).
+        if (msg->goal_reached) escape_path_stamp_.reset();
+        return;
+      }
       for_action = active_from_action_;
       if (msg->goal_reached) {
         active_path_stamp_.reset();
@@ -361,6 +370,8 @@ class PlannerNodelet : public GuardedNodelet {
     c.replan_period_s = 1.0 / rate_hz;
     pnh_.param("goal_hold_distance_m", c.goal_hold_distance_m, c.goal_hold_distance_m);
     pnh_.param("escape_margin_m", c.escape_margin_m, c.escape_margin_m);
+    pnh_.param("escape_heave_m", c.escape_heave_m, c.escape_heave_m);
+    pnh_.param("escape_min_gain_m", c.escape_min_gain_m, c.escape_min_gain_m);
     pnh_.param("replan_time_limit_s", replan_time_limit_s_, replan_time_limit_s_);
     double look_pitch_deg = online_max_look_pitch_rad_ * 180.0 / M_PI;
     pnh_.param("max_look_pitch_deg", look_pitch_deg, look_pitch_deg);
@@ -598,6 +609,55 @@ class PlannerNodelet : public GuardedNodelet {
     return out;
   }
 
+  /**
+   * Online: every plan from a start closer than D_min to the map was refused (why): try the heave
+   * escape (aquanav::verticalEscape: straight down, else up, attitude kept, never closer than
+   * now). Published like a plan (PlanStatus planner "heave_escape"); the controller reaching its
+   * end does not end the goal, the next periodic replan continues from there.
+   * @return true if an escape was published.
+   */
+  bool heaveEscape(const Eigen::Isometry3d& T_map_base, const aquanav::PlannerConfig& config,
+                   const Request& request, unsigned long generation, const std::string& why) {
+    if (!online_ || !(online_start_clearance_m_ < config.d_min)) return false;
+    const auto t0 = std::chrono::steady_clock::now();
+    double end_clearance_m = 0.0;
+    aquanav::ReplannerConfig replanner_config;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (generation != generation_) return false;
+      replanner_config = replanner_.config();
+    }
+    aquanav::PlanResult result;
+    result.waypoints_map =
+        aquanav::verticalEscape(*context_.world, *context_.validator, T_map_base,
+                                replanner_config, params_.validator_tolerance_m, &end_clearance_m);
+    if (result.waypoints_map.empty()) return false;
+    result.success = true;
+    result.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    result.min_clearance_m = online_start_clearance_m_;
+    result.path_length_m =
+        (result.waypoints_map.back().translation() - T_map_base.translation()).norm();
+    const double dz_m = result.waypoints_map.back().translation().z() - T_map_base.translation().z();
+    publishStatus(result, config, "heave_escape");
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (generation != generation_) return true;  // superseded after all: nothing published
+      replanner_.notePlanned(online_decision_s_, true, result.waypoints_map);
+      holding_ = false;
+      ++heave_escapes_;
+    }
+    NODELET_WARN_THROTTLE(2.0,
+                          "online: no plan from a start %.2f m from the map (%s): heave escape "
+                          "%s %.2f m to %.2f m clearance",
+                          online_start_clearance_m_, why.c_str(), dz_m < 0.0 ? "down" : "up",
+                          std::abs(dz_m), end_clearance_m);
+    publishPlan(result, config, request);
+    std::lock_guard<std::mutex> lock(mutex_);
+    escape_path_stamp_ = active_path_stamp_;
+    return true;
+  }
+
   /// Online: a plan attempt failed. Keeps a still-valid path, else holds; never aborts the goal.
   void onlineFailure(const std::string& reason) {
     bool hold = false;
@@ -766,6 +826,7 @@ class PlannerNodelet : public GuardedNodelet {
     query.goal.orientation_map = request.orientation_map;
     const std::string query_error = aquanav::checkQuery(query, *context_.world);
     if (!query_error.empty()) {
+      if (replan && heaveEscape(T_map_base, config, request, generation, query_error)) return;
       if (replan) {
         onlineFailure(query_error);
       } else {
@@ -835,6 +896,10 @@ class PlannerNodelet : public GuardedNodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       if (generation != generation_) return;  // a newer goal arrived while planning
     }
+    if (!result.success && online_ && replan &&
+        heaveEscape(T_map_base, config, request, generation, result.reason)) {
+      return;
+    }
     publishStatus(result, config);
     if (!result.success) {
       if (online_) {
@@ -875,13 +940,14 @@ class PlannerNodelet : public GuardedNodelet {
     }
   }
 
-  void publishStatus(const aquanav::PlanResult& result, const aquanav::PlannerConfig& config) {
+  void publishStatus(const aquanav::PlanResult& result, const aquanav::PlannerConfig& config,
+                     const std::string& planner = "") {
     aquanav_msgs::PlanStatus s;
     s.header.stamp = ros::Time::now();
     s.header.frame_id = params_.frames.map_frame;
     s.success = result.success;
     s.reason = result.reason;
-    s.planner = params_.planner;
+    s.planner = planner.empty() ? params_.planner : planner;
     s.time_ms = result.time_ms;
     s.min_clearance_m = result.min_clearance_m;
     s.d_min_m = config.d_min;
@@ -1107,6 +1173,7 @@ class PlannerNodelet : public GuardedNodelet {
       stat.add("online clearance losses", clearance_losses_);
       stat.add("online failed replans", online_failures_);
       stat.add("online hulls left out (vehicle inside)", hulls_left_out_);
+      stat.add("online heave escapes", heave_escapes_);
       stat.add("online hulls extended over unseen tops", hulls_extruded_);
       stat.add("online observed voxels", observed_.size());
     }
@@ -1182,6 +1249,9 @@ class PlannerNodelet : public GuardedNodelet {
   unsigned long clearance_losses_ = 0;
   unsigned long online_failures_ = 0;
   unsigned long hulls_left_out_ = 0;
+  unsigned long heave_escapes_ = 0;                     ///< heave escapes published; mutex_
+  /// Stamp of the published path if it is a heave escape (its end is not the goal); mutex_
+  std::optional<ros::Time> escape_path_stamp_;
   unsigned long online_consecutive_failures_ = 0;  ///< mutex_
   aquanav_msgs::ConvexHullMap::ConstPtr snapshot_msg_;  ///< guarded by mutex_
   bool new_snapshot_ = false;                           ///< guarded by mutex_

@@ -4,6 +4,9 @@
  */
 #include "aquanav_core/planning/replanner.h"
 
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/collision/path_validator.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -70,6 +73,12 @@ Replanner::Replanner(const ReplannerConfig& config) : config_(config) {
   }
   if (!(config.min_escape_clearance_m >= 0.0) || !std::isfinite(config.min_escape_clearance_m)) {
     throw std::invalid_argument("ReplannerConfig.min_escape_clearance_m: must be >= 0 and finite");
+  }
+  if (!(config.escape_heave_m >= 0.0) || !std::isfinite(config.escape_heave_m)) {
+    throw std::invalid_argument("ReplannerConfig.escape_heave_m: must be >= 0 and finite");
+  }
+  if (!(config.escape_min_gain_m > 0.0) || !std::isfinite(config.escape_min_gain_m)) {
+    throw std::invalid_argument("ReplannerConfig.escape_min_gain_m: must be > 0 and finite");
   }
 }
 
@@ -138,6 +147,34 @@ double Replanner::requiredClearance(double d_min_m, double start_clearance_m) co
   // Never demand more than the start keeps (the plan could not start), nor more than needed.
   const double floor_m = std::min(config_.min_escape_clearance_m, 0.5 * start_clearance_m);
   return std::max({floor_m, start_clearance_m - config_.escape_margin_m, 0.0});
+}
+
+std::vector<Eigen::Isometry3d> verticalEscape(const CollisionWorld& world,
+                                              const PathValidator& validator,
+                                              const Eigen::Isometry3d& T_map_body,
+                                              const ReplannerConfig& config, double tolerance_m,
+                                              double* end_clearance_m) {
+  if (end_clearance_m) *end_clearance_m = std::numeric_limits<double>::quiet_NaN();
+  if (!(config.escape_heave_m > 0.0) || !T_map_body.matrix().allFinite()) return {};
+  const double start_m = world.bodyDistance(T_map_body).distance_m;
+  if (std::isnan(start_m)) return {};
+  // Down only: the camera, tilted 40 deg down, has looked at the water below and ahead, never
+  // at the water above (measured: an escape upwards in cluttered_online rose into the unseen
+  // upper arm of the X, -0.15 m true clearance).
+  {
+    for (const double fraction : {1.0, 0.5}) {
+      Eigen::Isometry3d T_end = T_map_body;
+      T_end.translation().z() -= fraction * config.escape_heave_m;
+      const double end_m = world.bodyDistance(T_end).distance_m;
+      if (!(end_m >= start_m + config.escape_min_gain_m)) continue;
+      // Never closer than now along the way (the validator samples the swept body densely and
+      // checks bounds and the surface).
+      if (!validator.validate({T_map_body, T_end}, start_m, tolerance_m).valid) continue;
+      if (end_clearance_m) *end_clearance_m = end_m;
+      return {T_map_body, T_end};
+    }
+  }
+  return {};
 }
 
 ObservedSpace::ObservedSpace(const ObservedSpaceConfig& config) : config_(config) {

@@ -15,7 +15,8 @@
  *    snapshot, otherwise hold (the nodelet publishes an empty path; the controller holds);
  *  - when the vehicle is already closer than D_min to an obstacle (a newly seen one, a mover), a
  *    plan keeping D_min from the start does not exist: the demanded clearance is relaxed to what
- *    the start keeps (minus a margin) so that a plan moving away can be accepted (escape).
+ *    the start keeps (minus a margin) so that a plan moving away can be accepted (escape); if
+ *    no such plan is accepted either, verticalEscape() heaves the body straight away.
  *
  * Thread safety: none (one planning thread owns a Replanner).
  */
@@ -44,7 +45,16 @@ struct ReplannerConfig {
   /// Escape: never demand less than this [m] (the body must not get closer to touching), or
   /// than half the start clearance when the start keeps less than twice this.
   double min_escape_clearance_m = 0.05;
+  /// Heave escape (verticalEscape()): distance of the straight heave down tried when no plan
+  /// from a start closer than D_min is accepted; half of it is tried next; 0 = off [m].
+  double escape_heave_m = 0.6;
+  /// Heave escape: the end pose must keep at least this much more map clearance than the
+  /// start [m].
+  double escape_min_gain_m = 0.1;
 };
+
+class CollisionWorld;
+class PathValidator;
 
 /// Why the policy asks for a plan.
 enum class ReplanReason { None, NewGoal, Periodic, ClearanceLoss, NoPath };
@@ -115,6 +125,26 @@ class Replanner {
   double next_due_s_ = 0.0;   ///< next slot of the fixed-rate schedule [s]
   std::vector<Eigen::Isometry3d> path_map_;
 };
+
+/**
+ * @brief Heave escape of a body closer than D_min to the map when every plan from its pose is
+ * refused (a hull of a newly seen obstacle or of a mover grown onto the body): a straight heave
+ * of config.escape_heave_m (then half of it) down, with the attitude kept. The Aqua2 cannot sway
+ * and turning sweeps the 0.65 m body through the water next to it, but it can heave in place,
+ * so this motion moves away without sweeping towards anything. Never up: the camera, tilted
+ * 40 deg down, has looked at the water below, never above (unknown space counts as free, so an
+ * upward escape would be judged on a map that cannot know what is there).
+ * Accepted when, by the independent validator, the body never gets closer to the map than at
+ * the start (minus the validator's tolerance_m) and ends at least escape_min_gain_m further
+ * away, inside bounds and below the surface.
+ * @return {T_map_body, end pose}, or empty when no heave down is clear; *end_clearance_m
+ * (if given) is the end pose's map clearance [m].
+ */
+std::vector<Eigen::Isometry3d> verticalEscape(const CollisionWorld& world,
+                                              const PathValidator& validator,
+                                              const Eigen::Isometry3d& T_map_body,
+                                              const ReplannerConfig& config, double tolerance_m,
+                                              double* end_clearance_m = nullptr);
 
 /// Parameters of ObservedSpace (defaults: the simulated front camera of the issue, 120 x 90 deg).
 struct ObservedSpaceConfig {
