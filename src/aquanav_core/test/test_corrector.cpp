@@ -107,6 +107,149 @@ TEST(Corrector, CoarseCorrectionChecksKeepTheirShareOfTheClearance) {
   }
 }
 
+/// openScene's water (x in [-2, 12], y in [-5, 5], z in [-6, 0] [m], d_min 0.3 m) cut by a wall
+/// at x = 5 spanning the whole bounds (0.2 m thick, 20 m wide, 10 m high) except a square hole
+/// of hole_m x hole_m centred at (5, hole_y_m, -3).
+Scene wallWithHole(double hole_y_m, double hole_m = 1.6);
+Scene openScene();
+
+/// The straight line from (0, 0, -3) to (10, 0, -3) as a failed optimum: 11 level waypoints
+/// 1 m apart, collision cost on the three around the wall (x = 4, 5, 6), the worst at x = 5.
+std::vector<Eigen::Isometry3d> straightThroughWall() {
+  std::vector<Eigen::Isometry3d> path;
+  for (int k = 0; k <= 10; ++k) path.push_back(at({1.0 * k, 0, -3}));
+  return path;
+}
+const std::vector<double> kWallCost = {0, 0, 0, 0, 0.2, 0.6, 0.2, 0, 0, 0, 0};
+
+TEST(Corrector, CollisionWindowSpansTheBlockedStretchAroundTheWorstWaypoint) {
+  Fixture f = makeFixture(openScene());
+  Corrector corrector(f.context, f.config);
+  const std::vector<Eigen::Isometry3d> path = straightThroughWall();
+  std::vector<double> cost = kWallCost;
+  cost[8] = 0.1;  // a second, separate stretch stays outside the window
+  CorrectionWindow w = corrector.collisionWindow(path, cost, 5);
+  EXPECT_TRUE(w.valid());
+  EXPECT_EQ(w.first, 3);
+  EXPECT_EQ(w.last, 7);
+  // Cost from the first interior waypoint on: the window starts at the start itself.
+  cost = {0, 0.3, 0.3, 0.6, 0, 0, 0, 0, 0, 0, 0};
+  w = corrector.collisionWindow(path, cost, 3);
+  EXPECT_EQ(w.first, 0);
+  EXPECT_EQ(w.last, 4);
+  // A waypoint inside a virtual obstacle is not an end: the window grows past it.
+  ASSERT_TRUE(corrector.addVirtualObstacle(path[7].translation(), f.request));
+  w = corrector.collisionWindow(path, kWallCost, 5);
+  EXPECT_EQ(w.first, 3);
+  EXPECT_EQ(w.last, 8);
+  // The start and the goal are never the worst waypoint.
+  EXPECT_FALSE(corrector.collisionWindow(path, kWallCost, 0).valid());
+  EXPECT_FALSE(corrector.collisionWindow(path, kWallCost, 10).valid());
+}
+
+TEST(Corrector, LocalCorrectionCrossesTheWallThroughTheHoleAndKeepsTheRestOfThePath) {
+  Fixture f = makeFixture(wallWithHole(1.2));
+  f.config.correction_local_margin_m = 2.0;
+  Corrector corrector(f.context, f.config);
+  const std::vector<Eigen::Isometry3d> path = straightThroughWall();
+  ASSERT_TRUE(corrector.addVirtualObstacle(path[5].translation(), f.request));
+  const CorrectionWindow w = corrector.collisionWindow(path, kWallCost, 5);
+  ASSERT_TRUE(w.valid());
+  const CorrectionStep step = corrector.replanLocal(path, w, 1.0, 3);
+  ASSERT_TRUE(step.ok) << step.reason;
+  EXPECT_TRUE(step.local);
+  ASSERT_GE(step.path_map.size(), 3u);
+  // Outside the window the optimiser's waypoints are kept as they were.
+  const size_t n = step.path_map.size();
+  for (int k = 0; k <= w.first; ++k) EXPECT_TRUE(step.path_map[k].isApprox(path[k])) << k;
+  for (int k = w.last; k < static_cast<int>(path.size()); ++k) {
+    EXPECT_TRUE(step.path_map[n - path.size() + k].isApprox(path[k])) << k;
+  }
+  // In between: inside the local box (window +- 2 m), through the hole, clear of the real
+  // obstacles by the share of the correction clearance the check step keeps.
+  const Eigen::AlignedBox3d box(Eigen::Vector3d(3 - 2.0, -2.0, -5.0), Eigen::Vector3d(7 + 2.0, 2.0, -1.0));
+  for (size_t i = w.first; i + path.size() - w.last < n; ++i) {
+    EXPECT_TRUE(box.contains(step.path_map[i].translation())) << i;
+  }
+  const double clearance_m = f.config.correction_clearance_ratio * f.config.d_min;
+  const ValidationResult v = f.context.validator->validate(step.path_map, 0.0, 0.0);
+  EXPECT_GE(v.min_clearance_m, (1.0 - 0.5 * f.config.correction_check_step_ratio) * clearance_m - 0.01);
+  EXPECT_LT(v.min_clearance_m, 10.0);  // the wall is in reach: a real clearance
+}
+
+TEST(Corrector, BlockedLocalWindowFailsAndTheCorrectionFallsBackToTheFullQuery) {
+  // The hole at y = 3.5 is outside the local box (window +- 1 m: y in [-1, 1]).
+  Fixture f = makeFixture(wallWithHole(3.5));
+  f.config.correction_local_margin_m = 1.0;
+  f.config.correction_local_time_s = 0.05;
+  {
+    Corrector corrector(f.context, f.config);
+    const std::vector<Eigen::Isometry3d> path = straightThroughWall();
+    ASSERT_TRUE(corrector.addVirtualObstacle(path[5].translation(), f.request));
+    const CorrectionWindow w = corrector.collisionWindow(path, kWallCost, 5);
+    ASSERT_TRUE(w.valid());
+    const CorrectionStep step = corrector.replanLocal(path, w, 0.05, 3);
+    EXPECT_FALSE(step.ok);
+    EXPECT_EQ(step.reason.rfind("local: ", 0), 0u) << step.reason;
+    EXPECT_TRUE(step.path_map.empty());
+    // The full query finds the hole.
+    const CorrectionStep full = corrector.replan(f.request, 2.0, 3);
+    EXPECT_TRUE(full.ok) << full.reason;
+    EXPECT_FALSE(full.local);
+  }
+  // The planner: the straight line is stuck at the wall, the local correction cannot pass it,
+  // the same correction's start-to-goal query does, and the optimum through the hole is valid.
+  f.request.seed = 1;
+  const PlanResult r = makePlanner("aquanav", f.context, f.config)->plan(f.request);
+  ASSERT_TRUE(r.success) << r.reason;
+  EXPECT_GE(r.corrections, 1);
+  const ValidationResult v = f.context.validator->validate(r.waypoints_map, f.config.d_min, 0.01);
+  EXPECT_TRUE(v.valid) << v.reason;
+  double max_y = -1e9;
+  for (const auto& T : r.waypoints_map) max_y = std::max(max_y, T.translation().y());
+  EXPECT_GT(max_y, 2.0);  // through the hole at y = 3.5
+}
+
+TEST(Corrector, CorrectionPathTakesTheSteadyAttitudeWhereItIsFree) {
+  // Open water with a virtual obstacle on the straight line: BiT-RRT's states (uniform SO(3)
+  // samples) get the slerp between the start and the goal attitude (both level, heading +x),
+  // where the motions to their neighbours stay valid.
+  Fixture f = makeFixture(openScene());
+  Corrector corrector(f.context, f.config);
+  ASSERT_TRUE(corrector.addVirtualObstacle({5, 0, -3}, f.request));
+  int interior = 0, steady = 0;
+  for (unsigned long seed : {1ul, 2ul, 3ul, 4ul, 5ul}) {
+    const CorrectionStep step = corrector.replan(f.request, 1.0, seed);
+    ASSERT_TRUE(step.ok) << step.reason;
+    for (size_t i = 1; i + 1 < step.path_map.size(); ++i) {
+      ++interior;
+      const Eigen::Quaterniond q(step.path_map[i].linear());
+      if (q.angularDistance(Eigen::Quaterniond::Identity()) < 1e-6) ++steady;
+    }
+  }
+  // A state next to the virtual obstacle may keep its own attitude (the steady one would swing
+  // the body into the sphere); uniform SO(3) samples are never level by themselves.
+  ASSERT_GT(interior, 0);
+  EXPECT_GE(4 * steady, 3 * interior) << steady << " of " << interior << " interior states steady";
+}
+
+TEST(Corrector, LocalCorrectionParametersAreValidated) {
+  PlannerConfig c;
+  EXPECT_NO_THROW(setPlannerParam(c, "correction_local_time_s", "0"));
+  EXPECT_NO_THROW(setPlannerParam(c, "correction_local_margin_m", "2.5"));
+  EXPECT_DOUBLE_EQ(c.correction_local_margin_m, 2.5);
+  for (const auto& [name, value] :
+       {std::pair<std::string, std::string>{"correction_local_time_s", "-0.1"},
+        {"correction_local_margin_m", "0"}}) {
+    try {
+      setPlannerParam(c, name, value);
+      ADD_FAILURE() << name << "=" << value << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(OptimizerPlanners, WindowTrajoptFailsAquanavSucceeds) {
   Fixture f = makeFixture(windowScene());
   const auto trajopt = makePlanner("trajopt", f.context, f.config);
@@ -169,6 +312,18 @@ TEST(OptimizerPlanners, InfeasibleWindowFailsCleanlyWithinTimeLimit) {
 Scene openScene() {
   Scene s = test::openWaterScene();
   s.planner_params = {{"d_min", "0.3"}};
+  return s;
+}
+
+Scene wallWithHole(double hole_y_m, double hole_m) {
+  Scene s = openScene();
+  const double h = 0.5 * hole_m, t = 0.2;
+  const double y_lo = hole_y_m - h, y_hi = hole_y_m + h, z_lo = -3 - h, z_hi = -3 + h;
+  // Below, above, left of and right of the hole; 10 m wide each side, beyond the bounds.
+  s.obstacles = {box("below", {t, 20, 10}, {5, 0, z_lo - 5}),
+                 box("above", {t, 20, 10}, {5, 0, z_hi + 5}),
+                 box("left", {t, 10, hole_m}, {5, y_lo - 5, -3}),
+                 box("right", {t, 10, hole_m}, {5, y_hi + 5, -3})};
   return s;
 }
 

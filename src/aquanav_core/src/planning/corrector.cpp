@@ -11,6 +11,7 @@
 #include <exception>
 #include <limits>
 
+#include "aquanav_core/collision/path_validator.h"
 #include "aquanav_core/planning/ompl_planners.h"
 #include "aquanav_core/planning/trajectory_optimizer.h"
 #include "aquanav_core/common/timing.h"
@@ -184,13 +185,16 @@ bool Corrector::isValid(const Eigen::Isometry3d& T_map_body) const {
   return context_.world->bodyClear(T_map_body, config_.correction_clearance_ratio * config_.d_min);
 }
 
-CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s,
-                                 unsigned long seed) const {
+CorrectionStep Corrector::solveBitRrt(const Eigen::Isometry3d& start_map,
+                                      const Eigen::Vector3d& goal_position_map,
+                                      const std::optional<Eigen::Quaterniond>& goal_orientation_map,
+                                      const Eigen::AlignedBox3d& bounds_map, double time_limit_s,
+                                      unsigned long seed) const {
   CorrectionStep step;
   OmplQuery query;
-  query.start_map = request.start_map;
-  query.goal_position_map = request.goal_position_map;
-  query.goal_orientation_map = request.goal_orientation_map;
+  query.start_map = start_map;
+  query.goal_position_map = goal_position_map;
+  query.goal_orientation_map = goal_orientation_map;
   query.time_limit_s = std::max(1e-3, time_limit_s);
   query.seed = seed;
   query.simplify = true;
@@ -198,24 +202,139 @@ CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s
   // instead of OMPL's full simplify() (measured on wreck: simplify() was ~40 % of a correction).
   query.quick_simplify = true;
   query.is_valid = [this](const Eigen::Isometry3d& T) { return isValid(T); };
+  // solveOmpl samples positions in the scene's bounds and sizes its motion checks with the
+  // body: a scene with only those two (validity is isValid above, on the real scene).
+  Scene sampling_scene;
+  sampling_scene.bounds = bounds_map;
+  sampling_scene.surface_z = context_.scene->surface_z;
+  sampling_scene.vehicle_size_m = context_.scene->vehicle_size_m;
   try {
     // Motion checks every correction_check_step_ratio * (correction clearance) of body-point
     // displacement (never finer than the baselines' ompl_check_step_m): between two checks the
     // body keeps at least (1 - ratio / 2) of the correction clearance, so the initialisation is
     // still collision-free; only the final path has to keep d_min (validator).
     PlannerConfig ompl_config = config_;
-    ompl_config.ompl_check_step_m =
-        std::max(config_.ompl_check_step_m, config_.correction_check_step_ratio *
-                                                config_.correction_clearance_ratio * config_.d_min);
-    const OmplResult r = solveOmpl("bitrrt", *context_.scene, ompl_config, query);
+    ompl_config.ompl_check_step_m = checkStepM();
+    // The check step alone sets the motion-check resolution: the baselines' upper bound of
+    // ompl_motion_resolution x (the extent of the sampled space) would check every 0.09 m on the
+    // wreck's site (0.002 x 46 m) and ever finer in a local window, well below the correction's
+    // step; with it the BiT-RRT also connects its trees from 10 x the step (OMPL's
+    // connection range: 10 x the longest valid segment), not from ~1 m.
+    ompl_config.ompl_motion_resolution = 1.0;
+    const OmplResult r = solveOmpl("bitrrt", sampling_scene, ompl_config, query);
     step.ok = r.solved && r.path_map.size() >= 2;
     step.path_map = r.path_map;
+    if (step.ok) steadyAttitudes(&step.path_map);
     step.time_ms = r.time_ms;
     step.reason = step.ok ? "" : (r.reason.empty() ? "BiT-RRT found no path" : r.reason);
   } catch (const std::exception& e) {
     step.ok = false;
     step.reason = std::string("BiT-RRT: ") + e.what();
   }
+  return step;
+}
+
+double Corrector::checkStepM() const {
+  return std::max(config_.ompl_check_step_m, config_.correction_check_step_ratio *
+                                                 config_.correction_clearance_ratio *
+                                                 config_.d_min);
+}
+
+bool Corrector::motionValid(const Eigen::Isometry3d& T0_map_body,
+                            const Eigen::Isometry3d& T1_map_body) const {
+  // A body point at radius r moves at most |dx| + r * angle along the motion.
+  const double radius_m = 0.5 * context_.world->bodySize().norm();
+  const double angle_rad = Eigen::Quaterniond(T0_map_body.linear())
+                               .normalized()
+                               .angularDistance(Eigen::Quaterniond(T1_map_body.linear()).normalized());
+  const double move_m =
+      (T1_map_body.translation() - T0_map_body.translation()).norm() + radius_m * angle_rad;
+  const int steps = std::max(1, static_cast<int>(std::ceil(move_m / checkStepM())));
+  for (int i = 0; i <= steps; ++i) {
+    if (!isValid(interpolatePose(T0_map_body, T1_map_body, static_cast<double>(i) / steps))) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void Corrector::steadyAttitudes(std::vector<Eigen::Isometry3d>* path_map) const {
+  std::vector<Eigen::Isometry3d>& path = *path_map;
+  const size_t n = path.size();
+  if (n < 3) return;
+  // BiT-RRT samples SO(3) uniformly, so its states come in arbitrary attitudes (measured on the
+  // wreck: rolled by 120-175 deg); the optimiser would spend its first iterations undoing them
+  // against the rotation cost. The steady attitude is what that cost prefers.
+  std::vector<double> s(n, 0.0);
+  for (size_t i = 1; i < n; ++i) {
+    s[i] = s[i - 1] + (path[i].translation() - path[i - 1].translation()).norm();
+  }
+  if (!(s.back() > 1e-9)) return;
+  const Eigen::Quaterniond q0 = Eigen::Quaterniond(path.front().linear()).normalized();
+  const Eigen::Quaterniond q1 = Eigen::Quaterniond(path.back().linear()).normalized();
+  for (size_t i = 1; i + 1 < n; ++i) {
+    Eigen::Isometry3d T = path[i];
+    T.linear() = q0.slerp(s[i] / s.back(), q1).toRotationMatrix();
+    // The motions to both neighbours are re-checked, so the path stays as valid as BiT-RRT's.
+    if (motionValid(path[i - 1], T) && motionValid(T, path[i + 1])) path[i] = T;
+  }
+}
+
+CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s,
+                                 unsigned long seed) const {
+  return solveBitRrt(request.start_map, request.goal_position_map, request.goal_orientation_map,
+                     context_.scene->bounds, time_limit_s, seed);
+}
+
+CorrectionWindow Corrector::collisionWindow(const std::vector<Eigen::Isometry3d>& path_map,
+                                            const std::vector<double>& waypoint_collision_cost,
+                                            int worst) const {
+  CorrectionWindow window;
+  const int n = static_cast<int>(path_map.size());
+  if (worst <= 0 || worst + 1 >= n || static_cast<int>(waypoint_collision_cost.size()) != n) {
+    return window;
+  }
+  // A waypoint with cost 0 has both adjacent swept segments clear of d_min; the body there must
+  // also be valid for BiT-RRT (outside the virtual obstacles). The start and the goal end it.
+  auto clear = [&](int k) { return !(waypoint_collision_cost[k] > 0.0) && isValid(path_map[k]); };
+  int first = worst - 1;
+  while (first > 0 && !clear(first)) --first;
+  int last = worst + 1;
+  while (last + 1 < n && !clear(last)) ++last;
+  if (!isValid(path_map[first]) || !isValid(path_map[last])) return window;
+  window.first = first;
+  window.last = last;
+  return window;
+}
+
+CorrectionStep Corrector::replanLocal(const std::vector<Eigen::Isometry3d>& path_map,
+                                      const CorrectionWindow& window, double time_limit_s,
+                                      unsigned long seed) const {
+  CorrectionStep step;
+  step.local = true;
+  if (!window.valid() || window.last >= static_cast<int>(path_map.size())) {
+    step.reason = "no local window";
+    return step;
+  }
+  Eigen::AlignedBox3d box;
+  for (int k = window.first; k <= window.last; ++k) box.extend(path_map[k].translation());
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(config_.correction_local_margin_m);
+  box = Eigen::AlignedBox3d(box.min() - margin, box.max() + margin)
+            .intersection(context_.scene->bounds);
+  if (box.isEmpty()) {
+    step.reason = "local window outside the bounds";
+    return step;
+  }
+  const CorrectionStep local = solveBitRrt(
+      path_map[window.first], path_map[window.last].translation(),
+      Eigen::Quaterniond(path_map[window.last].linear()).normalized(), box, time_limit_s, seed);
+  step.ok = local.ok;
+  step.time_ms = local.time_ms;
+  step.reason = local.ok ? "" : "local: " + local.reason;
+  if (!local.ok) return step;
+  step.path_map.assign(path_map.begin(), path_map.begin() + window.first);
+  step.path_map.insert(step.path_map.end(), local.path_map.begin(), local.path_map.end() - 1);
+  step.path_map.insert(step.path_map.end(), path_map.begin() + window.last, path_map.end());
   return step;
 }
 
@@ -288,8 +407,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         debug_dist_ms += opt.distance_ms;
         debug_qp_ms += opt.qp_ms;
         if (std::getenv("AQUANAV_PLAN_DEBUG")) {
-          std::fprintf(stderr, "plan: optimiser %s after %d iterations\n", opt.status.c_str(),
-                       opt.iterations);
+          std::fprintf(stderr, "plan: optimiser %s after %d iterations (%.1f ms, QPs %.1f ms)\n",
+                       opt.status.c_str(), opt.iterations, opt.time_ms, opt.qp_ms);
         }
         result.iterations += opt.iterations;
         if (opt.status == "stuck in collision") {
@@ -364,10 +483,34 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
       if (worst >= 0) corrector.addVirtualObstacle(opt.waypoints_map[worst].translation(), request);
       ++result.corrections;
       const auto t_rrt = Clock::now();
-      const CorrectionStep step =
-          corrector.replan(request, std::min(config.correction_time_s, remainingS()),
-                           request.seed + static_cast<unsigned long>(config.seed_offset) +
-                               static_cast<unsigned long>(result.corrections));
+      const unsigned long seed = request.seed + static_cast<unsigned long>(config.seed_offset) +
+                                 static_cast<unsigned long>(result.corrections);
+      // Local correction first: BiT-RRT only across the blocked stretch around the worst
+      // waypoint, spliced into the failed optimum (its clear parts stay as the optimiser left
+      // them); the start-to-goal query when that finds nothing within its small budget.
+      CorrectionStep step;
+      if (config.correction_local_time_s > 0.0) {
+        const CorrectionWindow window =
+            corrector.collisionWindow(opt.waypoints_map, opt.waypoint_collision_cost, worst);
+        if (window.valid()) {
+          step = corrector.replanLocal(
+              opt.waypoints_map, window,
+              std::min({config.correction_local_time_s, config.correction_time_s, remainingS()}),
+              seed);
+        }
+        if (std::getenv("AQUANAV_PLAN_DEBUG")) {
+          std::fprintf(stderr, "plan: local correction window %d..%d of %zu: %s (%.1f ms)\n",
+                       window.first, window.last, opt.waypoints_map.size(),
+                       !window.valid() ? "no window" : step.ok ? "ok" : step.reason.c_str(),
+                       msSince(t_rrt));
+        }
+      }
+      if (!step.ok) {
+        step = remainingS() > 0.0
+                   ? corrector.replan(request, std::min(config.correction_time_s, remainingS()),
+                                      seed)
+                   : CorrectionStep{false, {}, 0.0, "time limit", false};
+      }
       debug_rrt_ms += msSince(t_rrt);
       if (!step.ok) {
         need_optimise = false;  // nothing new to optimise from; try another correction

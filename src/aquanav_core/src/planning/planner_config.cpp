@@ -68,6 +68,10 @@ const std::vector<Entry>& table() {
       {"correction_time_s", &PlannerConfig::correction_time_s, "time budget of one correction [s]"},
       {"correction_check_step_ratio", &PlannerConfig::correction_check_step_ratio,
        "BiT-RRT motion-check step in corrections, fraction of their clearance"},
+      {"correction_local_time_s", &PlannerConfig::correction_local_time_s,
+       "budget of the local correction around the blocked stretch before the full query [s], 0 = off"},
+      {"correction_local_margin_m", &PlannerConfig::correction_local_margin_m,
+       "margin of the local correction's sampling box around the blocked stretch [m]"},
       {"ompl_range_m", &PlannerConfig::ompl_range_m, "RRT-family extension range [m]"},
       {"ompl_motion_resolution", &PlannerConfig::ompl_motion_resolution,
        "motion check resolution, fraction of the space extent (upper bound)"},
@@ -166,6 +170,10 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
   if (name == "correction_check_step_ratio" &&
       !(config.correction_check_step_ratio >= 0.0 && config.correction_check_step_ratio <= 2.0))
     throw std::invalid_argument(where + "must be in [0, 2]");
+  if (name == "correction_local_time_s" && !(config.correction_local_time_s >= 0.0))
+    throw std::invalid_argument(where + "must be >= 0");
+  if (name == "correction_local_margin_m" && !(config.correction_local_margin_m > 0.0))
+    throw std::invalid_argument(where + "must be > 0");
 }
 
 std::string getPlannerParam(const PlannerConfig& config, const std::string& name) {

@@ -7,12 +7,20 @@
  * (correction_clearance_ratio * d_min) and every virtual obstacle so far, and the optimiser runs
  * again from it; up to max_corrections times.
  *
+ * Each correction first tries the local variant (this project's addition, still step III-C):
+ * BiT-RRT only across the failed optimum's blocked stretch around the worst waypoint, within a
+ * box around it, spliced into the optimum; the start-to-goal query when that finds nothing
+ * within correction_local_time_s. BiT-RRT's states come in random attitudes (uniform SO(3)
+ * samples); they are replaced by the slerp between the path's end attitudes wherever the
+ * motions stay valid, which the optimiser's rotation cost prefers.
+ *
  * Header depends on Eigen and std only.
  */
 #pragma once
 
 #include <Eigen/Geometry>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +55,17 @@ struct CorrectionStep {
   std::vector<Eigen::Isometry3d> path_map;  ///< its waypoints, start and goal included
   double time_ms = 0.0;
   std::string reason;                       ///< "" when ok
+  /// The path is a local correction spliced into the failed optimum (Corrector::replanLocal),
+  /// not a BiT-RRT query from the start to the goal.
+  bool local = false;
+};
+
+/// Waypoints first .. last (indices into a failed optimum) that a local correction re-plans;
+/// both ends are kept and the BiT-RRT path between them replaces the waypoints in between.
+struct CorrectionWindow {
+  int first = -1;  ///< the last collision-free waypoint before the worst one (-1: no window)
+  int last = -1;   ///< the first collision-free waypoint after the worst one
+  bool valid() const { return first >= 0 && last > first + 1; }
 };
 
 /// Holds the virtual obstacles of one planning query and runs the BiT-RRT re-initialisations.
@@ -69,7 +88,48 @@ class Corrector {
   /// Runs BiT-RRT (solveOmpl("bitrrt")) from the start to the goal within time_limit_s.
   CorrectionStep replan(const PlanRequest& request, double time_limit_s, unsigned long seed) const;
 
+  /**
+   * @brief The stretch of a failed optimum around its worst waypoint that is in collision: from
+   * the last waypoint before `worst` to the first after it whose adjacent swept segments are
+   * clear of d_min (waypoint_collision_cost 0) and whose body isValid(), the start and the goal
+   * at the latest. Invalid window when worst is not an interior waypoint or an end is invalid.
+   */
+  CorrectionWindow collisionWindow(const std::vector<Eigen::Isometry3d>& path_map,
+                                   const std::vector<double>& waypoint_collision_cost,
+                                   int worst) const;
+
+  /**
+   * @brief Local correction (paper III-C restricted to the blocked stretch): BiT-RRT with the
+   * same validity as replan() (reduced clearance, every virtual obstacle), from path_map[first]
+   * to path_map[last] (its attitude fixed), sampling only the box around the window's waypoints
+   * grown by correction_local_margin_m on every side (within the scene bounds). On success
+   * CorrectionStep::path_map is path_map[0 .. first], the BiT-RRT path, path_map[last .. end]:
+   * a start-to-goal initialisation whose parts outside the window are the optimiser's own.
+   */
+  CorrectionStep replanLocal(const std::vector<Eigen::Isometry3d>& path_map,
+                             const CorrectionWindow& window, double time_limit_s,
+                             unsigned long seed) const;
+
  private:
+  /// BiT-RRT from start_map to the goal pose with isValid(), sampling positions in bounds_map.
+  CorrectionStep solveBitRrt(const Eigen::Isometry3d& start_map,
+                             const Eigen::Vector3d& goal_position_map,
+                             const std::optional<Eigen::Quaterniond>& goal_orientation_map,
+                             const Eigen::AlignedBox3d& bounds_map, double time_limit_s,
+                             unsigned long seed) const;
+
+  /// Replaces the attitude of every interior pose of a BiT-RRT path by the slerp between the
+  /// path's end attitudes at its arc-length fraction, where the pose and the motions to both
+  /// neighbours stay motionValid().
+  void steadyAttitudes(std::vector<Eigen::Isometry3d>* path_map) const;
+
+  /// isValid() along the interpolated motion (linear position, slerp attitude, as OMPL's SE(3)
+  /// interpolation) at most checkStepM() of body-point displacement apart, both ends included.
+  bool motionValid(const Eigen::Isometry3d& T0_map_body, const Eigen::Isometry3d& T1_map_body) const;
+
+  /// Largest body-point displacement between two checks of a correction motion [m].
+  double checkStepM() const;
+
   PlanningContext context_;
   PlannerConfig config_;
   std::vector<VirtualObstacle> virtual_obstacles_;

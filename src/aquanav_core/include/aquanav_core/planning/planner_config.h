@@ -87,11 +87,24 @@ struct PlannerConfig {
   /// BiT-RRT motion-check step in corrections as a fraction of the correction clearance
   /// (correction_clearance_ratio * d_min; never below ompl_check_step_m): between two checks the
   /// body keeps >= (1 - ratio / 2) of that clearance, so it must be in [0, 2]. The path only
-  /// initialises the optimiser [-].
-  double correction_check_step_ratio = 0.5;
+  /// initialises the optimiser [-]. 1.0 (0.3 m at the defaults): wreck 47 -> 39 ms median
+  /// against 0.5, as it halves BiT-RRT's checks and doubles its tree connection range.
+  double correction_check_step_ratio = 1.0;
+  /// Time budget of the local correction [s]: BiT-RRT only across the failed optimum's blocked
+  /// stretch around its worst waypoint, in a box around it, spliced into the optimum
+  /// (Corrector::replanLocal); if it finds no path within this time, the same correction runs
+  /// the start-to-goal BiT-RRT query. 0 = always the start-to-goal query.
+  double correction_local_time_s = 0.05;
+  /// Margin of the local correction's sampling box around the blocked stretch's waypoints, on
+  /// every side [m]; must be > 0.
+  double correction_local_margin_m = 6.0;
 
   // ---------------------------------------------------------------- OMPL baselines
-  /// Tree extension range of RRT-family planners [m].
+  /// Tree extension range of RRT-family planners [m]. For BiT-RRT it must exceed its frontier
+  /// threshold (bitrrt_frontier_threshold_m; by default 1 % of the SE(3) space extent, 0.46 m on
+  /// the wreck's site): shorter extensions all count as refinement, which T-RRT's expansion
+  /// control caps at 10 % of the frontier nodes, so the trees stop growing (wreck with 0.3 or
+  /// 0.45 m: 0/20 solved; 0.45 m with a 0.2 m threshold: 5/5).
   double ompl_range_m = 1.0;
   /// State validity / motion check resolution as a fraction of the space extent (upper bound:
   /// the effective resolution is also limited by ompl_check_step_m).
