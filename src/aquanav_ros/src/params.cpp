@@ -53,6 +53,57 @@ FrameParams loadFrameParams(const ros::NodeHandle& nh) {
   return p;
 }
 
+OnlinePlannerParams loadOnlinePlannerParams(const ros::NodeHandle& nh,
+                                            const ros::NodeHandle& pnh) {
+  OnlinePlannerParams p;
+  std::string mode;
+  nh.param<std::string>("/aquanav/mode", mode, "known");
+  p.online = mode == "online";
+  get(pnh, "online", p.online);
+  get(pnh, "replan_time_limit_s", p.replan_time_limit_s);
+  get(pnh, "max_look_pitch_deg", p.max_look_pitch_deg);
+  get(pnh, "leave_out_enclosing_hulls", p.leave_out_enclosing_hulls);
+  get(pnh, "shadow_height_m", p.shadow_height_m);
+  if (!(p.replan_time_limit_s > 0.0)) {
+    throw std::invalid_argument("parameter 'replan_time_limit_s' must be > 0");
+  }
+  if (!(p.max_look_pitch_deg >= 0.0 && p.max_look_pitch_deg < 90.0)) {
+    throw std::invalid_argument("parameter 'max_look_pitch_deg' must be in [0, 90)");
+  }
+  if (!(p.shadow_height_m >= 0.0)) {
+    throw std::invalid_argument("parameter 'shadow_height_m' must be >= 0");
+  }
+  return p;
+}
+
+aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh) {
+  aquanav::ReplannerConfig c;
+  double rate_hz = 1.0 / c.replan_period_s;
+  get(nh, "replan_rate_hz", rate_hz);
+  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
+    throw std::invalid_argument("parameter 'replan_rate_hz' must be > 0");
+  }
+  c.replan_period_s = 1.0 / rate_hz;
+  get(nh, "goal_hold_distance_m", c.goal_hold_distance_m);
+  get(nh, "escape_margin_m", c.escape_margin_m);
+  get(nh, "min_escape_clearance_m", c.min_escape_clearance_m);
+  get(nh, "escape_heave_m", c.escape_heave_m);
+  get(nh, "escape_min_gain_m", c.escape_min_gain_m);
+  return c;
+}
+
+aquanav::ObservedSpaceConfig loadObservedSpaceConfig(const ros::NodeHandle& nh) {
+  aquanav::ObservedSpaceConfig c;
+  double hfov_deg = c.hfov_rad * 180.0 / M_PI, vfov_deg = c.vfov_rad * 180.0 / M_PI;
+  get(nh, "observed_voxel_m", c.voxel_m);
+  get(nh, "observed_range_m", c.range_m);
+  get(nh, "camera_hfov_deg", hfov_deg);
+  get(nh, "camera_vfov_deg", vfov_deg);
+  c.hfov_rad = hfov_deg * M_PI / 180.0;
+  c.vfov_rad = vfov_deg * M_PI / 180.0;
+  return c;
+}
+
 PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh) {
   PlannerNodeParams p;
   p.frames = loadFrameParams(nh);

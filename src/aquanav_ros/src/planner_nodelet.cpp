@@ -360,38 +360,14 @@ class PlannerNodelet : public GuardedNodelet {
 
   // ------------------------------------------------------------------ online map (worker thread)
   void loadOnlineParams() {
-    std::string mode;
-    nh_.param<std::string>("/aquanav/mode", mode, "known");
-    pnh_.param("online", online_, mode == "online");
-    aquanav::ReplannerConfig c;
-    double rate_hz = 1.0 / c.replan_period_s;
-    pnh_.param("replan_rate_hz", rate_hz, rate_hz);
-    if (!(rate_hz > 0.0)) throw std::invalid_argument("parameter 'replan_rate_hz' must be > 0");
-    c.replan_period_s = 1.0 / rate_hz;
-    pnh_.param("goal_hold_distance_m", c.goal_hold_distance_m, c.goal_hold_distance_m);
-    pnh_.param("escape_margin_m", c.escape_margin_m, c.escape_margin_m);
-    pnh_.param("escape_heave_m", c.escape_heave_m, c.escape_heave_m);
-    pnh_.param("escape_min_gain_m", c.escape_min_gain_m, c.escape_min_gain_m);
-    pnh_.param("replan_time_limit_s", replan_time_limit_s_, replan_time_limit_s_);
-    double look_pitch_deg = online_max_look_pitch_rad_ * 180.0 / M_PI;
-    pnh_.param("max_look_pitch_deg", look_pitch_deg, look_pitch_deg);
-    pnh_.param("leave_out_enclosing_hulls", online_leave_out_enclosing_hulls_,
-               online_leave_out_enclosing_hulls_);
-    online_max_look_pitch_rad_ = look_pitch_deg * M_PI / 180.0;
-    replanner_ = aquanav::Replanner(c);
-    pnh_.param("shadow_height_m", shadow_height_m_, shadow_height_m_);
-    if (!(shadow_height_m_ >= 0.0)) {
-      throw std::invalid_argument("parameter 'shadow_height_m' must be >= 0");
-    }
-    aquanav::ObservedSpaceConfig o;
-    double hfov_deg = o.hfov_rad * 180.0 / M_PI, vfov_deg = o.vfov_rad * 180.0 / M_PI;
-    pnh_.param("observed_voxel_m", o.voxel_m, o.voxel_m);
-    pnh_.param("camera_hfov_deg", hfov_deg, hfov_deg);
-    pnh_.param("camera_vfov_deg", vfov_deg, vfov_deg);
-    pnh_.param("observed_range_m", o.range_m, o.range_m);
-    o.hfov_rad = hfov_deg * M_PI / 180.0;
-    o.vfov_rad = vfov_deg * M_PI / 180.0;
-    observed_ = aquanav::ObservedSpace(o);  // throws naming the field on a bad value
+    const OnlinePlannerParams p = loadOnlinePlannerParams(nh_, pnh_);
+    online_ = p.online;
+    replan_time_limit_s_ = p.replan_time_limit_s;
+    online_max_look_pitch_rad_ = p.max_look_pitch_deg * M_PI / 180.0;
+    online_leave_out_enclosing_hulls_ = p.leave_out_enclosing_hulls;
+    shadow_height_m_ = p.shadow_height_m;
+    replanner_ = aquanav::Replanner(loadReplannerConfig(pnh_));  // throws naming the field
+    observed_ = aquanav::ObservedSpace(loadObservedSpaceConfig(pnh_));  // likewise
   }
 
   void onMapSnapshot(const aquanav_msgs::ConvexHullMap::ConstPtr& msg) {
@@ -1213,10 +1189,11 @@ class PlannerNodelet : public GuardedNodelet {
   int success_count_ = 0;
   std::atomic<int> plans_{0};
 
-  // Online mode. Parameters (set in onInit), then worker-thread state (context_ is rebuilt by
+  // Online mode. Parameters (set in onInit from OnlinePlannerParams, whose in-class defaults
+  // are the documented ones; params.h), then worker-thread state (context_ is rebuilt by
   // the worker only), then state guarded by mutex_.
   bool online_ = false;
-  double replan_time_limit_s_ = 0.3;  ///< planning time limit of a replan [s]
+  double replan_time_limit_s_ = 0.0;  ///< planning time limit of a replan [s]
   /// Online: largest pitch given to waypoints along a climbing/diving path (0: keep the
   /// planner's attitude) [rad]; parameter ~max_look_pitch_deg [deg].
   /// Default 0 (off): on the wreck it did not make the gunwale visible (the optimiser's climbs

@@ -19,6 +19,7 @@
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_core/planning/planner_config.h"
+#include "aquanav_core/planning/replanner.h"
 #include "aquanav_core/sim/camera_model.h"
 #include "aquanav_core/sim/swimmer_model.h"
 
@@ -133,7 +134,31 @@ struct MapNodeParams {
   bool use_no_return = true;
 };
 
+/// PlannerNodelet settings of online navigation (besides aquanav::ReplannerConfig and
+/// aquanav::ObservedSpaceConfig).
+struct OnlinePlannerParams {
+  /// Online mode: plan on `map/snapshot` and replan; default: global /aquanav/mode is "online".
+  bool online = false;
+  /// Planning time limit of one replan [s].
+  double replan_time_limit_s = 0.3;
+  /// Experimental: waypoints pitched along the path's slope up to this so the down-tilted camera
+  /// sees a climb [deg]; 0 = off.
+  double max_look_pitch_deg = 0.0;
+  /// Experimental: map hulls the body is inside are left out while it is in them.
+  bool leave_out_enclosing_hulls = false;
+  /// Experimental: map hulls are extended up over never-observed water by this [m]; 0 = off.
+  double shadow_height_m = 0.0;
+};
+
 FrameParams loadFrameParams(const ros::NodeHandle& nh);
+/// @param nh the node's public handle (global /aquanav/mode); @param pnh its private handle.
+OnlinePlannerParams loadOnlinePlannerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh);
+/// ReplannerConfig fields by name, except replan_period_s, which is given as `replan_rate_hz`.
+/// @throws std::invalid_argument naming the parameter on a bad value.
+aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh);
+/// ObservedSpaceConfig: `observed_voxel_m`, `observed_range_m`, `camera_hfov_deg`,
+/// `camera_vfov_deg`.
+aquanav::ObservedSpaceConfig loadObservedSpaceConfig(const ros::NodeHandle& nh);
 PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh);
 ControllerNodeParams loadControllerNodeParams(const ros::NodeHandle& nh);
 SwimmerNodeParams loadSwimmerNodeParams(const ros::NodeHandle& nh);
