@@ -198,5 +198,34 @@ TEST(ClosedLoop, HeavesStraightDownWithoutSwimmingForward) {
   EXPECT_LT(max_horizontal_m, 0.05);
 }
 
+// A dive steeper than 45 deg (0.5 m forward, 1.5 m down): the heave limits the forward speed so
+// the body stays on the segment instead of swimming on at cruise speed while it sinks (it did,
+// ~1 m past the segment, into the X-brace of cluttered_online).
+TEST(ClosedLoop, SteepDiveIsFlownOnTheSegment) {
+  const Eigen::Isometry3d T0 = at(0.0, 0.0, -2.0), T1 = at(0.5, 0.0, -3.5), T2 = at(4.5, 0.0, -3.5);
+  WaypointController controller;
+  SwimmerModel swimmer;
+  swimmer.reset(T0);
+  controller.setPath({T0, T1, T2});
+  ControlOutput out;
+  double max_error_m = 0.0, t = 0.0;
+  const double dt = 0.05;
+  for (; t < 60.0; t += dt) {
+    VehicleState s;
+    s.T_map_body = swimmer.state().T_map_body;
+    s.velocity_map = swimmer.state().velocity_map;
+    s.stamp_s = t;
+    out = controller.update(s, t);
+    if (out.waypoint_index == 1) {
+      max_error_m = std::max(max_error_m, trackingError(s.T_map_body.translation(),
+                                                        T0.translation(), T1.translation()));
+    }
+    if (out.state == ControllerState::GoalReached) break;
+    swimmer.step(out.command, dt);
+  }
+  EXPECT_EQ(out.state, ControllerState::GoalReached);
+  EXPECT_LT(max_error_m, 0.25);
+}
+
 }  // namespace
 }  // namespace aquanav

@@ -161,11 +161,13 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
   const double progress = segmentProgress(p, a, b);
 
   // Paper eq. 3: desired depth interpolated between the previous and the current waypoint. A
-  // heave (a segment shorter than min_bearing_distance_m horizontally, e.g. a vertical escape)
-  // has no forward progress to interpolate with: its target depth is the waypoint's.
-  const bool heave_segment = (b - a).head<2>().norm() < config_.min_bearing_distance_m &&
-                             std::abs(b.z() - a.z()) > (b - a).head<2>().norm();
-  const double depth_z_m = heave_segment ? b.z() : a.z() + progress * (b.z() - a.z());
+  // steep segment (more vertical than horizontal: a dive, a climb, a heave escape) is flown
+  // with the forward speed limited to what the heave can follow (below), so there is little
+  // forward progress to interpolate with: its target depth is the waypoint's.
+  const double segment_horizontal_m = (b - a).head<2>().norm();
+  const double segment_vertical_m = std::abs(b.z() - a.z());
+  const bool steep_segment = segment_vertical_m > segment_horizontal_m;
+  const double depth_z_m = steep_segment ? b.z() : a.z() + progress * (b.z() - a.z());
 
   // Orientation: yaw towards the current waypoint; roll/pitch from the path (slerp) if enabled.
   const Eigen::Quaterniond q_path =
@@ -207,6 +209,12 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     // carry the body away from it (towards whatever is ahead), so the speed fades out with the
     // horizontal distance and the heave does the rest.
     speed *= horizontal_m / config_.min_bearing_distance_m;
+  }
+  // The body cannot climb or dive faster than max_heave_mps: on a segment steeper than 45 deg
+  // a faster forward speed would carry it off the segment horizontally (measured in
+  // cluttered_online: a dive next to the X-brace flown at 0.4 m/s forward swam into the brace).
+  if (segment_vertical_m > 1e-6) {
+    speed = std::min(speed, config_.max_heave_mps * segment_horizontal_m / segment_vertical_m);
   }
 
   // Heave: PD on the depth error with the segment's depth-rate feed-forward.
