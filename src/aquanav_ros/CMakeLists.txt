@@ -60,13 +60,11 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(test/known_map.test ARGS scene:=${scene} scene_name:=${scene_name}
                 DEPENDENCIES aquanav_ros_nodelets)
   endforeach()
-  # Online navigation (camera + map + replanning). online_cluttered.test, online_wreck.test and
-  # online_diver.test exist but do NOT pass reliably yet (the vehicle gets stuck in dense clutter,
-  # touches the wreck's unseen gunwale, and is caught by the diver in about 1 of 6 runs at real
-  # time, 1 of 3 CI runs at rate 3: the map shows the diver's hull on the body and no escape is
-  # planned; see README "Known limitations" and issue 5): they are left out of CI on purpose and
-  # run by hand with `rostest aquanav_ros online_diver.test`. Add them back here when they pass.
-  foreach(t online_pool online_bad_clouds)
+  # Online navigation (camera + map + replanning): every online scene reached without contact
+  # (ground truth), the diver avoided, bad clouds. online_cluttered runs at real time (rate 1;
+  # at rate 2 it reached 2 of 3 scripts/sim runs on 2026-12-12), online_diver too (a mover's
+  # latency is simulated time), online_wreck at rate 3.
+  foreach(t online_pool online_bad_clouds online_cluttered online_wreck online_diver)
     add_rostest(test/${t}.test DEPENDENCIES aquanav_ros_nodelets)
   endforeach()
   foreach(t odom_dropout goal_in_obstacle preempt estimator rviz_screenshot)
