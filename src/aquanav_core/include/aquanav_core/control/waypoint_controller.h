@@ -5,13 +5,20 @@
  * <v, h, d, o> (forward speed, heave rate, desired depth, desired orientation).
  *
  * - desired depth d: paper eq. 3, linear interpolation of the waypoint z between the previously
- *   reached waypoint and the current one according to the progress along that segment;
- * - yaw: turn to face the current waypoint ("towards the goal"); roll and pitch optionally from
- *   the path's orientation (slerp between the two waypoints at the same progress);
+ *   reached waypoint and the current one according to the progress along that segment; on a
+ *   segment steeper than 45 deg the waypoint's z itself (extension, see below);
+ * - yaw: turn to face the current waypoint ("towards the goal"), or the first later waypoint
+ *   beyond min_bearing_distance_m when the current one is closer (extension: look-ahead for
+ *   paths replanned at 10 Hz); roll and pitch optionally from the path's orientation (slerp
+ *   between the two waypoints at the same progress);
+ * - forward speed v: cruise, ramped down near the goal and with the heading error; limited to
+ *   max_heave_mps x horizontal / vertical on steep segments (extension: the body cannot climb
+ *   faster than it heaves), fading to 0 with the target straight above or below;
  * - heave h: PD law on the depth error plus the segment's depth-rate feed-forward;
  * - a waypoint is reached when its distance is below d_reached_m and stopped shrinking (the
  *   paper's rule), or when the vehicle passed the plane through the waypoint normal to the segment;
- * - the goal reached -> hold; stale odometry -> hold depth, zero speed.
+ * - the goal (within goal_tolerance_m, whatever waypoint is current) reached -> hold; stale
+ *   odometry -> hold depth, zero speed.
  *
  * Frames: map (z up, REP-105), body x forward. Depth is expressed as the desired map-frame z [m]
  * (negative underwater when surface_z = 0), never as a positive depth.
