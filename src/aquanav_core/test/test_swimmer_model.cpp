@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "aquanav_core/control/waypoint_controller.h"
 #include "aquanav_core/sim/swimmer_model.h"
@@ -85,6 +86,36 @@ TEST(SwimmerModel, NoiseIsSeededAndReproducible) {
   EXPECT_GT((c.state().T_map_body.translation() - a.state().T_map_body.translation()).norm(), 1e-4);
 }
 
+/// End of a closed-loop flight: the controller's last output and the simulated time [s].
+struct Flight {
+  ControlOutput out;
+  double t_s = 0.0;
+};
+
+/**
+ * Flies the swimmer from T_start under the controller at 20 Hz until the goal is reached or
+ * t_max_s [s]. before_step(t_s, T_map_body) runs before each control step (e.g. to replan);
+ * observe(state, output) after it.
+ */
+Flight fly(WaypointController& controller, SwimmerModel& swimmer, double t_max_s,
+           const std::function<void(double, const Eigen::Isometry3d&)>& before_step,
+           const std::function<void(const VehicleState&, const ControlOutput&)>& observe) {
+  Flight f;
+  const double dt_s = 0.05;
+  for (; f.t_s < t_max_s; f.t_s += dt_s) {
+    if (before_step) before_step(f.t_s, swimmer.state().T_map_body);
+    VehicleState s;
+    s.T_map_body = swimmer.state().T_map_body;
+    s.velocity_map = swimmer.state().velocity_map;
+    s.stamp_s = f.t_s;
+    f.out = controller.update(s, f.t_s);
+    if (observe) observe(s, f.out);
+    if (f.out.state == ControllerState::GoalReached) break;
+    swimmer.step(f.out.command, dt_s);
+  }
+  return f;
+}
+
 TEST(ClosedLoop, ControllerDrivesSwimmerThroughWaypoints) {
   // A path with turns and depth changes, 1.5 m waypoint spacing like the paper's plans.
   const std::vector<Eigen::Isometry3d> path = {at(0, 0, -2),   at(1.5, 0, -2),
@@ -96,26 +127,17 @@ TEST(ClosedLoop, ControllerDrivesSwimmerThroughWaypoints) {
   controller.setPath(path);
   double max_error_m = 0.0;
   int arrivals = 0;
-  double t = 0.0;
-  const double dt = 0.05;
-  ControlOutput out;
-  for (; t < 120.0; t += dt) {
-    VehicleState s;
-    s.T_map_body = swimmer.state().T_map_body;
-    s.velocity_map = swimmer.state().velocity_map;
-    s.stamp_s = t;
-    out = controller.update(s, t);
-    max_error_m = std::max(max_error_m, out.tracking_error_m);
-    arrivals += out.waypoint_reached ? 1 : 0;
-    if (out.state == ControllerState::GoalReached) break;
-    swimmer.step(out.command, dt);
-  }
-  EXPECT_EQ(out.state, ControllerState::GoalReached);
+  const Flight f = fly(controller, swimmer, 120.0, nullptr,
+                       [&](const VehicleState&, const ControlOutput& out) {
+                         max_error_m = std::max(max_error_m, out.tracking_error_m);
+                         arrivals += out.waypoint_reached ? 1 : 0;
+                       });
+  EXPECT_EQ(f.out.state, ControllerState::GoalReached);
   EXPECT_EQ(arrivals, static_cast<int>(path.size()) - 1);
   EXPECT_LT((swimmer.state().T_map_body.translation() - path.back().translation()).norm(),
             controller.config().d_reached_m);
   EXPECT_LT(max_error_m, 0.6);  // below the paper's D_min
-  EXPECT_LT(t, 60.0);           // ~10 m at 0.4 m/s with turns
+  EXPECT_LT(f.t_s, 60.0);       // ~10 m at 0.4 m/s with turns
 }
 
 // Online replanning restarts the path at the vehicle's pose every 0.1 s with the warm start's
@@ -140,27 +162,21 @@ TEST(ClosedLoop, ArrivesWhenReplannedEveryTenthOfASecondNearTheGoal) {
   SwimmerModel swimmer;
   // 0.7 m from the goal (north-east of it), heading along +y: 90 deg away from the bearing.
   swimmer.reset(at(8.5, 0.49, -2.0, M_PI / 2));
-  ControlOutput out;
-  double t = 0.0, next_plan_s = 0.0, farthest_m = 0.0;
-  const double dt = 0.05;
-  for (; t < 60.0; t += dt) {
-    if (t >= next_plan_s - 1e-9) {
-      controller.setPath(freshPath(swimmer.state().T_map_body));
-      next_plan_s += 0.1;
-    }
-    VehicleState s;
-    s.T_map_body = swimmer.state().T_map_body;
-    s.velocity_map = swimmer.state().velocity_map;
-    s.stamp_s = t;
-    out = controller.update(s, t);
-    farthest_m = std::max(farthest_m, (s.T_map_body.translation() - goal_map).norm());
-    if (out.state == ControllerState::GoalReached) break;
-    swimmer.step(out.command, dt);
-  }
-  EXPECT_EQ(out.state, ControllerState::GoalReached);
+  double next_plan_s = 0.0, farthest_m = 0.0;
+  const Flight f = fly(
+      controller, swimmer, 60.0,
+      [&](double t_s, const Eigen::Isometry3d& T_map_body) {
+        if (t_s < next_plan_s - 1e-9) return;
+        controller.setPath(freshPath(T_map_body));
+        next_plan_s += 0.1;
+      },
+      [&](const VehicleState& s, const ControlOutput&) {
+        farthest_m = std::max(farthest_m, (s.T_map_body.translation() - goal_map).norm());
+      });
+  EXPECT_EQ(f.out.state, ControllerState::GoalReached);
   EXPECT_LT((swimmer.state().T_map_body.translation() - goal_map).norm(),
             controller.config().d_reached_m);
-  EXPECT_LT(t, 20.0);
+  EXPECT_LT(f.t_s, 20.0);
   EXPECT_LT(farthest_m, 1.0);  // it turns towards the goal, it does not swim away first
 }
 
@@ -175,26 +191,20 @@ TEST(ClosedLoop, HeavesStraightDownWithoutSwimmingForward) {
   SwimmerModel swimmer;
   swimmer.reset(T0);
   controller.setPath({T0, T1});
-  ControlOutput out;
-  double t = 0.0, max_horizontal_m = 0.0;
-  const double dt = 0.05;
-  for (; t < 20.0; t += dt) {
-    VehicleState s;
-    s.T_map_body = swimmer.state().T_map_body;
-    s.velocity_map = swimmer.state().velocity_map;
-    s.stamp_s = t;
-    out = controller.update(s, t);
-    max_horizontal_m = std::max(
-        max_horizontal_m, (s.T_map_body.translation() - T0.translation()).head<2>().norm());
-    if (out.state == ControllerState::GoalReached) break;
-    if (t == 0.0) {
-      EXPECT_LT(out.command.forward_speed_mps, 1e-9);
-      EXPECT_LT(out.command.heave_mps, -0.1);
-    }
-    swimmer.step(out.command, dt);
-  }
-  EXPECT_EQ(out.state, ControllerState::GoalReached);
-  EXPECT_LT(t, 5.0);
+  double max_horizontal_m = 0.0;
+  bool first = true;
+  const Flight f = fly(controller, swimmer, 20.0, nullptr,
+                       [&](const VehicleState& s, const ControlOutput& out) {
+                         max_horizontal_m = std::max(
+                             max_horizontal_m,
+                             (s.T_map_body.translation() - T0.translation()).head<2>().norm());
+                         if (!first) return;
+                         first = false;
+                         EXPECT_LT(out.command.forward_speed_mps, 1e-9);
+                         EXPECT_LT(out.command.heave_mps, -0.1);
+                       });
+  EXPECT_EQ(f.out.state, ControllerState::GoalReached);
+  EXPECT_LT(f.t_s, 5.0);
   EXPECT_LT(max_horizontal_m, 0.05);
 }
 
@@ -207,23 +217,15 @@ TEST(ClosedLoop, SteepDiveIsFlownOnTheSegment) {
   SwimmerModel swimmer;
   swimmer.reset(T0);
   controller.setPath({T0, T1, T2});
-  ControlOutput out;
-  double max_error_m = 0.0, t = 0.0;
-  const double dt = 0.05;
-  for (; t < 60.0; t += dt) {
-    VehicleState s;
-    s.T_map_body = swimmer.state().T_map_body;
-    s.velocity_map = swimmer.state().velocity_map;
-    s.stamp_s = t;
-    out = controller.update(s, t);
-    if (out.waypoint_index == 1) {
-      max_error_m = std::max(max_error_m, trackingError(s.T_map_body.translation(),
+  double max_error_m = 0.0;
+  const Flight f = fly(controller, swimmer, 60.0, nullptr,
+                       [&](const VehicleState& s, const ControlOutput& out) {
+                         if (out.waypoint_index != 1) return;
+                         max_error_m = std::max(
+                             max_error_m, trackingError(s.T_map_body.translation(),
                                                         T0.translation(), T1.translation()));
-    }
-    if (out.state == ControllerState::GoalReached) break;
-    swimmer.step(out.command, dt);
-  }
-  EXPECT_EQ(out.state, ControllerState::GoalReached);
+                       });
+  EXPECT_EQ(f.out.state, ControllerState::GoalReached);
   EXPECT_LT(max_error_m, 0.25);
 }
 
