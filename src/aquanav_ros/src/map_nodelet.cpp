@@ -12,7 +12,8 @@
  *     and aquanav::ConvexHullMap update of the touched blocks;
  *  3. each changed map is published as an immutable snapshot aquanav_msgs/ConvexHullMap
  *     `map/snapshot` (latched; a shared_ptr<const> inside the manager: zero copy), the time of the
- *     update as std_msgs/Float64 `map/update_ms`, the hulls as visualization_msgs/MarkerArray
+ *     update as std_msgs/Float64 `map/update_ms` (wall) and `map/update_cpu_ms` (the worker
+ *     thread's CPU time), the hulls as visualization_msgs/MarkerArray
  *     `map/hulls` (only when someone subscribes, at most every markers_period_s) and diagnostics.
  *
  * Only the latest cloud waits for the worker (one slot): a cloud arriving while the worker is busy
@@ -53,6 +54,7 @@
 #include <mutex>
 #include <thread>
 
+#include "aquanav_core/common/timing.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_ros/guarded_nodelet.h"
@@ -140,6 +142,7 @@ class MapNodelet : public GuardedNodelet {
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
     snapshot_pub_ = nh_.advertise<aquanav_msgs::ConvexHullMap>("map/snapshot", 1, true);
     update_ms_pub_ = nh_.advertise<std_msgs::Float64>("map/update_ms", 10);
+    update_cpu_ms_pub_ = nh_.advertise<std_msgs::Float64>("map/update_cpu_ms", 10);
     markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("map/hulls", 1, true);
     diagnostics_.setHardwareID("aquanav_map");
     diagnostics_.add("map", this, &MapNodelet::diagnose);
@@ -228,6 +231,7 @@ class MapNodelet : public GuardedNodelet {
       }
     }
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0_ms = aquanav::threadCpuMs();
     const double tf_wait_ms = std::chrono::duration<double, std::milli>(t0 - t_received).count();
     const Eigen::Isometry3d T_map_sensor = tf2::transformToEigen(tf_buffer_->lookupTransform(
         params_.frames.map_frame, cloud.header.frame_id, cloud.header.stamp));
@@ -294,6 +298,9 @@ class MapNodelet : public GuardedNodelet {
     const std::shared_ptr<const aquanav::MapSnapshot> snapshot = hulls_->snapshot();
     const double update_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    // CPU time of this thread over the same span: wall minus this is waiting for a core (the
+    // simulated camera, planner and swimmer share the machine).
+    const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms;
     // Map size for the diagnostics, outside the lock: the occupied count is O(1); octomap's
     // memoryUsage() traverses the tree, so it is refreshed at most once per second.
     const std::size_t occupied_voxels = history_->numIndexedVoxels();
@@ -306,6 +313,7 @@ class MapNodelet : public GuardedNodelet {
       ++clouds_integrated_;
       last_update_ms_ = update_ms;
       last_tf_wait_ms_ = tf_wait_ms;
+      last_update_cpu_ms_ = update_cpu_ms;
       last_insert_ms_ = insert.time_ms;
       last_hull_ms_ = update.time_ms;
       last_points_ = points_sensor.size();
@@ -316,6 +324,8 @@ class MapNodelet : public GuardedNodelet {
     std_msgs::Float64 ms;
     ms.data = update_ms;
     update_ms_pub_.publish(ms);
+    ms.data = update_cpu_ms;
+    update_cpu_ms_pub_.publish(ms);
     if (snapshot->version != published_version_ || !published_once_) {
       published_version_ = snapshot->version;
       published_once_ = true;
@@ -423,6 +433,7 @@ class MapNodelet : public GuardedNodelet {
     stat.add("points subsampled away", points_capped_);
     stat.add("last update_ms", last_update_ms_);
     stat.add("last tf_wait_ms", last_tf_wait_ms_);
+    stat.add("last update_cpu_ms", last_update_cpu_ms_);
     stat.add("last insert_ms", last_insert_ms_);
     stat.add("last hull_ms", last_hull_ms_);
     stat.add("last points inserted", last_points_);
@@ -435,7 +446,7 @@ class MapNodelet : public GuardedNodelet {
   MapNodeParams params_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::Publisher snapshot_pub_, update_ms_pub_, markers_pub_;
+  ros::Publisher snapshot_pub_, update_ms_pub_, update_cpu_ms_pub_, markers_pub_;
   ros::Subscriber cloud_sub_, no_return_sub_;
   ros::Timer diagnostics_timer_;
   diagnostic_updater::Updater diagnostics_;
@@ -461,6 +472,7 @@ class MapNodelet : public GuardedNodelet {
   unsigned long clouds_malformed_ = 0, clouds_failed_ = 0;
   unsigned long points_nonfinite_ = 0, points_capped_ = 0;
   double last_tf_wait_ms_ = 0.0;  ///< wait for the cloud's transform before the update [ms]
+  double last_update_cpu_ms_ = 0.0;  ///< thread CPU time of the last update [ms]
   double last_update_ms_ = 0.0, last_insert_ms_ = 0.0, last_hull_ms_ = 0.0;
   std::size_t last_points_ = 0, polytopes_ = 0, octree_bytes_ = 0, occupied_voxels_ = 0;
 };

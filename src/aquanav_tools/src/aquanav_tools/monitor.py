@@ -43,6 +43,7 @@ class RunMonitor:
         self.plans = 0
         self.plan_ms = []
         self.map_ms = []
+        self.map_cpu_ms = []  # map worker thread CPU time per update (map/update_cpu_ms) [ms]
         self.d_min = None
         self.min_clearance = math.inf
         self.max_e = 0.0
@@ -65,6 +66,8 @@ class RunMonitor:
             rospy.Subscriber(ns + "plan_status", PlanStatus, self._on_plan_status, queue_size=10),
             rospy.Subscriber(ns + "controller/status", ControllerStatus, self._on_status, queue_size=50),
             rospy.Subscriber(ns + "map/update_ms", Float64, self._on_map_ms, queue_size=10),
+            rospy.Subscriber(ns + "map/update_cpu_ms", Float64, self._on_map_cpu_ms,
+                             queue_size=10),
         ]
         self.client = actionlib.SimpleActionClient(ns + "navigate_to", NavigateToAction)
 
@@ -121,6 +124,10 @@ class RunMonitor:
     def _on_map_ms(self, msg):
         with self._lock:
             self.map_ms.append(msg.data)
+
+    def _on_map_cpu_ms(self, msg):
+        with self._lock:
+            self.map_cpu_ms.append(msg.data)
 
     # ------------------------------------------------------------------ driving a run
     def wait_for_pipeline(self, wall_timeout_s=60.0, need_vehicle=True, alive=None):
@@ -215,6 +222,10 @@ class RunMonitor:
                 "plan_ms_p90": round(float(np.percentile(self.plan_ms, 90)), 3) if self.plan_ms else None,
                 "map_ms_p90": round(float(np.percentile(self.map_ms, 90)), 3) if self.map_ms else None,
                 "map_updates": len(self.map_ms),
+                "map_cpu_ms_median": (round(statistics.median(self.map_cpu_ms), 3)
+                                      if self.map_cpu_ms else None),
+                "map_cpu_ms_p90": (round(float(np.percentile(self.map_cpu_ms, 90)), 3)
+                                   if self.map_cpu_ms else None),
                 "moving_s": round(self.moving_s, 3),
                 "d_min_m": self.d_min,
                 "final_distance_m": None if final_distance is None else round(final_distance, 3),
