@@ -587,8 +587,7 @@ class PlannerNodelet : public GuardedNodelet {
 
   /**
    * Online: every plan from a start closer than D_min to the map was refused (why): try the heave
-   * escape (aquanav::verticalEscape: straight down, else up, attitude kept, never closer than
-   * now). Published like a plan (PlanStatus planner "heave_escape"); the controller reaching its
+   * escape (aquanav::verticalEscape: straight down, attitude kept, never closer than now). Published like a plan (PlanStatus planner "heave_escape"); the controller reaching its
    * end does not end the goal, the next periodic replan continues from there.
    * @return true if an escape was published.
    */
@@ -614,8 +613,6 @@ class PlannerNodelet : public GuardedNodelet {
     result.min_clearance_m = online_start_clearance_m_;
     result.path_length_m =
         (result.waypoints_map.back().translation() - T_map_base.translation()).norm();
-    const double dz_m = result.waypoints_map.back().translation().z() - T_map_base.translation().z();
-    publishStatus(result, config, "heave_escape");
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (generation != generation_) return true;  // superseded after all: nothing published
@@ -623,11 +620,12 @@ class PlannerNodelet : public GuardedNodelet {
       holding_ = false;
       ++heave_escapes_;
     }
+    publishStatus(result, config, "heave_escape");
     NODELET_WARN_THROTTLE(2.0,
                           "online: no plan from a start %.2f m from the map (%s): heave escape "
-                          "%s %.2f m to %.2f m clearance",
-                          online_start_clearance_m_, why.c_str(), dz_m < 0.0 ? "down" : "up",
-                          std::abs(dz_m), end_clearance_m);
+                          "down %.2f m to %.2f m clearance",
+                          online_start_clearance_m_, why.c_str(), result.path_length_m,
+                          end_clearance_m);
     publishPlan(result, config, request);
     std::lock_guard<std::mutex> lock(mutex_);
     escape_path_stamp_ = active_path_stamp_;
@@ -872,7 +870,7 @@ class PlannerNodelet : public GuardedNodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       if (generation != generation_) return;  // a newer goal arrived while planning
     }
-    if (!result.success && online_ && replan &&
+    if (!result.success && replan &&
         heaveEscape(T_map_base, config, request, generation, result.reason)) {
       return;
     }
