@@ -391,5 +391,76 @@ TEST(ObservedSpace, RejectsBadConfig) {
   EXPECT_THROW(ObservedSpace{c}, std::invalid_argument);
 }
 
+// ------------------------------------------------------------------ swim escape
+
+/// A tall square pillar (0.3 m) beside the rear half of a body at (0, 0, -4.5) facing +x, 0.15 m
+/// from its left side: heaving down keeps the same clearance, swimming on leaves it behind.
+Scene pillarBesideTail() {
+  return escapeScene({test::box("pillar", {0.3, 0.3, 8.0}, {-0.15, 0.225 + 0.15 + 0.15, -4.5})});
+}
+
+TEST(SwimEscape, SwimsOnWhenTheHeaveDownGainsNothing) {
+  const Scene scene = pillarBesideTail();
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, 0.15, 1e-6);
+  // The heave escape cannot help here: the pillar reaches far below the body.
+  ASSERT_TRUE(verticalEscape(world, validator, T, ReplannerConfig(), 0.01).empty());
+  double end_m = 0.0;
+  const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, nullptr, &end_m);
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_TRUE(path.front().isApprox(T));
+  EXPECT_GE(end_m, start_m + ReplannerConfig().escape_min_gain_m);
+  EXPECT_NEAR(world.bodyDistance(path.back()).distance_m, end_m, 1e-9);
+  // Never closer than the start on the way (turn included), level, within the 60 deg ahead.
+  EXPECT_TRUE(validator.validate(path, start_m, 0.01).valid);
+  const Eigen::Vector3d move = path.back().translation() - T.translation();
+  EXPECT_NEAR(move.z(), 0.0, 1e-9);
+  EXPECT_GT(move.x(), move.head<2>().norm() * std::cos(M_PI / 3.0) - 1e-9);
+  EXPECT_NEAR((path.back().rotation() * Eigen::Vector3d::UnitZ()).z(), 1.0, 1e-9);
+}
+
+TEST(SwimEscape, OnlyIntoObservedWaterWhenAnObservedSpaceIsGiven) {
+  const Scene scene = pillarBesideTail();
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  // Observed: only a box far away; no candidate end is in it.
+  ObservedSpace far_away;
+  far_away.addBox(test::at(5, 5, -4.5), Eigen::Vector3d(1, 1, 1));
+  EXPECT_TRUE(swimEscape(world, validator, T, ReplannerConfig(), 0.01, &far_away).empty());
+  // Observed: the water ahead of the body.
+  ObservedSpace ahead;
+  ahead.addBox(test::at(1, 0, -4.5), Eigen::Vector3d(2, 2, 1));
+  const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &ahead);
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_TRUE(ahead.observed(path.back().translation()));
+}
+
+TEST(SwimEscape, NothingWhenBoxedInOrSwitchedOff) {
+  // Walls 0.15 m from both sides and the nose: every turn sweeps closer, no swim gains.
+  const Scene boxed = escapeScene({test::box("left", {4, 0.2, 8}, {0, 0.225 + 0.15 + 0.1, -4.5}),
+                                   test::box("right", {4, 0.2, 8}, {0, -0.225 - 0.15 - 0.1, -4.5}),
+                                   test::box("front", {0.2, 4, 8}, {0.325 + 0.15 + 0.1, 0, -4.5})});
+  const CollisionWorld world(boxed);
+  const PathValidator validator(boxed);
+  double end_m = 0.0;
+  EXPECT_TRUE(swimEscape(world, validator, test::at(0, 0, -4.5), ReplannerConfig(), 0.01, nullptr,
+                         &end_m).empty());
+  EXPECT_TRUE(std::isnan(end_m));
+  // Switched off.
+  const Scene scene = pillarBesideTail();
+  const CollisionWorld world2(scene);
+  const PathValidator validator2(scene);
+  ReplannerConfig off;
+  off.escape_swim_m = 0.0;
+  EXPECT_TRUE(swimEscape(world2, validator2, test::at(0, 0, -4.5), off, 0.01).empty());
+  ReplannerConfig bad;
+  bad.escape_swim_m = -1.0;
+  EXPECT_THROW(Replanner r(bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace aquanav

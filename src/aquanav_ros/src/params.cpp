@@ -89,6 +89,7 @@ aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh) {
   get(nh, "min_escape_clearance_m", c.min_escape_clearance_m);
   get(nh, "escape_heave_m", c.escape_heave_m);
   get(nh, "escape_min_gain_m", c.escape_min_gain_m);
+  get(nh, "escape_swim_m", c.escape_swim_m);
   return c;
 }
 

@@ -20,8 +20,9 @@
  * ~replan_time_limit_s per replan. A failed replan keeps a still-valid path, else publishes an
  * empty path (the controller holds) and keeps trying; the action is not aborted for that. When
  * every plan from a start closer than D_min to the map is refused (a late-seen obstacle's or a
- * mover's hull on the body), a heave escape (aquanav::verticalEscape, ~escape_heave_m) is
- * published instead of holding; its end is not the goal.
+ * mover's hull on the body), a heave escape (aquanav::verticalEscape, ~escape_heave_m) or, with
+ * down blocked, a swim escape (aquanav::swimEscape, ~escape_swim_m) is published instead of
+ * holding; its end is not the goal.
  * Optional (off by default): waypoints pitched along the path's slope (~max_look_pitch_deg) so
  * the down-tilted camera sees more of a climb; hulls enclosing the body left out
  * (~leave_out_enclosing_hulls).
@@ -587,7 +588,9 @@ class PlannerNodelet : public GuardedNodelet {
 
   /**
    * Online: every plan from a start closer than D_min to the map was refused (why): try the heave
-   * escape (aquanav::verticalEscape: straight down, attitude kept, never closer than now). Published like a plan (PlanStatus planner "heave_escape"); the controller reaching its
+   * escape (aquanav::verticalEscape: straight down, attitude kept, never closer than now), then
+   * the swim escape (aquanav::swimEscape: turn in place, short level swim). Published like a plan
+   * (PlanStatus planner "heave_escape" / "swim_escape"); the controller reaching its
    * end does not end the goal, the next periodic replan continues from there.
    * @return true if an escape was published.
    */
@@ -606,6 +609,17 @@ class PlannerNodelet : public GuardedNodelet {
     result.waypoints_map =
         aquanav::verticalEscape(*context_.world, *context_.validator, T_map_base,
                                 replanner_config, params_.validator_tolerance_m, &end_clearance_m);
+    const bool heave = !result.waypoints_map.empty();
+    const char* kind = heave ? "heave_escape" : "swim_escape";
+    if (!heave) {
+      // Down is blocked too (a floor hull below): a short level swim after a turn in place, into
+      // water the camera has observed (the observed space is kept only with ~shadow_height_m > 0;
+      // without it, only turns within the camera's view ahead).
+      result.waypoints_map = aquanav::swimEscape(
+          *context_.world, *context_.validator, T_map_base, replanner_config,
+          params_.validator_tolerance_m, shadow_height_m_ > 0.0 ? &observed_ : nullptr,
+          &end_clearance_m);
+    }
     if (result.waypoints_map.empty()) return false;
     result.success = true;
     result.time_ms =
@@ -618,13 +632,13 @@ class PlannerNodelet : public GuardedNodelet {
       if (generation != generation_) return true;  // superseded after all: nothing published
       replanner_.notePlanned(online_decision_s_, true, result.waypoints_map);
       holding_ = false;
-      ++heave_escapes_;
+      ++(heave ? heave_escapes_ : swim_escapes_);
     }
-    publishStatus(result, config, "heave_escape");
+    publishStatus(result, config, kind);
     NODELET_WARN_THROTTLE(2.0,
-                          "online: no plan from a start %.2f m from the map (%s): heave escape "
-                          "down %.2f m to %.2f m clearance",
-                          online_start_clearance_m_, why.c_str(), result.path_length_m,
+                          "online: no plan from a start %.2f m from the map (%s): %s of %.2f m "
+                          "to %.2f m clearance",
+                          online_start_clearance_m_, why.c_str(), kind, result.path_length_m,
                           end_clearance_m);
     publishPlan(result, config, request);
     std::lock_guard<std::mutex> lock(mutex_);
@@ -1148,6 +1162,7 @@ class PlannerNodelet : public GuardedNodelet {
       stat.add("online failed replans", online_failures_);
       stat.add("online hulls left out (vehicle inside)", hulls_left_out_);
       stat.add("online heave escapes", heave_escapes_);
+      stat.add("online swim escapes", swim_escapes_);
       stat.add("online hulls extended over unseen tops", hulls_extruded_);
       stat.add("online observed voxels", observed_.size());
     }
@@ -1225,6 +1240,7 @@ class PlannerNodelet : public GuardedNodelet {
   unsigned long online_failures_ = 0;
   unsigned long hulls_left_out_ = 0;
   unsigned long heave_escapes_ = 0;                     ///< heave escapes published; mutex_
+  unsigned long swim_escapes_ = 0;                      ///< swim escapes published; mutex_
   /// Stamp of the published path if it is a heave escape (its end is not the goal); mutex_
   std::optional<ros::Time> escape_path_stamp_;
   unsigned long online_consecutive_failures_ = 0;  ///< mutex_

@@ -80,6 +80,9 @@ Replanner::Replanner(const ReplannerConfig& config) : config_(config) {
   if (!(config.escape_min_gain_m > 0.0) || !std::isfinite(config.escape_min_gain_m)) {
     throw std::invalid_argument("ReplannerConfig.escape_min_gain_m: must be > 0 and finite");
   }
+  if (!(config.escape_swim_m >= 0.0) || !std::isfinite(config.escape_swim_m)) {
+    throw std::invalid_argument("ReplannerConfig.escape_swim_m: must be >= 0 and finite");
+  }
 }
 
 void Replanner::setGoal(const Eigen::Vector3d& goal_position_map) {
@@ -286,6 +289,52 @@ std::vector<Eigen::Vector3d> extrudeIntoUnobserved(const std::vector<Eigen::Vect
   }
   if (lifted_m) *lifted_m = largest_m;
   return out;
+}
+
+std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
+                                          const PathValidator& validator,
+                                          const Eigen::Isometry3d& T_map_body,
+                                          const ReplannerConfig& config, double tolerance_m,
+                                          const ObservedSpace* observed,
+                                          double* end_clearance_m,
+                                          double max_turn_unobserved_rad) {
+  if (end_clearance_m) *end_clearance_m = std::numeric_limits<double>::quiet_NaN();
+  if (!(config.escape_swim_m > 0.0) || !T_map_body.matrix().allFinite()) return {};
+  const double start_m = world.bodyDistance(T_map_body).distance_m;
+  if (std::isnan(start_m)) return {};
+  const Eigen::Matrix3d R = T_map_body.rotation();
+  const double yaw0 = std::atan2(R(1, 0), R(0, 0));
+  const bool check_observed = observed != nullptr && observed->size() > 0;
+  std::vector<Eigen::Isometry3d> best;
+  double best_m = start_m + config.escape_min_gain_m;
+  for (int k = 0; k < 12; ++k) {
+    // 0, +30, -30, +60, ..., 180 deg: the smallest turns first (ties keep the smaller turn).
+    const double offset = (k == 11 ? 6 : (k + 1) / 2) * (k % 2 == 1 ? 1.0 : -1.0) * M_PI / 6.0;
+    // Without an observed space only headings inside the camera's view ahead are known water.
+    if (!check_observed && std::abs(offset) > max_turn_unobserved_rad + 1e-9) continue;
+    Eigen::Isometry3d T_turned = Eigen::Isometry3d::Identity();
+    T_turned.translation() = T_map_body.translation();
+    T_turned.linear() = Eigen::AngleAxisd(yaw0 + offset, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Vector3d heading_map = T_turned.linear() * Eigen::Vector3d::UnitX();
+    for (const double fraction : {1.0, 0.5}) {
+      Eigen::Isometry3d T_end = T_turned;
+      T_end.translation() += fraction * config.escape_swim_m * heading_map;
+      if (check_observed && !observed->observed(T_end.translation())) continue;
+      const double end_m = world.bodyDistance(T_end).distance_m;
+      if (!(end_m > best_m)) continue;
+      const bool turn = std::abs(offset) > 1e-9 ||
+                        !T_turned.linear().isApprox(T_map_body.linear(), 1e-6);
+      std::vector<Eigen::Isometry3d> path{T_map_body};
+      if (turn) path.push_back(T_turned);
+      path.push_back(T_end);
+      if (!validator.validate(path, start_m, tolerance_m).valid) continue;
+      best = std::move(path);
+      best_m = end_m;
+      break;  // the full length validated: its half would end closer
+    }
+  }
+  if (!best.empty() && end_clearance_m) *end_clearance_m = best_m;
+  return best;
 }
 
 }  // namespace aquanav

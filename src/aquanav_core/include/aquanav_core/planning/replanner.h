@@ -24,6 +24,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <unordered_set>
@@ -51,6 +52,10 @@ struct ReplannerConfig {
   /// Heave escape: the end pose must keep at least this much more map clearance than the
   /// start [m].
   double escape_min_gain_m = 0.1;
+  /// Swim escape (swimEscape()), tried when the heave down is blocked too: length of the short
+  /// level swim, after a turn in place, towards the best of a fan of headings; half of it is
+  /// tried next; 0 = off [m].
+  double escape_swim_m = 0.6;
 };
 
 class CollisionWorld;
@@ -201,6 +206,28 @@ class ObservedSpace {
   ObservedSpaceConfig config_;
   std::unordered_set<std::uint64_t> voxels_;
 };
+
+/**
+ * @brief Swim escape, for when the heave down of verticalEscape() is blocked as well (measured in
+ * the CI run of 2026-12-12: the wreck's floor hull below and a hull 0.10 m beside the body; every
+ * plan was refused for 100 s). Candidates: a turn in place to a level attitude at heading offsets
+ * of 0, +-30, ..., 180 deg from the current yaw, then a straight swim of config.escape_swim_m
+ * (then half of it) along the new heading. Accepted like verticalEscape() (never closer to the
+ * map than the start minus tolerance_m, the turn's swept body included, and at least
+ * escape_min_gain_m further at the end), and the end point must lie in water the camera has
+ * observed (when observed is given and not empty): unknown space counts as free in the map.
+ * Without an observed space only turns up to max_turn_unobserved_rad are tried (default 60 deg:
+ * half the camera's 120 deg field of view, the water just looked at). The candidate ending
+ * furthest from the map wins.
+ * @return {T_map_body, turned pose, end pose} ({T_map_body, end pose} without a turn), or empty.
+ */
+std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
+                                          const PathValidator& validator,
+                                          const Eigen::Isometry3d& T_map_body,
+                                          const ReplannerConfig& config, double tolerance_m,
+                                          const ObservedSpace* observed = nullptr,
+                                          double* end_clearance_m = nullptr,
+                                          double max_turn_unobserved_rad = M_PI / 3.0);
 
 /**
  * @brief "The unseen top of a seen obstacle": a convex polytope (vertices_map [m]) extended
