@@ -414,29 +414,45 @@ TEST(SwimEscape, SwimsOnWhenTheHeaveDownGainsNothing) {
   EXPECT_TRUE(path.front().isApprox(T));
   EXPECT_GE(end_m, start_m + ReplannerConfig().escape_min_gain_m);
   EXPECT_NEAR(world.bodyDistance(path.back()).distance_m, end_m, 1e-9);
-  // Never closer than the start on the way (turn included), level, within the 60 deg ahead.
-  EXPECT_TRUE(validator.validate(path, start_m, 0.01).valid);
+  // The relaxed escape clearance kept on the way (turn included), level, within 60 deg ahead.
+  const double required_m = start_m - ReplannerConfig().escape_margin_m;
+  EXPECT_TRUE(validator.validate(path, required_m, 0.01).valid);
   const Eigen::Vector3d move = path.back().translation() - T.translation();
   EXPECT_NEAR(move.z(), 0.0, 1e-9);
   EXPECT_GT(move.x(), move.head<2>().norm() * std::cos(M_PI / 3.0) - 1e-9);
   EXPECT_NEAR((path.back().rotation() * Eigen::Vector3d::UnitZ()).z(), 1.0, 1e-9);
 }
 
-TEST(SwimEscape, OnlyIntoObservedWaterWhenAnObservedSpaceIsGiven) {
-  const Scene scene = pillarBesideTail();
+TEST(SwimEscape, TurnsBackOnlyIntoObservedWater) {
+  // Nose-on to a wall 0.28 m ahead, heading 17 deg off its normal (reproduced in the wreck under
+  // load): every heading within 60 deg stays near the wall; turning round on the spot (a corner
+  // swings 0.02 m closer, within the escape margin) and swimming back gains, but only into water
+  // known to be free.
+  const double yaw = 0.3;
+  const double nose_m = 0.325 * std::cos(yaw) + 0.225 * std::sin(yaw);
+  const Scene scene = escapeScene({test::box("wall", {0.2, 8, 8}, {nose_m + 0.28 + 0.1, 0, -4.5})});
   const CollisionWorld world(scene);
   const PathValidator validator(scene);
-  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
-  // Observed: only a box far away; no candidate end is in it.
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5, yaw);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, 0.28, 1e-6);
+  ASSERT_TRUE(verticalEscape(world, validator, T, ReplannerConfig(), 0.01).empty());
+  EXPECT_TRUE(swimEscape(world, validator, T, ReplannerConfig(), 0.01).empty());
+  // Observed: only a box far away.
   ObservedSpace far_away;
   far_away.addBox(test::at(5, 5, -4.5), Eigen::Vector3d(1, 1, 1));
   EXPECT_TRUE(swimEscape(world, validator, T, ReplannerConfig(), 0.01, &far_away).empty());
-  // Observed: the water ahead of the body.
-  ObservedSpace ahead;
-  ahead.addBox(test::at(1, 0, -4.5), Eigen::Vector3d(2, 2, 1));
-  const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &ahead);
-  ASSERT_GE(path.size(), 2u);
-  EXPECT_TRUE(ahead.observed(path.back().translation()));
+  // Observed: the body's trail behind it.
+  ObservedSpace trail;
+  for (double x = -2.0; x <= 0.0; x += 0.25) trail.addBox(test::at(x, 0, -4.5), Eigen::Vector3d(0.65, 0.45, 0.13));
+  double end_m = 0.0;
+  const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &trail, &end_m);
+  ASSERT_EQ(path.size(), 3u);  // turned on the spot first
+  EXPECT_TRUE(trail.observed(path.back().translation()));
+  EXPECT_LT(path.back().translation().x(), -0.2);
+  EXPECT_GE(end_m, start_m + ReplannerConfig().escape_min_gain_m);
+  EXPECT_TRUE(validator.validate(path, start_m - ReplannerConfig().escape_margin_m, 0.01).valid);
+  EXPECT_TRUE(path[1].translation().isApprox(T.translation()));
 }
 
 TEST(SwimEscape, NothingWhenBoxedInOrSwitchedOff) {
@@ -460,6 +476,30 @@ TEST(SwimEscape, NothingWhenBoxedInOrSwitchedOff) {
   ReplannerConfig bad;
   bad.escape_swim_m = -1.0;
   EXPECT_THROW(Replanner r(bad), std::invalid_argument);
+}
+
+TEST(SwimEscape, TurnsAwayFromALongWallBesideTheBodyWhileSwimming) {
+  // A long wall 0.24 m from the body's left side (the wreck stall of 2026-12-13, reproduced under
+  // load): straight on gains nothing, a turn on the spot swings the tail towards the wall; a
+  // turn made while swimming away gains.
+  const Scene scene = escapeScene({test::box("wall", {8, 0.2, 8}, {0, 0.225 + 0.24 + 0.1, -4.5})});
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, 0.24, 1e-6);
+  ASSERT_TRUE(verticalEscape(world, validator, T, ReplannerConfig(), 0.01).empty());
+  double end_m = 0.0;
+  const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, nullptr, &end_m);
+  ASSERT_EQ(path.size(), 2u);  // no turn on the spot
+  EXPECT_LT(path.back().translation().y(), -0.1);  // away from the wall
+  EXPECT_GE(end_m, start_m + ReplannerConfig().escape_min_gain_m);
+  const double required_m = start_m - ReplannerConfig().escape_margin_m;
+  EXPECT_TRUE(validator.validate(path, required_m, 0.01).valid);
+  // The same heading turned on the spot first is refused: the tail would swing closer.
+  Eigen::Isometry3d T_turned = path.back();
+  T_turned.translation() = T.translation();
+  EXPECT_FALSE(validator.validate({T, T_turned, path.back()}, required_m, 0.01).valid);
 }
 
 }  // namespace

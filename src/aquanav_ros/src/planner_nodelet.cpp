@@ -280,9 +280,10 @@ class PlannerNodelet : public GuardedNodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!active_path_stamp_ || msg->path_stamp != *active_path_stamp_) return;
       if (escape_path_stamp_ && msg->path_stamp == *escape_path_stamp_) {
-        // The end of a heave escape, not the goal: the controller holds there until the next
-        // periodic replan (which starts from the new pose).
-        if (msg->goal_reached) escape_path_stamp_.reset();
+        // The end of an escape, not the goal: the controller holds there until the next
+        // periodic replan (which starts from the new pose). The stamp is kept: the controller
+        // repeats goal_reached while it holds, and a repeat taken for the goal ended the action
+        // 14.5 m short of it (measured in the wreck under load, swim escape).
         return;
       }
       for_action = active_from_action_;
@@ -434,7 +435,12 @@ class PlannerNodelet : public GuardedNodelet {
     if (!online_scene_) return new_goal;  // scene not loaded: process() reports why
     Eigen::Isometry3d T_map_base;
     const bool have_pose = currentPose(T_map_base);
-    if (shadow_height_m_ > 0.0) updateObservedSpace(have_pose, T_map_base);
+    if (shadow_height_m_ > 0.0) {
+      updateObservedSpace(have_pose, T_map_base);
+    } else if (have_pose && online_scene_) {
+      // The body's trail only (the water it swam through): where a swim escape may turn back to.
+      observed_.addBox(T_map_base, online_scene_->vehicle_size_m);
+    }
     if (snapshot) {
       std::vector<aquanav::ConvexPolytope> polytopes(snapshot->polytopes.size());
       unsigned long extruded = 0;
@@ -612,13 +618,12 @@ class PlannerNodelet : public GuardedNodelet {
     const bool heave = !result.waypoints_map.empty();
     const char* kind = heave ? "heave_escape" : "swim_escape";
     if (!heave) {
-      // Down is blocked too (a floor hull below): a short level swim after a turn in place, into
-      // water the camera has observed (the observed space is kept only with ~shadow_height_m > 0;
-      // without it, only turns within the camera's view ahead).
-      result.waypoints_map = aquanav::swimEscape(
-          *context_.world, *context_.validator, T_map_base, replanner_config,
-          params_.validator_tolerance_m, shadow_height_m_ > 0.0 ? &observed_ : nullptr,
-          &end_clearance_m);
+      // Down is blocked too (a floor hull below): a short level swim, ahead or, after a turn on
+      // the spot, into observed water (observed_: the body's trail, plus the camera's views with
+      // ~shadow_height_m > 0).
+      result.waypoints_map = aquanav::swimEscape(*context_.world, *context_.validator, T_map_base,
+                                                 replanner_config, params_.validator_tolerance_m,
+                                                 &observed_, &end_clearance_m);
     }
     if (result.waypoints_map.empty()) return false;
     result.success = true;

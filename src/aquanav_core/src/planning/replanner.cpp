@@ -304,14 +304,21 @@ std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
   if (std::isnan(start_m)) return {};
   const Eigen::Matrix3d R = T_map_body.rotation();
   const double yaw0 = std::atan2(R(1, 0), R(0, 0));
-  const bool check_observed = observed != nullptr && observed->size() > 0;
+  // Along the way the body may come as close as a relaxed-clearance plan may (the escape rule of
+  // Replanner::requiredClearance): turning the 0.65 m body on the spot swings a corner up to
+  // 0.07 m towards a wall it faces.
+  const double required_m =
+      std::max({std::min(config.min_escape_clearance_m, 0.5 * start_m),
+                start_m - config.escape_margin_m, 0.0});
   std::vector<Eigen::Isometry3d> best;
   double best_m = start_m + config.escape_min_gain_m;
   for (int k = 0; k < 12; ++k) {
     // 0, +30, -30, +60, ..., 180 deg: the smallest turns first (ties keep the smaller turn).
     const double offset = (k == 11 ? 6 : (k + 1) / 2) * (k % 2 == 1 ? 1.0 : -1.0) * M_PI / 6.0;
-    // Without an observed space only headings inside the camera's view ahead are known water.
-    if (!check_observed && std::abs(offset) > max_turn_unobserved_rad + 1e-9) continue;
+    // Headings within the camera's view ahead lead into water just looked at; others only into
+    // observed water (the body's own trail, or the camera's views).
+    const bool ahead = std::abs(offset) <= max_turn_unobserved_rad + 1e-9;
+    if (!ahead && observed == nullptr) continue;
     Eigen::Isometry3d T_turned = Eigen::Isometry3d::Identity();
     T_turned.translation() = T_map_body.translation();
     T_turned.linear() = Eigen::AngleAxisd(yaw0 + offset, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -319,15 +326,23 @@ std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
     for (const double fraction : {1.0, 0.5}) {
       Eigen::Isometry3d T_end = T_turned;
       T_end.translation() += fraction * config.escape_swim_m * heading_map;
-      if (check_observed && !observed->observed(T_end.translation())) continue;
+      if (!ahead && !observed->observed(T_end.translation())) continue;
       const double end_m = world.bodyDistance(T_end).distance_m;
       if (!(end_m > best_m)) continue;
-      const bool turn = std::abs(offset) > 1e-9 ||
-                        !T_turned.linear().isApprox(T_map_body.linear(), 1e-6);
-      std::vector<Eigen::Isometry3d> path{T_map_body};
-      if (turn) path.push_back(T_turned);
-      path.push_back(T_end);
-      if (!validator.validate(path, start_m, tolerance_m).valid) continue;
+      // A turn of up to 60 deg is flown while swimming on (the controller turns in place only
+      // beyond WaypointController turn_in_place_rad, 69 deg): the body's tail swings towards a
+      // wall beside it less than in a turn on the spot. Larger turns: in place, then the swim.
+      const bool turn = !T_turned.linear().isApprox(T_map_body.linear(), 1e-6);
+      std::vector<Eigen::Isometry3d> path{T_map_body, T_end};
+      bool valid = false;
+      if (!turn || std::abs(offset) <= M_PI / 3.0 + 1e-9) {
+        valid = validator.validate(path, required_m, tolerance_m).valid;
+      }
+      if (!valid && turn) {
+        path = {T_map_body, T_turned, T_end};
+        valid = validator.validate(path, required_m, tolerance_m).valid;
+      }
+      if (!valid) continue;
       best = std::move(path);
       best_m = end_m;
       break;  // the full length validated: its half would end closer

@@ -19,6 +19,9 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from std_msgs.msg import Float64
 
+# The controller reports the goal within WaypointController goal_tolerance_m (0.25 m) or
+# d_reached_m (0.4 m); beyond this ground-truth distance a reported arrival is not believed [m].
+REACHED_MAX_DISTANCE_M = 1.0
 BAD_INPUT_PREFIXES = ("scene:", "start:", "goal:")
 # The vehicle counts as moving (INTERFACES section 3: replan_hz is "replans per simulated second
 # while moving") while its true speed exceeds this [m/s] (cruise speed 0.4 m/s).
@@ -204,6 +207,12 @@ class RunMonitor:
                 sim_time = self.status.header.stamp.to_sec() - self.goal_sent_time
             final_distance = (float(np.linalg.norm(self.position - self.goal_xyz))
                               if self.position is not None else None)
+            # Ground truth has the last word: an action that succeeds with the body far from the
+            # goal is a failure (an escape's end once ended the goal 14.5 m short of it).
+            if reached and final_distance is not None and final_distance > REACHED_MAX_DISTANCE_M:
+                reached = False
+                reason = ("action succeeded but the vehicle is %.2f m from the goal (ground truth, "
+                          "more than %.1f m)" % (final_distance, REACHED_MAX_DISTANCE_M))
             min_clear = self.min_clearance if math.isfinite(self.min_clearance) else None
             return {
                 "scene": scene_name,

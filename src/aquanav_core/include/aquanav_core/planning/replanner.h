@@ -209,17 +209,22 @@ class ObservedSpace {
 
 /**
  * @brief Swim escape, for when the heave down of verticalEscape() is blocked as well (measured in
- * the CI run of 2026-12-12: the wreck's floor hull below and a hull 0.10 m beside the body; every
- * plan was refused for 100 s). Candidates: a turn in place to a level attitude at heading offsets
- * of 0, +-30, ..., 180 deg from the current yaw, then a straight swim of config.escape_swim_m
- * (then half of it) along the new heading. Accepted like verticalEscape() (never closer to the
- * map than the start minus tolerance_m, the turn's swept body included, and at least
- * escape_min_gain_m further at the end), and the end point must lie in water the camera has
- * observed (when observed is given and not empty): unknown space counts as free in the map.
- * Without an observed space only turns up to max_turn_unobserved_rad are tried (default 60 deg:
- * half the camera's 120 deg field of view, the water just looked at). The candidate ending
- * furthest from the map wins.
- * @return {T_map_body, turned pose, end pose} ({T_map_body, end pose} without a turn), or empty.
+ * the CI run of 2026-12-12 and reproduced under load: in the wreck, nose-on to a side hull or
+ * beside it with the floor hull below, every plan was refused for 100 s). Candidates: level
+ * headings at offsets of 0, +-30, ..., 180 deg from the current yaw and a straight swim of
+ * config.escape_swim_m (then half of it) along the new heading; up to 60 deg the turn is made
+ * while swimming ({T_map_body, end pose}, validated with the attitude interpolated along the
+ * swim), otherwise (or if that is refused) on the spot first ({T_map_body, turned pose, end
+ * pose}). Accepted when, by the independent validator, the body keeps the relaxed escape
+ * clearance on the way (the start's clearance minus config.escape_margin_m, as
+ * Replanner::requiredClearance: a turn on the spot swings a corner of the body towards what it
+ * faces), inside bounds and below the surface, and ends at least escape_min_gain_m further from
+ * the map than it starts. Unknown space counts as free in the map, so a heading more than
+ * max_turn_unobserved_rad (default 60 deg: half the camera's 120 deg field of view, the water
+ * just looked at) from the current one is taken only if its end lies in observed (the body's
+ * trail, the camera's views; none if null). The candidate ending furthest from the map wins.
+ * @return {T_map_body, [turned pose,] end pose}, or empty; *end_clearance_m (if given) is the
+ * end pose's map clearance [m], NaN when empty.
  */
 std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
                                           const PathValidator& validator,
