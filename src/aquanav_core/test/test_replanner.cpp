@@ -221,6 +221,9 @@ TEST(Replanner, BadEscapeHeaveConfigNamesTheField) {
   c = ReplannerConfig();
   c.escape_min_gain_m = 0.0;
   EXPECT_THROW(Replanner r(c), std::invalid_argument);
+  c = ReplannerConfig();
+  c.escape_max_corrections = -1;
+  EXPECT_THROW(Replanner r(c), std::invalid_argument);
 }
 
 // ------------------------------------------------------------------ heave escape

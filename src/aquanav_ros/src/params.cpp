@@ -90,6 +90,7 @@ aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh) {
   get(nh, "escape_heave_m", c.escape_heave_m);
   get(nh, "escape_min_gain_m", c.escape_min_gain_m);
   get(nh, "escape_swim_m", c.escape_swim_m);
+  get(nh, "escape_max_corrections", c.escape_max_corrections);
   return c;
 }
 

@@ -778,6 +778,11 @@ class PlannerNodelet : public GuardedNodelet {
     // Online: a start closer than D_min (new obstacle, mover) relaxes D_min on the first segment
     // only (escape, see checkOnlinePath); the planner still aims at D_min everywhere.
     const bool escape = online_ && online_required_clearance_m_ < config.d_min;
+    if (escape) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      config.max_corrections =
+          std::min(config.max_corrections, replanner_.config().escape_max_corrections);
+    }
     if (!scene) {
       finish(request, generation, false, scene_error.empty() ? "scene not loaded" : scene_error);
       return;

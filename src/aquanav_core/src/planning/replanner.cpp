@@ -83,6 +83,9 @@ Replanner::Replanner(const ReplannerConfig& config) : config_(config) {
   if (!(config.escape_swim_m >= 0.0) || !std::isfinite(config.escape_swim_m)) {
     throw std::invalid_argument("ReplannerConfig.escape_swim_m: must be >= 0 and finite");
   }
+  if (config.escape_max_corrections < 0) {
+    throw std::invalid_argument("ReplannerConfig.escape_max_corrections: must be >= 0");
+  }
 }
 
 void Replanner::setGoal(const Eigen::Vector3d& goal_position_map) {

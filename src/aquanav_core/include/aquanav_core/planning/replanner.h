@@ -56,6 +56,10 @@ struct ReplannerConfig {
   /// level swim, after a turn in place, towards the best of a fan of headings; half of it is
   /// tried next; 0 = off [m].
   double escape_swim_m = 0.6;
+  /// Escape plans (start closer than D_min) cut the optimiser's correction loop to this many
+  /// rounds (PlannerConfig::max_corrections): from such a start no path keeps D_min everywhere, so
+  /// the loop always ran all of them (measured in cluttered_online: 65-270 ms per replan, 4 Hz).
+  int escape_max_corrections = 1;
 };
 
 class CollisionWorld;
