@@ -42,6 +42,7 @@
     <arg name="time_limit_s" value="$(arg time_limit_s)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
+    <arg name="max_path_age_s" value="$(eval 1.0 if arg('mode') == 'online' else 0.0)"/>
   </include>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" output="log"

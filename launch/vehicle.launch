@@ -13,6 +13,7 @@
   <arg name="planner_params" default="" doc="YAML file of planner parameters (PlannerConfig names)"/>
   <arg name="plan_on_start" default="false" doc="plan to the scene goal once the scene is loaded"/>
   <arg name="time_limit_s" default="1.0" doc="planning time limit [s]"/>
+  <arg name="max_path_age_s" default="0.0" doc="controller holds when the plan is neither replaced nor confirmed (plan_status) for this long [s]; 0 = off; 1.0 when replanning online"/>
   <arg name="manager" default="aquanav_manager"/>
   <arg name="start_manager" default="true" doc="false when an enclosing launch file starts it"/>
 
@@ -32,6 +33,7 @@
         args="load aquanav_ros/ControllerNodelet $(arg manager)">
     <param name="odom_topic" value="$(arg odom_topic)"/>
     <param name="rate_hz" value="15.0"/>
+    <param name="max_path_age_s" value="$(arg max_path_age_s)"/>
   </node>
 
   <node if="$(arg estimator)" pkg="nodelet" type="nodelet" name="estimator" output="screen"

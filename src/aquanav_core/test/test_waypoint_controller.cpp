@@ -143,5 +143,40 @@ TEST(WaypointController, NoPathHolds) {
   EXPECT_NEAR(out.command.depth_z_m, -3.0, 1e-12);
 }
 
+TEST(WaypointController, StalePathHoldsUntilReplacedOrConfirmed) {
+  WaypointControllerConfig config;
+  config.max_path_age_s = 1.0;
+  WaypointController controller(config);
+  controller.setPath({at(0, 0, -2), at(10, 0, -2)}, 10.0);
+  ControlOutput out = controller.update(stateAt(at(1, 0, -2), 10.5), 10.5);
+  EXPECT_EQ(out.state, ControllerState::Following);
+  EXPECT_GT(out.command.forward_speed_mps, 0.0);
+  // 1.2 s without a new or confirmed path: hold where it is.
+  out = controller.update(stateAt(at(1.2, 0, -2), 11.2), 11.2);
+  EXPECT_EQ(out.state, ControllerState::StalePath);
+  EXPECT_TRUE(out.command.hold);
+  EXPECT_DOUBLE_EQ(out.command.forward_speed_mps, 0.0);
+  EXPECT_EQ(toString(out.state), "stale_path");
+  // The planner confirms the path: following again.
+  controller.refreshPath(11.3);
+  out = controller.update(stateAt(at(1.2, 0, -2), 11.4), 11.4);
+  EXPECT_EQ(out.state, ControllerState::Following);
+  EXPECT_GT(out.command.forward_speed_mps, 0.0);
+  // Stale again, then replaced by a new path.
+  out = controller.update(stateAt(at(1.3, 0, -2), 12.5), 12.5);
+  EXPECT_EQ(out.state, ControllerState::StalePath);
+  controller.setPath({at(1.3, 0, -2), at(10, 0, -2)}, 12.6);
+  out = controller.update(stateAt(at(1.3, 0, -2), 12.7), 12.7);
+  EXPECT_EQ(out.state, ControllerState::Following);
+  // Off (0), or a path without a stamp: never stale.
+  WaypointController off;
+  off.setPath({at(0, 0, -2), at(10, 0, -2)}, 0.0);
+  EXPECT_EQ(off.update(stateAt(at(1, 0, -2), 100.0), 100.0).state, ControllerState::Following);
+  WaypointController unstamped(config);
+  unstamped.setPath({at(0, 0, -2), at(10, 0, -2)});
+  EXPECT_EQ(unstamped.update(stateAt(at(1, 0, -2), 100.0), 100.0).state,
+            ControllerState::Following);
+}
+
 }  // namespace
 }  // namespace aquanav

@@ -9,6 +9,7 @@
  */
 #include <aquanav_msgs/Command.h>
 #include <aquanav_msgs/ControllerStatus.h>
+#include <aquanav_msgs/PlanStatus.h>
 #include <dynamic_reconfigure/server.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
@@ -71,6 +72,9 @@ class ControllerNodelet : public GuardedNodelet {
                              this);
     // Subscribers last.
     path_sub_ = nh_.subscribe("plan", 1, &ControllerNodelet::onPath, this);
+    // Every plan status (a replan found, refused or an escape) shows the planner is alive and
+    // has re-checked the path: it confirms the current path against ~max_path_age_s.
+    plan_status_sub_ = nh_.subscribe("plan_status", 10, &ControllerNodelet::onPlanStatus, this);
     odom_sub_ = nh_.subscribe(params_.odom_topic, 10, &ControllerNodelet::onOdometry, this);
   }
 
@@ -108,10 +112,15 @@ class ControllerNodelet : public GuardedNodelet {
     if (waypoints.empty()) {
       controller_.clearPath();
     } else {
-      controller_.setPath(waypoints);
+      controller_.setPath(waypoints, ros::Time::now().toSec());
     }
     path_stamp_ = msg->header.stamp;
     NODELET_INFO("following a plan of %zu waypoints", waypoints.size());
+  }
+
+  void onPlanStatus(const aquanav_msgs::PlanStatus::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    controller_.refreshPath(ros::Time::now().toSec());
   }
 
   void onOdometry(const nav_msgs::Odometry::ConstPtr& msg) {
@@ -160,6 +169,12 @@ class ControllerNodelet : public GuardedNodelet {
         return;
       }
       const aquanav::ControlOutput out = controller_.update(*state_, now.toSec());
+      if (out.state == aquanav::ControllerState::StalePath) {
+        NODELET_WARN_THROTTLE(2.0,
+                              "no plan and no plan status on '%s' for more than %.1f s "
+                              "(max_path_age_s): holding",
+                              path_sub_.getTopic().c_str(), controller_.config().max_path_age_s);
+      }
       if (out.state == aquanav::ControllerState::StaleOdometry) {
         NODELET_WARN_THROTTLE(2.0, "odometry on '%s' is %.2f s old: holding depth %.2f m",
                               odom_sub_.getTopic().c_str(), now.toSec() - state_->stamp_s,
@@ -200,6 +215,7 @@ class ControllerNodelet : public GuardedNodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher command_pub_, status_pub_, trail_pub_;
+  ros::Subscriber plan_status_sub_;
   ros::Subscriber path_sub_, odom_sub_;
   ros::Timer timer_;
   boost::recursive_mutex reconfigure_mutex_;

@@ -177,6 +177,7 @@ aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh
   get(nh, "shrink_epsilon_m", c.shrink_epsilon_m);
   get(nh, "goal_tolerance_m", c.goal_tolerance_m);
   get(nh, "stale_odom_s", c.stale_odom_s);
+  get(nh, "max_path_age_s", c.max_path_age_s);
   get(nh, "kp_depth", c.kp_depth);
   get(nh, "kd_depth", c.kd_depth);
   get(nh, "max_heave_mps", c.max_heave_mps);

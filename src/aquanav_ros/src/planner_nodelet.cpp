@@ -146,6 +146,20 @@ class PlannerNodelet : public GuardedNodelet {
 
     diagnostics_.setHardwareID("aquanav_planner");
     diagnostics_.add("planner", this, &PlannerNodelet::diagnose);
+    // Watchdog (wall time, no lock: it must work when the worker is stuck holding one): a plan
+    // or map step running far beyond every time limit is reported, once every 5 s.
+    watchdog_timer_ = nh_.createWallTimer(ros::WallDuration(0.5), [this](const ros::WallTimerEvent&) {
+      const double since_s = worker_busy_since_s_.load();
+      if (since_s <= 0.0) return;
+      const double busy_s = wallNowS() - since_s;
+      const double limit_s = std::max(2.0, 3.0 * params_.time_limit_s);
+      if (busy_s > limit_s) {
+        worker_stuck_.store(true);
+        NODELET_ERROR_THROTTLE(5.0, "planner worker busy for %.1f s (> %.1f s) in one %s: no "
+                               "plans meanwhile (the controller holds after max_path_age_s)",
+                               busy_s, limit_s, worker_stage_.load());
+      }
+    });
     diagnostics_timer_ = nh_.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
       diagnostics_.update();
     });
@@ -284,6 +298,7 @@ class PlannerNodelet : public GuardedNodelet {
         // periodic replan (which starts from the new pose). The stamp is kept: the controller
         // repeats goal_reached while it holds, and a repeat taken for the goal ended the action
         // 14.5 m short of it (measured in the wreck under load, swim escape).
+        if (msg->goal_reached) escape_finished_ = true;
         return;
       }
       for_action = active_from_action_;
@@ -353,10 +368,16 @@ class PlannerNodelet : public GuardedNodelet {
           continue;
         }
       }
-      if (online_) {
-        if (!prepareOnline(replan, new_goal)) continue;  // nothing to do now
+      worker_stage_.store("map snapshot step");
+      worker_busy_since_s_.store(wallNowS());
+      if (online_ && !prepareOnline(replan, new_goal)) {  // nothing to do now
+        worker_busy_since_s_.store(0.0);
+        continue;
       }
+      worker_stage_.store(replan ? "replan" : "plan");
       process(request, generation, replan);
+      worker_busy_since_s_.store(0.0);
+      worker_stuck_.store(false);
     }
   }
 
@@ -527,6 +548,10 @@ class PlannerNodelet : public GuardedNodelet {
     if (!replan && !new_goal) return false;  // only a snapshot
     if (!have_pose) {
       // A new goal: process() waits for the start pose itself. A replan: try again later.
+      if (replan) {
+        NODELET_WARN_THROTTLE(2.0, "online replan skipped: no tf %s -> %s",
+                              params_.frames.map_frame.c_str(), params_.frames.base_frame.c_str());
+      }
       online_warm_start_.clear();
       online_required_clearance_m_ = std::numeric_limits<double>::infinity();
       return new_goal;
@@ -603,6 +628,16 @@ class PlannerNodelet : public GuardedNodelet {
   bool heaveEscape(const Eigen::Isometry3d& T_map_base, const aquanav::PlannerConfig& config,
                    const Request& request, unsigned long generation, const std::string& why) {
     if (!online_ || !(online_start_clearance_m_ < config.d_min)) return false;
+    {
+      // An escape under way and still valid on the latest map is finished first: a new escape
+      // every replanning period turned the body back and forth on the spot (measured in
+      // cluttered_online: 55 swim escapes in 5.6 s, true clearance down to 0.03 m).
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (escape_path_stamp_ && active_path_stamp_ && *escape_path_stamp_ == *active_path_stamp_ &&
+          !escape_finished_ && !replanner_.mustHold()) {
+        return false;
+      }
+    }
     const auto t0 = std::chrono::steady_clock::now();
     double end_clearance_m = 0.0;
     aquanav::ReplannerConfig replanner_config;
@@ -648,6 +683,7 @@ class PlannerNodelet : public GuardedNodelet {
     publishPlan(result, config, request);
     std::lock_guard<std::mutex> lock(mutex_);
     escape_path_stamp_ = active_path_stamp_;
+    escape_finished_ = false;
     return true;
   }
 
@@ -1149,7 +1185,10 @@ class PlannerNodelet : public GuardedNodelet {
   // ------------------------------------------------------------------ diagnostics
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!scene_error_.empty()) {
+    if (worker_stuck_.load()) {
+      stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                   std::string("planner worker stuck in one ") + worker_stage_.load());
+    } else if (!scene_error_.empty()) {
       stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, scene_error_);
     } else if (!scene_) {
       stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "loading scene");
@@ -1186,6 +1225,16 @@ class PlannerNodelet : public GuardedNodelet {
   ros::Publisher path_pub_, status_pub_, markers_pub_, obstacles_pub_;
   ros::Subscriber goal_sub_, controller_sub_;
   ros::Timer diagnostics_timer_;
+  ros::WallTimer watchdog_timer_;
+  /// Watchdog: steady-clock start of the worker's current step [s] (0: idle), what it is, and
+  /// whether it has run past the limit. Atomics: read without mutex_.
+  std::atomic<double> worker_busy_since_s_{0.0};
+  std::atomic<const char*> worker_stage_{"plan"};
+  std::atomic<bool> worker_stuck_{false};
+  static double wallNowS() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
   diagnostic_updater::Updater diagnostics_;
   boost::recursive_mutex reconfigure_mutex_;
   std::unique_ptr<ReconfigureServer> reconfigure_;
@@ -1251,8 +1300,9 @@ class PlannerNodelet : public GuardedNodelet {
   unsigned long hulls_left_out_ = 0;
   unsigned long heave_escapes_ = 0;                     ///< heave escapes published; mutex_
   unsigned long swim_escapes_ = 0;                      ///< swim escapes published; mutex_
-  /// Stamp of the published path if it is a heave escape (its end is not the goal); mutex_
+  /// Stamp of the published path if it is an escape (its end is not the goal); mutex_
   std::optional<ros::Time> escape_path_stamp_;
+  bool escape_finished_ = false;  ///< the controller reached that escape's end; mutex_
   unsigned long online_consecutive_failures_ = 0;  ///< mutex_
   aquanav_msgs::ConvexHullMap::ConstPtr snapshot_msg_;  ///< guarded by mutex_
   bool new_snapshot_ = false;                           ///< guarded by mutex_

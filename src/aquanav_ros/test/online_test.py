@@ -4,11 +4,15 @@
 reach       the scene's goal is reached with no ground-truth contact (static obstacles, floor and
             movers), the map was built (snapshots, update times) and the planner replanned on it
             (at least ~min_replans plans)
+planner_lost  while swimming, the planner nodelet is unloaded from the manager (a planner that
+            stops): within ~max_path_age_s the controller reports "stale_path" and holds (zero
+            forward speed), and the vehicle stops instead of following its last plan
 bad_clouds  while swimming, clouds full of NaNs, empty clouds, a 1-million-point cloud and clouds
             in a frame without a transform are injected on camera/points: only the map's counters
             (diagnostics) change, the map keeps integrating the camera's clouds, the 1M cloud is
             handled in bounded time, and the goal is still reached without contact
 """
+import subprocess
 import sys
 import time
 import unittest
@@ -91,6 +95,50 @@ class OnlineTest(unittest.TestCase):
         r = self.monitor.report(self.scene["name"], "online", outcome)
         self.check_run(r)
         self.assertGreater(self.counter("polytopes"), 0, "the camera saw nothing")
+
+    def case_planner_lost(self):
+        m = self.monitor
+        max_age_s = rospy.get_param("/controller/max_path_age_s", 0.0)
+        self.assertGreater(max_age_s, 0.0, "max_path_age_s is not set for online mode")
+        m.send_goal(*self.scene["goal"])
+        # Swimming on replanned paths for a few simulated seconds.
+        deadline = time.time() + 60
+        while time.time() < deadline and not (m.moving and m.plans > 10):
+            time.sleep(0.05)
+        self.assertTrue(m.moving and m.plans > 10, "the vehicle never swam on replanned paths")
+        # nodelet's own command line (its Python service types are not packaged everywhere).
+        manager = rospy.get_param("~manager", "aquanav_manager")
+        unload = subprocess.run(["rosrun", "nodelet", "nodelet", "unload", "/planner", manager],
+                                capture_output=True, text=True, timeout=30)
+        t_lost = rospy.get_time()
+        self.assertEqual(unload.returncode, 0, "could not unload the planner: %s" % unload.stderr)
+        plans_at_loss = m.plans
+        # The controller notices within max_path_age_s (+ a control period and sim jitter).
+        while rospy.get_time() - t_lost < max_age_s + 2.0 and not rospy.is_shutdown():
+            st = m.status
+            if st is not None and st.state == "stale_path":
+                break
+            time.sleep(0.01)
+        t_stale = rospy.get_time()
+        self.assertEqual(m.status.state, "stale_path", "the controller kept following")
+        self.assertLess(t_stale - t_lost, max_age_s + 0.5)
+        self.assertEqual(m.plans, plans_at_loss, "plans after the planner was unloaded")
+        # It stops: after the speed lag (time constant ~1 s) it is nearly still.
+        p0 = m.position.copy()
+        t0 = rospy.get_time()
+        while rospy.get_time() - t0 < 4.0 and not rospy.is_shutdown():
+            time.sleep(0.02)
+        p1 = m.position.copy()
+        t1 = rospy.get_time()
+        while rospy.get_time() - t1 < 2.0 and not rospy.is_shutdown():
+            time.sleep(0.02)
+        drift_m = float(np.linalg.norm(m.position - p1))
+        rospy.loginfo("planner lost: stale_path after %.2f s, moved %.2f m in the first 4 s, "
+                      "%.3f m in the next 2 s", t_stale - t_lost, float(np.linalg.norm(p1 - p0)),
+                      drift_m)
+        self.assertEqual(m.status.state, "stale_path")
+        self.assertLess(drift_m, 0.05, "the vehicle is still moving while holding")
+        self.assertFalse(m.min_clearance < 0.0, "touched an obstacle")
 
     def case_bad_clouds(self):
         m = self.monitor

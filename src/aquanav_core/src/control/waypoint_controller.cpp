@@ -11,6 +11,7 @@ std::string toString(ControllerState state) {
     case ControllerState::Following: return "following";
     case ControllerState::GoalReached: return "goal_reached";
     case ControllerState::StaleOdometry: return "stale_odometry";
+    case ControllerState::StalePath: return "stale_path";
   }
   return "unknown";
 }
@@ -49,12 +50,18 @@ WaypointController::WaypointController(const WaypointControllerConfig& config) :
 
 void WaypointController::setConfig(const WaypointControllerConfig& config) { config_ = config; }
 
-void WaypointController::setPath(const std::vector<Eigen::Isometry3d>& waypoints_map) {
+void WaypointController::setPath(const std::vector<Eigen::Isometry3d>& waypoints_map,
+                                 double stamp_s) {
   waypoints_ = waypoints_map;
+  path_stamp_s_ = stamp_s;
   index_ = waypoints_.size() > 1 ? 1 : 0;
   has_previous_distance_ = false;
   hold_latched_ = false;
   state_ = waypoints_.empty() ? ControllerState::Idle : ControllerState::Following;
+}
+
+void WaypointController::refreshPath(double stamp_s) {
+  if (!waypoints_.empty()) path_stamp_s_ = stamp_s;
 }
 
 void WaypointController::clearPath() {
@@ -111,6 +118,12 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     return hold(ControllerState::Idle);
   }
   if (state_ == ControllerState::GoalReached) return hold(ControllerState::GoalReached);
+  if (config_.max_path_age_s > 0.0 && now_s - path_stamp_s_ > config_.max_path_age_s) {
+    // Nobody has replaced or confirmed the path for too long: the planner has stopped.
+    state_ = ControllerState::StalePath;
+    return hold(ControllerState::StalePath);
+  }
+  if (state_ == ControllerState::StalePath) state_ = ControllerState::Following;
   hold_latched_ = false;
 
   const int last = static_cast<int>(waypoints_.size()) - 1;

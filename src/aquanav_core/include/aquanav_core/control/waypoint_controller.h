@@ -28,6 +28,7 @@
 
 #include <Eigen/Geometry>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,12 @@ struct WaypointControllerConfig {
   double goal_tolerance_m = 0.25;
   /// Odometry older than this triggers hold-depth with zero speed [s].
   double stale_odom_s = 0.5;
+  /// A path neither replaced nor confirmed (refreshPath()) for longer than this is not followed:
+  /// hold, state StalePath [s]; 0 = off (known map: one plan per goal). Online the planner
+  /// replaces or confirms the path every replanning period (0.1 s), so silence this long means
+  /// it has stopped (measured in cluttered_online: with the planner silent, the vehicle followed
+  /// a 58 s old plan through the X-brace).
+  double max_path_age_s = 0.0;
   /// Proportional gain of the heave PD law on the depth error [1/s].
   double kp_depth = 1.0;
   /// Derivative gain of the heave PD law on the vertical velocity [-].
@@ -92,8 +99,9 @@ struct VehicleState {
 };
 
 /// What the controller is doing.
-enum class ControllerState { Idle, Following, GoalReached, StaleOdometry };
-/// Lower-case name of a state ("idle", "following", "goal_reached", "stale_odometry").
+enum class ControllerState { Idle, Following, GoalReached, StaleOdometry, StalePath };
+/// Lower-case name of a state ("idle", "following", "goal_reached", "stale_odometry",
+/// "stale_path").
 std::string toString(ControllerState state);
 
 /// Output of one control step.
@@ -133,7 +141,12 @@ class WaypointController {
 
   /// Starts following a new path (waypoints in the map frame, the first one is the start).
   /// The first target is waypoint 1 (waypoint 0 when the path has one pose).
-  void setPath(const std::vector<Eigen::Isometry3d>& waypoints_map);
+  /// stamp_s: when the path was received [s] (the age of max_path_age_s counts from it; NaN: the
+  /// path never goes stale).
+  void setPath(const std::vector<Eigen::Isometry3d>& waypoints_map,
+               double stamp_s = std::numeric_limits<double>::quiet_NaN());
+  /// The planner confirmed at stamp_s [s] that the current path is still the one to follow.
+  void refreshPath(double stamp_s);
   /// Drops the path: hold at the current depth.
   void clearPath();
   bool hasPath() const { return !waypoints_.empty(); }
@@ -142,6 +155,7 @@ class WaypointController {
   /**
    * @brief One control step at time now_s [s] for the latest odometry `state`.
    * Stale (now_s - state.stamp_s > stale_odom_s) -> hold depth, zero speed, StaleOdometry.
+   * Path older than max_path_age_s (not goal reached) -> hold, StalePath.
    */
   ControlOutput update(const VehicleState& state, double now_s);
 
@@ -159,6 +173,7 @@ class WaypointController {
   ControllerState state_ = ControllerState::Idle;
   /// Depth/attitude held while in hold (set on entering hold) [m].
   bool hold_latched_ = false;
+  double path_stamp_s_ = std::numeric_limits<double>::quiet_NaN();  ///< setPath/refreshPath [s]
   VehicleCommand hold_command_;
 };
 
