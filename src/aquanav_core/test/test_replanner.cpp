@@ -450,12 +450,53 @@ TEST(SwimEscape, TurnsBackOnlyIntoObservedWater) {
   for (double x = -2.0; x <= 0.0; x += 0.25) trail.addBox(test::at(x, 0, -4.5), Eigen::Vector3d(0.65, 0.45, 0.13));
   double end_m = 0.0;
   const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &trail, &end_m);
-  ASSERT_EQ(path.size(), 3u);  // turned on the spot first
+  // Backing off along the trail (no turn): a turn round on the spot ends in the same place.
+  ASSERT_EQ(path.size(), 2u);
   EXPECT_TRUE(trail.observed(path.back().translation()));
   EXPECT_LT(path.back().translation().x(), -0.2);
+  EXPECT_NEAR(std::atan2(path.back().rotation()(1, 0), path.back().rotation()(0, 0)), yaw, 1e-9);
   EXPECT_GE(end_m, start_m + ReplannerConfig().escape_min_gain_m);
   EXPECT_TRUE(validator.validate(path, start_m - ReplannerConfig().escape_margin_m, 0.01).valid);
-  EXPECT_TRUE(path[1].translation().isApprox(T.translation()));
+  // Observed: only the water 150 deg round from the heading, not the water straight behind:
+  // the escape turns on the spot (beyond 60 deg) and swims there.
+  const double turned_yaw = yaw + 5.0 * M_PI / 6.0;
+  const Eigen::Vector3d turned_end_map = T.translation() + ReplannerConfig().escape_swim_m *
+      Eigen::Vector3d(std::cos(turned_yaw), std::sin(turned_yaw), 0.0);
+  ObservedSpace side;
+  side.addBox(test::at(turned_end_map.x(), turned_end_map.y(), turned_end_map.z()), Eigen::Vector3d(0.01, 0.01, 0.01));
+  ASSERT_FALSE(side.observed(T.translation() - ReplannerConfig().escape_swim_m *
+                                                   Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0)));
+  const auto turned = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &side, &end_m);
+  ASSERT_EQ(turned.size(), 3u);  // turned on the spot first
+  EXPECT_TRUE(turned[1].translation().isApprox(T.translation()));
+  EXPECT_TRUE(turned.back().translation().isApprox(turned_end_map, 1e-9));
+  EXPECT_GE(end_m, start_m + ReplannerConfig().escape_min_gain_m);
+  EXPECT_TRUE(validator.validate(turned, start_m - ReplannerConfig().escape_margin_m, 0.01).valid);
+}
+
+TEST(SwimEscape, BacksOffWhenNoseOnToAPillar) {
+  // Nose-on to a tall square pillar 0.04 m ahead (reproduced in cluttered_online: 80 s at
+  // pillar_1): the heave gains nothing, every turn sweeps the nose into the pillar, only the
+  // swim straight back along the trail helps.
+  const Scene scene = escapeScene({test::box("pillar", {0.3, 0.3, 8.0}, {0.325 + 0.04 + 0.15, 0.0, -4.5})});
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, 0.04, 1e-6);
+  ASSERT_TRUE(verticalEscape(world, validator, T, ReplannerConfig(), 0.01).empty());
+  ObservedSpace trail;
+  for (double x = -2.0; x <= 0.0; x += 0.25) trail.addBox(test::at(x, 0, -4.5), Eigen::Vector3d(0.65, 0.45, 0.13));
+  double end_m = 0.0;
+  const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &trail, &end_m);
+  ASSERT_EQ(path.size(), 2u);
+  EXPECT_NEAR(path.back().translation().x(), -ReplannerConfig().escape_swim_m, 1e-9);
+  EXPECT_NEAR(path.back().translation().y(), 0.0, 1e-9);
+  EXPECT_TRUE(path.back().linear().isApprox(T.linear(), 1e-9));
+  EXPECT_NEAR(end_m, start_m + ReplannerConfig().escape_swim_m, 1e-6);
+  // Not into unobserved water: without the trail nothing (or a swim ahead, never backwards).
+  const auto blind = swimEscape(world, validator, T, ReplannerConfig(), 0.01);
+  for (const auto& pose : blind) EXPECT_GE(pose.translation().x(), -1e-9);
 }
 
 TEST(SwimEscape, NothingWhenBoxedInOrSwitchedOff) {

@@ -229,5 +229,58 @@ TEST(ClosedLoop, SteepDiveIsFlownOnTheSegment) {
   EXPECT_LT(max_error_m, 0.25);
 }
 
+// Backing off (the swim escape's back-off, replanner.h swimEscape): a 0.6 m level segment
+// straight behind the body is swum in reverse with the yaw held, not by turning round on the
+// spot (which swings the nose through what the body faces). A long segment behind is turned to.
+TEST(ClosedLoop, BacksOffAShortSegmentBehindWithoutTurning) {
+  const double yaw = 0.4;
+  const Eigen::Isometry3d T0 = at(1.0, 2.0, -3.0, yaw);
+  const Eigen::Vector3d back(-std::cos(yaw), -std::sin(yaw), 0.0);
+  const Eigen::Isometry3d T1 = at(1.0 + 0.6 * back.x(), 2.0 + 0.6 * back.y(), -3.0, yaw);
+  WaypointController controller;
+  SwimmerModel swimmer;
+  swimmer.reset(T0);
+  controller.setPath({T0, T1});
+  double max_yaw_error = 0.0, max_forward_m = 0.0, max_error_m = 0.0;
+  const Flight f = fly(controller, swimmer, 20.0, nullptr,
+                       [&](const VehicleState& s, const ControlOutput& out) {
+                         const Eigen::Matrix3d R = s.T_map_body.rotation();
+                         max_yaw_error = std::max(
+                             max_yaw_error, std::abs(std::remainder(std::atan2(R(1, 0), R(0, 0)) - yaw, 2 * M_PI)));
+                         max_forward_m = std::max(
+                             max_forward_m, -(s.T_map_body.translation() - T0.translation()).dot(back));
+                         max_error_m = std::max(max_error_m, out.tracking_error_m);
+                         EXPECT_LE(out.command.forward_speed_mps, 1e-9);
+                       });
+  EXPECT_EQ(f.out.state, ControllerState::GoalReached);
+  EXPECT_LT((swimmer.state().T_map_body.translation() - T1.translation()).norm(),
+            controller.config().d_reached_m);
+  EXPECT_LT(max_yaw_error, 0.05);
+  EXPECT_LT(max_forward_m, 0.01);
+  EXPECT_LT(max_error_m, 0.05);
+  EXPECT_LT(f.t_s, 12.0);
+  // The swimmer's reverse is bounded.
+  SwimmerModel reverse;
+  reverse.reset(at(0, 0, -2));
+  VehicleCommand full_astern;
+  full_astern.forward_speed_mps = -5.0;
+  full_astern.hold = false;
+  full_astern.orientation_map = Eigen::Quaterniond::Identity();
+  full_astern.depth_z_m = -2.0;
+  for (int i = 0; i < 100; ++i) reverse.step(full_astern, 0.05);
+  EXPECT_NEAR(reverse.state().forward_speed_mps, -SwimmerModelConfig().max_reverse_speed_mps, 1e-3);
+  EXPECT_LT(reverse.state().T_map_body.translation().x(), -0.5);
+  // A 3 m segment behind, or a short one that turns the attitude: turned to, never in reverse.
+  for (const auto& path : {std::vector<Eigen::Isometry3d>{T0, at(1.0 + 3 * back.x(), 2.0 + 3 * back.y(), -3.0, yaw)},
+                           std::vector<Eigen::Isometry3d>{T0, at(T1.translation().x(), T1.translation().y(), -3.0, yaw + 1.0)}}) {
+    WaypointController turning;
+    turning.setPath(path);
+    VehicleState s;
+    s.T_map_body = T0;
+    const ControlOutput out = turning.update(s, 0.0);
+    EXPECT_GT(out.command.forward_speed_mps, 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace aquanav

@@ -171,6 +171,8 @@ aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh
   aquanav::WaypointControllerConfig c;
   get(nh, "cruise_speed_mps", c.cruise_speed_mps);
   get(nh, "min_speed_mps", c.min_speed_mps);
+  get(nh, "max_reverse_distance_m", c.max_reverse_distance_m);
+  get(nh, "reverse_speed_mps", c.reverse_speed_mps);
   get(nh, "slow_down_radius_m", c.slow_down_radius_m);
   get(nh, "turn_in_place_rad", c.turn_in_place_rad);
   get(nh, "d_reached_m", c.d_reached_m);
@@ -192,6 +194,7 @@ aquanav::SwimmerModelConfig loadSwimmerConfig(const ros::NodeHandle& nh) {
   get(nh, "heave_time_constant_s", c.heave_time_constant_s);
   get(nh, "attitude_time_constant_s", c.attitude_time_constant_s);
   get(nh, "max_speed_mps", c.max_speed_mps);
+  get(nh, "max_reverse_speed_mps", c.max_reverse_speed_mps);
   get(nh, "max_heave_mps", c.max_heave_mps);
   get(nh, "max_roll_rate_radps", c.max_roll_rate_radps);
   get(nh, "max_pitch_rate_radps", c.max_pitch_rate_radps);

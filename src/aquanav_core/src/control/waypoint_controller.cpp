@@ -196,7 +196,18 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     to_target = waypoints_[j].translation() - p;
     horizontal_m = to_target.head<2>().norm();
   }
-  const double yaw = horizontal_m > config_.min_bearing_distance_m
+  // Backing off (see WaypointControllerConfig::max_reverse_distance_m): a short segment behind
+  // the body that keeps the attitude.
+  const double body_yaw = yawOf(state.T_map_body.rotation());
+  const Eigen::Vector2d segment_h = (b - a).head<2>();
+  const Eigen::Vector2d back_h(-std::cos(body_yaw), -std::sin(body_yaw));
+  const bool reverse =
+      config_.max_reverse_distance_m > 0.0 && segment_horizontal_m > 0.05 &&
+      segment_horizontal_m <= config_.max_reverse_distance_m &&
+      segment_h.dot(back_h) > std::cos(M_PI / 6.0) * segment_horizontal_m &&
+      std::abs(wrapAngle(yawOf(T_cur.rotation()) - yawOf(T_prev.rotation()))) < M_PI / 18.0;
+  const double yaw = reverse ? yawOf(T_cur.rotation())
+                     : horizontal_m > config_.min_bearing_distance_m
                          ? std::atan2(to_target.y(), to_target.x())
                          : yawOf(q_path.toRotationMatrix());
   Eigen::Vector2d roll_pitch = Eigen::Vector2d::Zero();
@@ -223,18 +234,29 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     // horizontal distance and the heave does the rest.
     speed *= horizontal_m / config_.min_bearing_distance_m;
   }
+  if (reverse) {
+    // Backwards along the segment, slowing down as the body leaves its line.
+    // Ramped down near the goal like the forward speed, not below min_speed_mps.
+    const double along = to_target.head<2>().dot(back_h);
+    const double ramp =
+        std::min(1.0, distance_to_goal_m / std::max(1e-6, config_.slow_down_radius_m));
+    speed = -std::max(config_.min_speed_mps, config_.reverse_speed_mps * ramp) *
+            std::clamp(along / std::max(1e-6, horizontal_m), 0.0, 1.0);
+  }
   // The body cannot climb or dive faster than max_heave_mps: on a segment steeper than 45 deg
   // a faster forward speed would carry it off the segment horizontally (measured in
   // cluttered_online: a dive next to the X-brace flown at 0.4 m/s forward swam into the brace).
   if (segment_vertical_m > 1e-6) {
-    speed = std::min(speed, config_.max_heave_mps * segment_horizontal_m / segment_vertical_m);
+    const double limit = config_.max_heave_mps * segment_horizontal_m / segment_vertical_m;
+    speed = std::clamp(speed, -limit, limit);
   }
 
   // Heave: PD on the depth error with the segment's depth-rate feed-forward.
   const double segment_m = (b - a).norm();
   // Feed-forward: the segment's climb rate at this speed minus what the forward motion along the
   // (possibly pitched) body x axis already contributes.
-  const double climb_mps = segment_m > 1e-6 ? speed * (b.z() - a.z()) / segment_m : 0.0;
+  // The body moves along the segment at |speed|, forwards or (backing off) in reverse.
+  const double climb_mps = segment_m > 1e-6 ? std::abs(speed) * (b.z() - a.z()) / segment_m : 0.0;
   const double feedforward_mps =
       climb_mps - speed * (state.T_map_body.rotation() * Eigen::Vector3d::UnitX()).z();
   const double heave = config_.kp_depth * (depth_z_m - p.z()) -

@@ -315,15 +315,42 @@ std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
                 start_m - config.escape_margin_m, 0.0});
   std::vector<Eigen::Isometry3d> best;
   double best_m = start_m + config.escape_min_gain_m;
+  Eigen::Isometry3d T_level = Eigen::Isometry3d::Identity();
+  T_level.translation() = T_map_body.translation();
+  T_level.linear() = Eigen::AngleAxisd(yaw0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  // Backing off: the attitude levelled and the yaw kept, a straight swim backwards along the
+  // body's -x (WaypointController swims such a segment in reverse without turning), only into
+  // observed water (the body's own trail, mostly): nose-on to a vertical pillar neither heaving
+  // nor turning gains anything (reproduced in cluttered_online: 0.04 m from pillar_1 for 80 s).
+  bool backed_off = false;
+  auto consider_back_off = [&]() {
+    if (observed == nullptr) return;
+    const Eigen::Vector3d back_map = -(T_level.linear() * Eigen::Vector3d::UnitX());
+    for (const double fraction : {1.0, 0.5}) {
+      Eigen::Isometry3d T_end = T_level;
+      T_end.translation() += fraction * config.escape_swim_m * back_map;
+      if (!observed->observed(T_end.translation())) continue;
+      const double end_m = world.bodyDistance(T_end).distance_m;
+      if (!(end_m > best_m)) continue;
+      std::vector<Eigen::Isometry3d> path{T_map_body, T_end};
+      if (!validator.validate(path, required_m, tolerance_m).valid) continue;
+      best = std::move(path);
+      best_m = end_m;
+      backed_off = true;
+      break;
+    }
+  };
   for (int k = 0; k < 12; ++k) {
+    // Backing off competes after the turns of up to 60 deg made while swimming, before those on
+    // the spot (ties keep the earlier candidate).
+    if (k == 5) consider_back_off();
     // 0, +30, -30, +60, ..., 180 deg: the smallest turns first (ties keep the smaller turn).
     const double offset = (k == 11 ? 6 : (k + 1) / 2) * (k % 2 == 1 ? 1.0 : -1.0) * M_PI / 6.0;
     // Headings within the camera's view ahead lead into water just looked at; others only into
     // observed water (the body's own trail, or the camera's views).
     const bool ahead = std::abs(offset) <= max_turn_unobserved_rad + 1e-9;
     if (!ahead && observed == nullptr) continue;
-    Eigen::Isometry3d T_turned = Eigen::Isometry3d::Identity();
-    T_turned.translation() = T_map_body.translation();
+    Eigen::Isometry3d T_turned = T_level;
     T_turned.linear() = Eigen::AngleAxisd(yaw0 + offset, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     const Eigen::Vector3d heading_map = T_turned.linear() * Eigen::Vector3d::UnitX();
     for (const double fraction : {1.0, 0.5}) {
@@ -331,7 +358,9 @@ std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
       T_end.translation() += fraction * config.escape_swim_m * heading_map;
       if (!ahead && !observed->observed(T_end.translation())) continue;
       const double end_m = world.bodyDistance(T_end).distance_m;
-      if (!(end_m > best_m)) continue;
+      // A turn on the spot swings the body's corners (by up to escape_margin_m towards what it
+      // faces); backing off does not: it must be beaten by more than that.
+      if (!(end_m > best_m + (backed_off ? config.escape_margin_m : 0.0))) continue;
       // A turn of up to 60 deg is flown while swimming on (the controller turns in place only
       // beyond WaypointController turn_in_place_rad, 69 deg): the body's tail swings towards a
       // wall beside it less than in a turn on the spot. Larger turns: in place, then the swim.
@@ -348,6 +377,7 @@ std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
       if (!valid) continue;
       best = std::move(path);
       best_m = end_m;
+      backed_off = false;
       break;  // the full length validated: its half would end closer
     }
   }

@@ -37,8 +37,10 @@ void SwimmerModel::substep(const VehicleCommand& command, double dt_s) {
     if (tau_s <= 0.0) return target;
     return target + (x - target) * std::exp(-dt_s / tau_s);
   };
-  const double v_cmd = command.hold ? 0.0 : std::clamp(command.forward_speed_mps, 0.0,
-                                                       config_.max_speed_mps);
+  const double v_cmd = command.hold ? 0.0
+                                    : std::clamp(command.forward_speed_mps,
+                                                 -config_.max_reverse_speed_mps,
+                                                 config_.max_speed_mps);
   const double w_raw = command.hold
                            ? config_.hold_depth_gain * (command.depth_z_m -
                                                         state_.T_map_body.translation().z())

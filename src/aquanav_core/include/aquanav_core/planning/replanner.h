@@ -53,8 +53,8 @@ struct ReplannerConfig {
   /// start [m].
   double escape_min_gain_m = 0.1;
   /// Swim escape (swimEscape()), tried when the heave down is blocked too: length of the short
-  /// level swim, after a turn in place, towards the best of a fan of headings; half of it is
-  /// tried next; 0 = off [m].
+  /// level swim, after a turn in place, towards the best of a fan of headings, or of the swim
+  /// straight back (backing off); half of it is tried next; 0 = off [m].
   double escape_swim_m = 0.6;
   /// Escape plans (start closer than D_min) cut the optimiser's correction loop to this many
   /// rounds (PlannerConfig::max_corrections): from such a start no path keeps D_min everywhere, so
@@ -219,7 +219,12 @@ class ObservedSpace {
  * config.escape_swim_m (then half of it) along the new heading; up to 60 deg the turn is made
  * while swimming ({T_map_body, end pose}, validated with the attitude interpolated along the
  * swim), otherwise (or if that is refused) on the spot first ({T_map_body, turned pose, end
- * pose}). Accepted when, by the independent validator, the body keeps the relaxed escape
+ * pose}). One more candidate, tried after the turns of up to 60 deg and preferred to the larger
+ * turns on the spot unless they end more than escape_margin_m further out: backing off, the
+ * attitude levelled with the yaw kept, escape_swim_m (then half) straight back along the body's
+ * -x into observed water only ({T_map_body, end pose}; WaypointController swims it in reverse,
+ * max_reverse_distance_m), for when the body is nose-on to something that every turn sweeps
+ * into. Accepted when, by the independent validator, the body keeps the relaxed escape
  * clearance on the way (the start's clearance minus config.escape_margin_m, as
  * Replanner::requiredClearance: a turn on the spot swings a corner of the body towards what it
  * faces), inside bounds and below the surface, and ends at least escape_min_gain_m further from

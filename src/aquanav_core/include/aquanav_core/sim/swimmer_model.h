@@ -32,6 +32,8 @@ struct SwimmerModelConfig {
   double attitude_time_constant_s = 0.3;
   /// Largest forward speed [m/s] (Aqua2 swims up to about 1 m/s).
   double max_speed_mps = 1.0;
+  /// Largest backward speed (a negative forward command; the Aqua2 reverses its flippers) [m/s].
+  double max_reverse_speed_mps = 0.2;
   /// Largest vertical speed [m/s].
   double max_heave_mps = 0.5;
   /// Largest roll rate about body x [rad/s].
