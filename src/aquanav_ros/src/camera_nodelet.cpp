@@ -73,6 +73,14 @@ sensor_msgs::PointCloud2Ptr toCloud(const std::vector<Eigen::Vector3d>& points_i
 }  // namespace
 
 class CameraNodelet : public GuardedNodelet {
+ public:
+  /// The timers first: they are declared before diagnostics_, so by member order a tick still
+  /// running could use the destroyed updater (boost::lock_error at the manager's exit).
+  ~CameraNodelet() override {
+    timer_.stop();
+    diagnostics_timer_.stop();
+  }
+
  private:
   void init() override {
     nh_ = getNodeHandle();

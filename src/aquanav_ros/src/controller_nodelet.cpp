@@ -32,6 +32,17 @@
 namespace aquanav_ros {
 
 class ControllerNodelet : public GuardedNodelet {
+ public:
+  /// Callbacks first (ros::Timer::stop and Subscriber::shutdown wait for one in progress): they
+  /// are declared before mutex_ and the controller, so by member order a callback still running could use
+  /// them destroyed (boost::lock_error at the manager's exit).
+  ~ControllerNodelet() override {
+    timer_.stop();
+    plan_status_sub_.shutdown();
+    path_sub_.shutdown();
+    odom_sub_.shutdown();
+  }
+
  private:
   using ReconfigureServer = dynamic_reconfigure::Server<ControllerReconfigureConfig>;
 

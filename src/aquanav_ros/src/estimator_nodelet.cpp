@@ -33,6 +33,17 @@
 namespace aquanav_ros {
 
 class EstimatorNodelet : public GuardedNodelet {
+ public:
+  /// Callbacks first (ros::Timer::stop and Subscriber::shutdown wait for one in progress): they
+  /// are declared before mutex_ and the estimator, so by member order a callback still running could use
+  /// them destroyed (boost::lock_error at the manager's exit).
+  ~EstimatorNodelet() override {
+    timer_.stop();
+    imu_sub_.shutdown();
+    depth_sub_.shutdown();
+    command_sub_.shutdown();
+  }
+
  private:
   void init() override {
     nh_ = getNodeHandle();

@@ -120,6 +120,12 @@ bool readPoints(const sensor_msgs::PointCloud2& cloud, std::size_t max_points,
 class MapNodelet : public GuardedNodelet {
  public:
   ~MapNodelet() override {
+    // Callbacks first (ros::Timer::stop and Subscriber::shutdown wait for one in progress): the
+    // timer and subscribers are declared before diagnostics_ and mutex_, so by member order a
+    // callback still running could use them destroyed (boost::lock_error at the manager's exit).
+    diagnostics_timer_.stop();
+    cloud_sub_.shutdown();
+    no_return_sub_.shutdown();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       shutdown_ = true;

@@ -108,12 +108,23 @@ std_msgs::ColorRGBA clearanceColor(double clearance_m, double d_min_m, float alp
 class PlannerNodelet : public GuardedNodelet {
  public:
   ~PlannerNodelet() override {
+    // Callbacks first (ros::Timer::stop and Subscriber::shutdown wait for one in progress): the
+    // timers and subscribers are declared before diagnostics_ and mutex_, so by member order a
+    // callback still running could use them destroyed (boost::lock_error at the manager's exit).
+    diagnostics_timer_.stop();
+    watchdog_timer_.stop();
+    goal_sub_.shutdown();
+    controller_sub_.shutdown();
+    map_sub_.shutdown();
+    views_sub_.shutdown();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       shutdown_ = true;
     }
     cv_.notify_all();
     if (worker_.joinable()) worker_.join();
+    action_.reset();
+    reconfigure_.reset();
   }
 
  private:

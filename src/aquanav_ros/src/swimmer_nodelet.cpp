@@ -44,6 +44,16 @@
 namespace aquanav_ros {
 
 class SwimmerNodelet : public GuardedNodelet {
+ public:
+  /// Callbacks first (ros::Timer::stop and Subscriber::shutdown wait for one in progress): they
+  /// are declared before mutex_ and the model, so by member order a callback still running could use
+  /// them destroyed (boost::lock_error at the manager's exit).
+  ~SwimmerNodelet() override {
+    timer_.stop();
+    command_sub_.shutdown();
+    dropout_sub_.shutdown();
+  }
+
  private:
   void init() override {
     nh_ = getNodeHandle();
