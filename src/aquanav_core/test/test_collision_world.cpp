@@ -317,6 +317,63 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
   EXPECT_GT(touching, 10);
 }
 
+// The per-snapshot world and validator of online planning share the geometry of unchanged
+// polytopes (collision_world.h ConvexCacheStats): built once per distinct vertex list while in use.
+TEST(ConvexCache, SharesGeometryOfEqualPolytopesWhileAlive) {
+  std::vector<ConvexPolytope> polytopes;
+  for (int i = 0; i < 5; ++i) {
+    ConvexPolytope p;
+    // A box with an odd, test-specific offset so that no other test built the same vertices.
+    const Eigen::Vector3d c(3.0 + 1.5 * i, 0.123456789, -2.0);
+    for (int k = 0; k < 8; ++k) {
+      p.vertices_map.push_back(c + Eigen::Vector3d((k & 1) ? 0.3 : -0.3, (k & 2) ? 0.2 : -0.2,
+                                                   (k & 4) ? 0.4 : -0.4));
+    }
+    p.name = "box" + std::to_string(i);
+    polytopes.push_back(p);
+  }
+  const ConvexCacheStats before = convexCacheStats();
+  auto world = std::make_unique<CollisionWorld>();
+  world->addPolytopes(polytopes);
+  const ConvexCacheStats built = convexCacheStats();
+  EXPECT_EQ(built.misses - before.misses, 5u);
+  // The same polytopes again (a second world and the validator of the same snapshot): reused.
+  CollisionWorld again;
+  again.addPolytopes(polytopes);
+  Scene scene;
+  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-20, -20, -20), Eigen::Vector3d(20, 20, 0));
+  PathValidator validator(scene, PathValidatorConfig(), polytopes);
+  const ConvexCacheStats reused = convexCacheStats();
+  EXPECT_EQ(reused.misses, built.misses);
+  EXPECT_EQ(reused.hits - built.hits, 10u);
+  const Eigen::Isometry3d T = test::at(0, 0, -2);
+  EXPECT_DOUBLE_EQ(again.bodyDistance(T).distance_m, world->bodyDistance(T).distance_m);
+  EXPECT_NEAR(world->bodyDistance(T).distance_m, 3.0 - 0.3 - 0.325, 1e-6);
+  // One vertex moved (a rebuilt block): only that one is built again, and it is right.
+  std::vector<ConvexPolytope> changed = polytopes;
+  changed[0].vertices_map[0].x() -= 0.5;  // corner (-0.3,-0.2,-0.4) pulled 0.5 m towards the body
+  auto third = std::make_unique<CollisionWorld>();
+  third->addPolytopes(changed);
+  const ConvexCacheStats after = convexCacheStats();
+  EXPECT_EQ(after.misses - reused.misses, 1u);
+  EXPECT_LT(third->bodyDistance(T).distance_m, world->bodyDistance(T).distance_m - 0.1);
+  // Held weakly: still there while `again` and the validator hold it, built afresh once the
+  // only world holding it is gone.
+  world.reset();
+  CollisionWorld held;
+  held.addPolytopes({polytopes[4]});
+  EXPECT_EQ(convexCacheStats().hits - after.hits, 1u);
+  auto only = std::make_unique<CollisionWorld>();
+  only->addPolytopes({changed[0]});  // held by `third` too: a hit
+  EXPECT_EQ(convexCacheStats().misses, after.misses);
+  only.reset();
+  third.reset();
+  const ConvexCacheStats dropped = convexCacheStats();
+  CollisionWorld rebuilt;
+  rebuilt.addPolytopes({changed[0]});
+  EXPECT_EQ(convexCacheStats().misses - dropped.misses, 1u);
+}
+
 TEST(CollisionWorld, MeshPenetrationIsNegativeWithOutwardNormal) {
   CollisionWorld world(kBodySize_m);
   world.addObstacle(meshCube("crate", 1.0, Eigen::Vector3d::Zero()));

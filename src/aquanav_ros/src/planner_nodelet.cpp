@@ -1225,6 +1225,9 @@ class PlannerNodelet : public GuardedNodelet {
       stat.add("online swim escapes", swim_escapes_);
       stat.add("online hulls extended over unseen tops", hulls_extruded_);
       stat.add("online observed voxels", observed_.size());
+      const aquanav::ConvexCacheStats cache = aquanav::convexCacheStats();
+      stat.add("hull geometries reused / built", std::to_string(cache.hits) + " / " +
+                                                     std::to_string(cache.misses));
     }
   }
 

@@ -32,8 +32,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "aquanav_core/collision/path_validator.h"
 #include "fcl_geometry.h"
@@ -549,7 +552,7 @@ int CollisionWorld::addPolytopes(const std::vector<ConvexPolytope>& polytopes) {
     entry->kind = ObstacleEntry::Kind::Shape;
     entry->name = name;
     fcl::Transform3d T_map_convex;
-    auto convex = detail::makeConvex(p.vertices_map, &T_map_convex);
+    auto convex = detail::makeConvexCached(p.vertices_map, &T_map_convex);
     if (!convex) {
       throw std::invalid_argument(name + ": degenerate polytope (needs >= 4 distinct vertices)");
     }
@@ -814,7 +817,94 @@ std::shared_ptr<fcl::Convexd> makeConvex(const std::vector<Eigen::Vector3d>& poi
   return std::make_shared<fcl::Convexd>(vertices, num_faces, faces);
 }
 
+namespace {
+
+struct ConvexCacheEntry {
+  std::vector<Eigen::Vector3d> points_map;
+  std::weak_ptr<fcl::Convexd> convex;
+  fcl::Transform3d T_map_convex;
+};
+
+struct ConvexCache {
+  std::mutex mutex;
+  std::unordered_multimap<std::size_t, ConvexCacheEntry> entries;
+  std::size_t sweep_at = 4096;  ///< sweep the expired entries when this many are held
+  std::size_t hits = 0, misses = 0;
+};
+
+ConvexCache& convexCache() {
+  static ConvexCache cache;
+  return cache;
+}
+
+std::size_t hashPoints(const std::vector<Eigen::Vector3d>& points) {
+  // FNV-1a over the coordinates' bytes: exact vertex lists, as the map publishes them.
+  std::size_t h = 1469598103934665603ull;
+  for (const auto& p : points) {
+    for (int k = 0; k < 3; ++k) {
+      std::uint64_t bits = 0;
+      const double v = p[k] == 0.0 ? 0.0 : p[k];  // -0.0 and 0.0 alike
+      std::memcpy(&bits, &v, sizeof(bits));
+      h = (h ^ static_cast<std::size_t>(bits)) * 1099511628211ull;
+    }
+  }
+  return h;
+}
+
+bool samePoints(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i] != b[i]) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::shared_ptr<fcl::Convexd> makeConvexCached(const std::vector<Eigen::Vector3d>& points_map,
+                                               fcl::Transform3d* T_map_convex) {
+  ConvexCache& cache = convexCache();
+  const std::size_t key = hashPoints(points_map);
+  {
+    std::lock_guard<std::mutex> lock(cache.mutex);
+    auto range = cache.entries.equal_range(key);
+    for (auto it = range.first; it != range.second; ++it) {
+      if (!samePoints(it->second.points_map, points_map)) continue;
+      if (auto convex = it->second.convex.lock()) {
+        ++cache.hits;
+        *T_map_convex = it->second.T_map_convex;
+        return convex;
+      }
+      cache.entries.erase(it);  // expired: rebuilt below
+      break;
+    }
+  }
+  auto convex = makeConvex(points_map, T_map_convex);  // qhull, outside the lock
+  if (!convex) return nullptr;
+  std::lock_guard<std::mutex> lock(cache.mutex);
+  ++cache.misses;
+  if (cache.entries.size() >= cache.sweep_at) {
+    for (auto it = cache.entries.begin(); it != cache.entries.end();) {
+      it = it->second.convex.expired() ? cache.entries.erase(it) : std::next(it);
+    }
+    cache.sweep_at = std::max<std::size_t>(4096, 2 * cache.entries.size());
+  }
+  cache.entries.emplace(key, ConvexCacheEntry{points_map, convex, *T_map_convex});
+  return convex;
+}
+
 }  // namespace detail
+
+ConvexCacheStats convexCacheStats() {
+  detail::ConvexCache& cache = detail::convexCache();
+  std::lock_guard<std::mutex> lock(cache.mutex);
+  ConvexCacheStats stats;
+  stats.hits = cache.hits;
+  stats.misses = cache.misses;
+  stats.entries = cache.entries.size();
+  return stats;
+}
+
 }  // namespace aquanav
 
 // ------------------------------------------------------------------------------ qhull wrapper

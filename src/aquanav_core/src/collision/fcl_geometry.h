@@ -57,6 +57,10 @@ std::shared_ptr<fcl::Convexd> makeSupportSet(const std::vector<Eigen::Vector3d>&
                                              fcl::Transform3d* T_map_convex);
 std::shared_ptr<fcl::Convexd> makeConvex(const std::vector<Eigen::Vector3d>& points_map,
                                          fcl::Transform3d* T_map_convex);
+/// makeConvex() through the process-wide cache (see ConvexCacheStats): the same geometry for the
+/// same vertex list while it is alive anywhere. Thread-safe.
+std::shared_ptr<fcl::Convexd> makeConvexCached(const std::vector<Eigen::Vector3d>& points_map,
+                                               fcl::Transform3d* T_map_convex);
 
 /// FCL geometry of a scene obstacle (box, cylinder, sphere, mesh as BVHModel<OBBRSS>), in the
 /// obstacle frame. Throws std::invalid_argument naming the obstacle on bad data (non-positive

@@ -190,7 +190,7 @@ PathValidator::PathValidator(const Scene& scene, const PathValidatorConfig& conf
     ValidatorObstacle o;
     o.name = p.name.empty() ? "polytope " + std::to_string(i) : p.name;
     fcl::Transform3d T;
-    auto convex = detail::makeConvex(p.vertices_map, &T);
+    auto convex = detail::makeConvexCached(p.vertices_map, &T);
     if (!convex) throw std::invalid_argument(o.name + ": degenerate polytope");
     o.geometry = convex;
     o.T_map_obstacle = T;

@@ -51,6 +51,21 @@ struct ConvexPolytope {
   std::string name;
 };
 
+/**
+ * Polytopes become FCL convex geometries through qhull (their facets), once per distinct vertex
+ * list: CollisionWorld::addPolytopes() and PathValidator share a process-wide cache keyed by
+ * the exact vertices, holding the geometries weakly (alive while some world or validator uses
+ * them). Online, each map snapshot differs from the previous one only in the blocks rebuilt, so
+ * the planner's per-snapshot world and validator reuse the others (measured before the cache:
+ * the planner thread spent most of its time in qhull, building both of every snapshot).
+ */
+struct ConvexCacheStats {
+  std::size_t hits = 0;     ///< geometries reused since the process started [-]
+  std::size_t misses = 0;   ///< geometries built (qhull) [-]
+  std::size_t entries = 0;  ///< entries held now, expired ones included until swept [-]
+};
+ConvexCacheStats convexCacheStats();
+
 /// Distances from the vehicle body to a set of obstacles.
 class CollisionWorld {
  public:
