@@ -16,6 +16,7 @@
   <arg name="dropout_probability" default="0.0"/>
   <arg name="features_only" default="false" doc="sparse SVIn-like feature cloud"/>
   <arg name="max_points_per_cloud" default="20000"/>
+  <arg name="map_rebuild_threads" default="2" doc="threads rebuilding the map's blocks (ConvexHullMapConfig rebuild_threads)"/>
 
   <node if="$(arg camera)" pkg="nodelet" type="nodelet" name="camera" output="screen"
         args="load aquanav_ros/CameraNodelet $(arg manager)">
@@ -33,5 +34,6 @@
         args="load aquanav_ros/MapNodelet $(arg manager)">
     <param name="max_points_per_cloud" value="$(arg max_points_per_cloud)"/>
     <param name="max_range_m" value="$(arg range_max_m)"/>
+    <param name="rebuild_threads" value="$(arg map_rebuild_threads)"/>
   </node>
 </launch>

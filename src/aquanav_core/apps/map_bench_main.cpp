@@ -21,6 +21,7 @@
  *
  * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size|hover] [--samples N]
  *                          [--resolution M] [--block M] [--clearing projective|raycast]
+ *                          [--threads N]   (ConvexHullMapConfig::rebuild_threads, default 2)
  * Output: tables on stdout. Exit status 2 on bad input (one-line cause on stderr).
  */
 #include <algorithm>
@@ -56,6 +57,7 @@ struct Options {
   double block_m = 1.0;
   std::string only;  ///< "", "swim", "size" or "hover"
   bool ray_cast = false;  ///< --clearing raycast
+  int threads = ConvexHullMapConfig().rebuild_threads;  ///< --threads
 };
 
 /// Resident set size of this process [kB] (VmRSS of /proc/self/status; 0 if unreadable).
@@ -107,7 +109,7 @@ StepTimes step(Mapper& m, const CameraFrame& f, const Eigen::Isometry3d& T_map_b
   const InsertStats ins = m.history.insert(f.points_camera, T_map_camera, f.no_return_camera);
   t.cpu_oct_ms = threadCpuMs() - cpu0;
   const HullMapUpdateStats up = m.hulls.update(m.history, ins.changed_blocks);
-  t.cpu_ms = threadCpuMs() - cpu0;
+  t.cpu_ms = threadCpuMs() - cpu0 + up.helper_cpu_ms;  // the rebuild helpers included
   t.octomap_ms = ins.time_ms;
   t.hull_ms = up.time_ms;
   t.reconstruction_ms = up.reconstruction_ms;
@@ -296,7 +298,7 @@ void hoverTable(const Options& opt, const ObservationHistoryConfig& hc, const Co
 int usage(const char* why) {
   std::fprintf(stderr, "aquanav_map_bench: %s\nusage: aquanav_map_bench [--scene FILE] [--quick] "
                        "[--only swim|size|hover] [--samples N] [--resolution M] [--block M] "
-                       "[--clearing projective|raycast]\n", why);
+                       "[--clearing projective|raycast] [--threads N]\n", why);
   return 2;
 }
 
@@ -329,6 +331,11 @@ int main(int argc, char** argv) {
       const char* v = value("--scene");
       if (!v) return usage("--scene needs a file");
       opt.scene = v;
+    } else if (a == "--threads") {
+      const char* v = value("--threads");
+      const int n = v ? std::atoi(v) : 0;
+      if (n < 1 || n > 64) return usage("--threads needs 1 to 64");
+      opt.threads = n;
     } else if (a == "--samples" || a == "--resolution" || a == "--block") {
       const char* v = value(a.c_str());
       char* end = nullptr;
@@ -352,6 +359,7 @@ int main(int argc, char** argv) {
     ConvexHullMapConfig cc;
     cc.resolution_m = opt.resolution_m;
     cc.block_size_m = opt.block_m;
+    cc.rebuild_threads = opt.threads;
     ObservationHistory check(hc);  // validates the config before any work
     ConvexHullMap check2(cc);
     std::printf("aquanav_map_bench: scene %s (%zu obstacles), camera 100x75 rays, 120x90 deg, "

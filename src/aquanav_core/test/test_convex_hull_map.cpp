@@ -233,6 +233,46 @@ TEST(ConvexHullMap, OnlyTouchedBlocksAreRebuilt) {
   }
 }
 
+// Blocks are rebuilt on ConvexHullMapConfig::rebuild_threads threads: the same map whatever
+// the count, the helpers' CPU time reported.
+TEST(ConvexHullMap, RebuildThreadsDoNotChangeTheMap) {
+  Scene scene;
+  scene.floor_z = -4.0;
+  scene.obstacles.push_back(box("a", {0.6, 0.6, 1.0}, pose({3.0, 1.0, -2.5})));
+  scene.obstacles.push_back(cylinder("c", 0.3, 3.0, pose({3.5, -1.2, -2.5})));
+  const std::vector<Eigen::Isometry3d> poses = {pose({0.5, 0.0, -1.5}), pose({1.0, 0.3, -1.6}, 0.2)};
+  std::vector<std::shared_ptr<const MapSnapshot>> snapshots;
+  double helper_cpu_ms = 0.0;
+  for (const int threads : {1, 2, 3}) {
+    ObservationHistory history;
+    ConvexHullMapConfig config;
+    config.rebuild_threads = threads;
+    ConvexHullMap map(config);
+    CameraModel camera(scene);
+    for (const auto& T : poses) {
+      const CameraFrame f = camera.capture(T);
+      const InsertStats ins = history.insert(f.points_camera, T * f.T_body_camera, f.no_return_camera);
+      const HullMapUpdateStats up = map.update(history, ins.changed_blocks);
+      if (threads == 1) EXPECT_EQ(up.helper_cpu_ms, 0.0);
+      if (threads == 3) helper_cpu_ms += up.helper_cpu_ms;
+    }
+    snapshots.push_back(map.snapshot());
+  }
+  ASSERT_GT(snapshots[0]->polytopes.size(), 3u);
+  EXPECT_GT(helper_cpu_ms, 0.0);
+  for (std::size_t k = 1; k < snapshots.size(); ++k) {
+    ASSERT_EQ(snapshots[k]->polytopes.size(), snapshots[0]->polytopes.size());
+    EXPECT_EQ(snapshots[k]->block_ranges, snapshots[0]->block_ranges);
+    for (std::size_t i = 0; i < snapshots[0]->polytopes.size(); ++i) {
+      EXPECT_EQ(snapshots[k]->polytopes[i].name, snapshots[0]->polytopes[i].name);
+      EXPECT_EQ(snapshots[k]->polytopes[i].vertices_map, snapshots[0]->polytopes[i].vertices_map);
+    }
+  }
+  ConvexHullMapConfig bad;
+  bad.rebuild_threads = 0;
+  EXPECT_THROW(ConvexHullMap{bad}, std::invalid_argument);
+}
+
 TEST(ConvexHullMap, SmallChangesAreDeferredForABoundedNumberOfUpdates) {
   ConvexHullMapConfig cfg;  // 1 m blocks
   cfg.rebuild_min_changed_voxels = 10;

@@ -26,7 +26,7 @@
  * Config fields: resolution_m, block_size_m, max_range_m, clear_margin_voxels
  * (ObservationHistoryConfig) and
  * concavity_tolerance_m, inflation_factor, rebuild_min_changed_voxels,
- * rebuild_max_deferred_updates (ConvexHullMapConfig). resolution_m / block_size_m set both.
+ * rebuild_max_deferred_updates, rebuild_threads (ConvexHullMapConfig). resolution_m / block_size_m set both.
  */
 #include <aquanav_msgs/ConvexHullMap.h>
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -304,9 +304,9 @@ class MapNodelet : public GuardedNodelet {
     const std::shared_ptr<const aquanav::MapSnapshot> snapshot = hulls_->snapshot();
     const double update_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    // CPU time of this thread over the same span: wall minus this is waiting for a core (the
-    // simulated camera, planner and swimmer share the machine).
-    const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms;
+    // CPU time of this thread over the same span, plus the map's block-rebuild helper threads
+    // (~rebuild_threads): the update's cost, whatever the machine's other load.
+    const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms + update.helper_cpu_ms;
     // Map size for the diagnostics, outside the lock: the occupied count is O(1); octomap's
     // memoryUsage() traverses the tree, so it is refreshed at most once per second.
     const std::size_t occupied_voxels = history_->numIndexedVoxels();

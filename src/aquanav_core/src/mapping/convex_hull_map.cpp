@@ -17,6 +17,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -25,6 +26,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <unordered_set>
 
 namespace aquanav {
@@ -409,6 +411,7 @@ void validate(const ConvexHullMapConfig& c) {
   require(c.max_split_depth >= 0 && c.max_split_depth <= 20, "max_split_depth", "must be in [0, 20]");
   require(c.rebuild_min_changed_voxels >= 1, "rebuild_min_changed_voxels", "must be >= 1");
   require(c.rebuild_max_deferred_updates >= 0, "rebuild_max_deferred_updates", "must be >= 0");
+  require(c.rebuild_threads >= 1 && c.rebuild_threads <= 64, "rebuild_threads", "must be in [1, 64]");
 }
 
 }  // namespace
@@ -468,6 +471,13 @@ struct ConvexHullMap::Impl {
         if (kv.second.deferred > 0) todo.insert(kv.first);
       }
     }
+    // 1. Sequential: the blocks' voxels, the deferral test, emptied blocks.
+    struct Job {
+      BlockIndex block;
+      std::vector<Eigen::Vector3d> pts;
+      BlockDecomposer::Result result;
+    };
+    std::vector<Job> jobs;
     for (const BlockIndex& b : todo) {
       std::vector<Eigen::Vector3d> pts = points_of(b);
       std::sort(pts.begin(), pts.end(), lexLess);
@@ -487,8 +497,8 @@ struct ConvexHullMap::Impl {
       }
       ++stats.blocks_rebuilt;
       stats.points += pts.size();
-      auto it = blocks.find(b);
       if (pts.empty()) {
+        auto it = blocks.find(b);
         if (it != blocks.end()) {
           blocks.erase(it);
           changed = true;
@@ -497,15 +507,42 @@ struct ConvexHullMap::Impl {
         ++stats.blocks_removed;
         continue;
       }
-      BlockDecomposer::Result r = decomposer.run(pts, blockLabel(b));
+      jobs.push_back(Job{b, std::move(pts), {}});
+    }
+    // 2. The blocks' reconstruction and decomposition, independent of each other: on up to
+    //    rebuild_threads threads (the calling one included), each with its own decomposer.
+    const std::size_t threads =
+        std::min<std::size_t>(static_cast<std::size_t>(config.rebuild_threads), jobs.size());
+    std::atomic<std::size_t> next_job{0};
+    std::atomic<long long> helper_cpu_us{0};
+    auto work = [&](BlockDecomposer& decomposer) {
+      for (std::size_t j = next_job++; j < jobs.size(); j = next_job++) {
+        jobs[j].result = decomposer.run(jobs[j].pts, blockLabel(jobs[j].block));
+      }
+    };
+    std::vector<std::thread> helpers;
+    for (std::size_t t = 1; t < threads; ++t) {
+      helpers.emplace_back([&] {
+        const double cpu0_ms = threadCpuMs();
+        BlockDecomposer own(config);
+        work(own);
+        helper_cpu_us += static_cast<long long>(1e3 * (threadCpuMs() - cpu0_ms));
+      });
+    }
+    work(decomposer);
+    for (auto& h : helpers) h.join();
+    stats.helper_cpu_ms = 1e-3 * static_cast<double>(helper_cpu_us.load());
+    // 3. Sequential, in block order: the new polytopes and rebuild states.
+    for (Job& job : jobs) {
+      BlockDecomposer::Result& r = job.result;
       stats.triangles += r.triangles;
       stats.splits += r.splits;
       stats.reconstruction_ms += r.reconstruction_ms;
       stats.decomposition_ms += r.decomposition_ms;
       stats.polytopes_built += r.polytopes.size();
-      blocks[b] = std::make_shared<const std::vector<ConvexPolytope>>(std::move(r.polytopes));
-      BlockState& state = states[b];
-      state.built_from = std::move(pts);
+      blocks[job.block] = std::make_shared<const std::vector<ConvexPolytope>>(std::move(r.polytopes));
+      BlockState& state = states[job.block];
+      state.built_from = std::move(job.pts);
       state.deferred = 0;
       changed = true;
     }

@@ -97,6 +97,10 @@ struct ConvexHullMapConfig {
   /// diver's stale hull reached the vehicle's body on the map and pool_diver at real time
   /// (scripts/sim --rate 1) reached 2 of 4 runs; with 1, 3 of 3 (map median 23-25 ms) [-].
   int rebuild_max_deferred_updates = 1;
+  /// update(): blocks are reconstructed and decomposed on up to this many threads (the calling
+  /// one and rebuild_threads - 1 helpers started per update); the result does not depend on it.
+  /// 2: the vehicle computer's second core, shared with the planner [-].
+  int rebuild_threads = 2;
 };
 
 /// An immutable view of the map: every polytope, by block, with the map version.
@@ -122,6 +126,9 @@ struct HullMapUpdateStats {
   double reconstruction_ms = 0.0;   ///< normals + greedy projection [ms]
   double decomposition_ms = 0.0;    ///< components, hulls, splits [ms]
   double time_ms = 0.0;             ///< whole update incl. voxel extraction and publication [ms]
+  /// CPU time of the helper threads (ConvexHullMapConfig::rebuild_threads > 1); the calling
+  /// thread's own is not included [ms].
+  double helper_cpu_ms = 0.0;
 };
 
 /// The writer-side state a ConvexHullMap holds (all of it is per block, so it is bounded by the
