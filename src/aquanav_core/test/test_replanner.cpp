@@ -402,6 +402,15 @@ Scene pillarBesideTail() {
   return escapeScene({test::box("pillar", {0.3, 0.3, 8.0}, {-0.15, 0.225 + 0.15 + 0.15, -4.5})});
 }
 
+/// The body's trail: where it swam along the x axis at z = -4.5 up to the origin (2 m).
+ObservedSpace trailAlongX() {
+  ObservedSpace trail;
+  for (double x = -2.0; x <= 0.0; x += 0.25) {
+    trail.addBox(test::at(x, 0, -4.5), Eigen::Vector3d(0.65, 0.45, 0.13));
+  }
+  return trail;
+}
+
 TEST(SwimEscape, SwimsOnWhenTheHeaveDownGainsNothing) {
   const Scene scene = pillarBesideTail();
   const CollisionWorld world(scene);
@@ -446,8 +455,7 @@ TEST(SwimEscape, TurnsBackOnlyIntoObservedWater) {
   far_away.addBox(test::at(5, 5, -4.5), Eigen::Vector3d(1, 1, 1));
   EXPECT_TRUE(swimEscape(world, validator, T, ReplannerConfig(), 0.01, &far_away).empty());
   // Observed: the body's trail behind it.
-  ObservedSpace trail;
-  for (double x = -2.0; x <= 0.0; x += 0.25) trail.addBox(test::at(x, 0, -4.5), Eigen::Vector3d(0.65, 0.45, 0.13));
+  const ObservedSpace trail = trailAlongX();
   double end_m = 0.0;
   const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &trail, &end_m);
   // Backing off along the trail (no turn): a turn round on the spot ends in the same place.
@@ -485,8 +493,7 @@ TEST(SwimEscape, BacksOffWhenNoseOnToAPillar) {
   const double start_m = world.bodyDistance(T).distance_m;
   ASSERT_NEAR(start_m, 0.04, 1e-6);
   ASSERT_TRUE(verticalEscape(world, validator, T, ReplannerConfig(), 0.01).empty());
-  ObservedSpace trail;
-  for (double x = -2.0; x <= 0.0; x += 0.25) trail.addBox(test::at(x, 0, -4.5), Eigen::Vector3d(0.65, 0.45, 0.13));
+  const ObservedSpace trail = trailAlongX();
   double end_m = 0.0;
   const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &trail, &end_m);
   ASSERT_EQ(path.size(), 2u);
