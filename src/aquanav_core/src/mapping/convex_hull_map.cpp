@@ -20,6 +20,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <mutex>
 #include <numeric>
@@ -520,17 +521,33 @@ struct ConvexHullMap::Impl {
         jobs[j].result = decomposer.run(jobs[j].pts, blockLabel(jobs[j].block));
       }
     };
+    // A helper's exception is rethrown here, after every thread has stopped (as if the calling
+    // thread had thrown it), instead of terminating the process.
+    std::vector<std::exception_ptr> helper_errors(threads);
     std::vector<std::thread> helpers;
     for (std::size_t t = 1; t < threads; ++t) {
-      helpers.emplace_back([&] {
+      helpers.emplace_back([&, t] {
         const double cpu0_ms = threadCpuMs();
-        BlockDecomposer own(config);
-        work(own);
+        try {
+          BlockDecomposer own(config);
+          work(own);
+        } catch (...) {
+          helper_errors[t] = std::current_exception();
+          next_job = jobs.size();  // the others stop too
+        }
         helper_cpu_us += static_cast<long long>(1e3 * (threadCpuMs() - cpu0_ms));
       });
     }
-    work(decomposer);
+    try {
+      work(decomposer);
+    } catch (...) {
+      helper_errors[0] = std::current_exception();
+      next_job = jobs.size();
+    }
     for (auto& h : helpers) h.join();
+    for (const auto& e : helper_errors) {
+      if (e) std::rethrow_exception(e);
+    }
     stats.helper_cpu_ms = 1e-3 * static_cast<double>(helper_cpu_us.load());
     // 3. Sequential, in block order: the new polytopes and rebuild states.
     for (Job& job : jobs) {
