@@ -270,9 +270,11 @@ TEST(ClosedLoop, BacksOffAShortSegmentBehindWithoutTurning) {
   for (int i = 0; i < 100; ++i) reverse.step(full_astern, 0.05);
   EXPECT_NEAR(reverse.state().forward_speed_mps, -SwimmerModelConfig().max_reverse_speed_mps, 1e-3);
   EXPECT_LT(reverse.state().T_map_body.translation().x(), -0.5);
-  // A 3 m segment behind, or a short one that turns the attitude: turned to, never in reverse.
+  // A 3 m segment behind, a short one that turns the attitude, or the same short segment as
+  // the first of a longer path (a plan, not a back-off): turned to, never in reverse.
   for (const auto& path : {std::vector<Eigen::Isometry3d>{T0, at(1.0 + 3 * back.x(), 2.0 + 3 * back.y(), -3.0, yaw)},
-                           std::vector<Eigen::Isometry3d>{T0, at(T1.translation().x(), T1.translation().y(), -3.0, yaw + 1.0)}}) {
+                           std::vector<Eigen::Isometry3d>{T0, at(T1.translation().x(), T1.translation().y(), -3.0, yaw + 1.0)},
+                           std::vector<Eigen::Isometry3d>{T0, T1, at(1.0 + 2 * back.x(), 2.0 + 2 * back.y(), -3.0, yaw)}}) {
     WaypointController turning;
     turning.setPath(path);
     VehicleState s;

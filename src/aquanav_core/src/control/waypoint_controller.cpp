@@ -196,13 +196,15 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     to_target = waypoints_[j].translation() - p;
     horizontal_m = to_target.head<2>().norm();
   }
-  // Backing off (see WaypointControllerConfig::max_reverse_distance_m): a short segment behind
-  // the body that keeps the attitude.
+  // Backing off (see WaypointControllerConfig::max_reverse_distance_m): a two-waypoint path (the
+  // swim escape's back-off) whose short segment lies behind the body and keeps the attitude.
+  // Longer paths are swum forwards, the camera looking where the body goes.
   const double body_yaw = yawOf(state.T_map_body.rotation());
   const Eigen::Vector2d segment_h = (b - a).head<2>();
   const Eigen::Vector2d back_h(-std::cos(body_yaw), -std::sin(body_yaw));
   const bool reverse =
-      config_.max_reverse_distance_m > 0.0 && segment_horizontal_m > 0.05 &&
+      config_.max_reverse_distance_m > 0.0 && waypoints_.size() == 2 &&
+      segment_horizontal_m > 0.05 &&
       segment_horizontal_m <= config_.max_reverse_distance_m &&
       segment_h.dot(back_h) > std::cos(M_PI / 6.0) * segment_horizontal_m &&
       std::abs(wrapAngle(yawOf(T_cur.rotation()) - yawOf(T_prev.rotation()))) < M_PI / 18.0;
