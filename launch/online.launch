@@ -16,7 +16,7 @@
   <arg name="dropout_probability" default="0.0"/>
   <arg name="features_only" default="false" doc="sparse SVIn-like feature cloud"/>
   <arg name="max_points_per_cloud" default="20000"/>
-  <arg name="map_rebuild_threads" default="2" doc="threads rebuilding the map's blocks (ConvexHullMapConfig rebuild_threads)"/>
+  <arg name="map_rebuild_threads" default="1" doc="threads rebuilding the map's blocks (ConvexHullMapConfig rebuild_threads)"/>
 
   <node if="$(arg camera)" pkg="nodelet" type="nodelet" name="camera" output="screen"
         args="load aquanav_ros/CameraNodelet $(arg manager)">

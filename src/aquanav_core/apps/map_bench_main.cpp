@@ -21,7 +21,7 @@
  *
  * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size|hover] [--samples N]
  *                          [--resolution M] [--block M] [--clearing projective|raycast]
- *                          [--threads N]   (ConvexHullMapConfig::rebuild_threads, default 2)
+ *                          [--threads N]   (ConvexHullMapConfig::rebuild_threads, default 1)
  * Output: tables on stdout. Exit status 2 on bad input (one-line cause on stderr).
  */
 #include <algorithm>

@@ -99,8 +99,11 @@ struct ConvexHullMapConfig {
   int rebuild_max_deferred_updates = 1;
   /// update(): blocks are reconstructed and decomposed on up to this many threads (the calling
   /// one and rebuild_threads - 1 helpers started per update); the result does not depend on it.
-  /// 2: the vehicle computer's second core, shared with the planner [-].
-  int rebuild_threads = 2;
+  /// 2 cuts the map update's wall time by ~30 % (aquanav_map_bench --threads), but in closed loop
+  /// on 2 cores it made the diver avoidance worse (pool_diver at rate 1, true clearance: 2
+  /// threads 0.02-0.27 m in 7 runs and one clean-clone CI run stuck beside the diver; 1 thread
+  /// 0.42-0.60 m in 3 runs right after), hence 1 until that is understood [-].
+  int rebuild_threads = 1;
 };
 
 /// An immutable view of the map: every polytope, by block, with the map version.
