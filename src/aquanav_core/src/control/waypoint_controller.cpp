@@ -224,7 +224,7 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
   const double distance_to_goal_m = (waypoints_.back().translation() - p).norm();
   double speed = config_.cruise_speed_mps *
                  std::min(1.0, distance_to_goal_m / std::max(1e-6, config_.slow_down_radius_m));
-  const double heading_error = std::abs(wrapAngle(yaw - yawOf(state.T_map_body.rotation())));
+  const double heading_error = std::abs(wrapAngle(yaw - body_yaw));
   if (horizontal_m > config_.min_bearing_distance_m) {
     speed = heading_error > config_.turn_in_place_rad
                 ? config_.min_speed_mps
