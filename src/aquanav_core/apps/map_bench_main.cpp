@@ -22,6 +22,9 @@
  * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size|hover] [--samples N]
  *                          [--resolution M] [--block M] [--clearing projective|raycast]
  *                          [--threads N]   (ConvexHullMapConfig::rebuild_threads, default 1)
+ *                          [--covered-deferral N] [--covered-tolerance F]
+ *                          (ConvexHullMapConfig::rebuild_covered_max_deferred_updates /
+ *                           rebuild_covered_tolerance_factor; --covered-deferral 0: rule off)
  * Output: tables on stdout. Exit status 2 on bad input (one-line cause on stderr).
  */
 #include <algorithm>
@@ -58,6 +61,8 @@ struct Options {
   std::string only;  ///< "", "swim", "size" or "hover"
   bool ray_cast = false;  ///< --clearing raycast
   int threads = ConvexHullMapConfig().rebuild_threads;  ///< --threads
+  int covered_deferral = ConvexHullMapConfig().rebuild_covered_max_deferred_updates;
+  double covered_tolerance = ConvexHullMapConfig().rebuild_covered_tolerance_factor;
 };
 
 /// Resident set size of this process [kB] (VmRSS of /proc/self/status; 0 if unreadable).
@@ -298,7 +303,8 @@ void hoverTable(const Options& opt, const ObservationHistoryConfig& hc, const Co
 int usage(const char* why) {
   std::fprintf(stderr, "aquanav_map_bench: %s\nusage: aquanav_map_bench [--scene FILE] [--quick] "
                        "[--only swim|size|hover] [--samples N] [--resolution M] [--block M] "
-                       "[--clearing projective|raycast] [--threads N]\n", why);
+                       "[--clearing projective|raycast] [--threads N] [--covered-deferral N] "
+                       "[--covered-tolerance F]\n", why);
   return 2;
 }
 
@@ -336,6 +342,22 @@ int main(int argc, char** argv) {
       const int n = v ? std::atoi(v) : 0;
       if (n < 1 || n > 64) return usage("--threads needs 1 to 64");
       opt.threads = n;
+    } else if (a == "--covered-deferral") {
+      const char* v = value("--covered-deferral");
+      char* end = nullptr;
+      const long n = v ? std::strtol(v, &end, 10) : -1;
+      if (!v || end == v || *end != '\0' || n < 0 || n > 1000) {
+        return usage("--covered-deferral needs 0 to 1000");
+      }
+      opt.covered_deferral = static_cast<int>(n);
+    } else if (a == "--covered-tolerance") {
+      const char* v = value("--covered-tolerance");
+      char* end = nullptr;
+      const double x = v ? std::strtod(v, &end) : -1.0;
+      if (!v || end == v || *end != '\0' || !(x >= 0.0 && x <= 2.0)) {
+        return usage("--covered-tolerance needs a number in [0, 2]");
+      }
+      opt.covered_tolerance = x;
     } else if (a == "--samples" || a == "--resolution" || a == "--block") {
       const char* v = value(a.c_str());
       char* end = nullptr;
@@ -360,6 +382,8 @@ int main(int argc, char** argv) {
     cc.resolution_m = opt.resolution_m;
     cc.block_size_m = opt.block_m;
     cc.rebuild_threads = opt.threads;
+    cc.rebuild_covered_max_deferred_updates = opt.covered_deferral;
+    cc.rebuild_covered_tolerance_factor = opt.covered_tolerance;
     ObservationHistory check(hc);  // validates the config before any work
     ConvexHullMap check2(cc);
     std::printf("aquanav_map_bench: scene %s (%zu obstacles), camera 100x75 rays, 120x90 deg, "

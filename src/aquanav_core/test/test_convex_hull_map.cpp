@@ -277,6 +277,7 @@ TEST(ConvexHullMap, SmallChangesAreDeferredForABoundedNumberOfUpdates) {
   ConvexHullMapConfig cfg;  // 1 m blocks
   cfg.rebuild_min_changed_voxels = 10;
   cfg.rebuild_max_deferred_updates = 2;
+  cfg.rebuild_covered_max_deferred_updates = 0;  // the coverage rule: the next test
   ObservationHistory history;
   ConvexHullMap map(cfg);
   auto patch = [](double y0, double y1) {  // points on the plane x = 0.55 within block (0, 0, -1)
@@ -317,6 +318,68 @@ TEST(ConvexHullMap, SmallChangesAreDeferredForABoundedNumberOfUpdates) {
   EXPECT_EQ(s.blocks_deferred, 1u);
   EXPECT_EQ(map.flush(history).blocks_rebuilt, 1u);
   EXPECT_EQ(map.flush(history).blocks_rebuilt, 0u);
+}
+
+TEST(ConvexHullMap, ChangesCoveredByTheHullsAreDeferredForABoundedNumberOfUpdates) {
+  ConvexHullMapConfig cfg;  // 1 m blocks, 0.1 m voxels, hulls grown by 0.05 m
+  cfg.rebuild_min_changed_voxels = 1;  // the voxel-count rule off: coverage alone decides
+  cfg.rebuild_covered_max_deferred_updates = 2;
+  cfg.rebuild_covered_tolerance_factor = 0.6;
+  auto column = [](double y) {  // 9 voxel centres on the plane x = 0.55 within block (0, 0, -1)
+    std::vector<Eigen::Vector3d> pts;
+    for (double z = -0.85; z < -0.05; z += 0.1) pts.emplace_back(0.55, y, z);
+    return pts;
+  };
+  auto columns = [&](std::initializer_list<double> ys) {
+    std::vector<Eigen::Vector3d> pts;
+    for (double y : ys) {
+      const auto c = column(y);
+      pts.insert(pts.end(), c.begin(), c.end());
+    }
+    return pts;
+  };
+  const Eigen::Vector3d origin(-1.5, 0.5, -0.5);
+  for (int covered_max : {2, 0}) {
+    cfg.rebuild_covered_max_deferred_updates = covered_max;
+    ObservationHistory history;
+    ConvexHullMap map(cfg);
+    auto insert = [&](const std::vector<Eigen::Vector3d>& pts) {
+      return map.update(history, history.insert(pts, origin).changed_blocks);
+    };
+    // A wall patch y in [0.05, 0.45]: its hull reaches y = 0.5 (grown by 0.05 m).
+    ASSERT_EQ(insert(columns({0.05, 0.15, 0.25, 0.35, 0.45})).blocks_rebuilt, 1u);
+    const std::uint64_t v1 = map.snapshot()->version;
+    // The next column, y = 0.55 (9 voxels, centres 0.05 m beyond the hull: within the 0.06 m
+    // tolerance), creeps in: deferred twice, then rebuilt; without the rule, rebuilt at once.
+    HullMapUpdateStats s = insert(columns({0.05, 0.15, 0.25, 0.35, 0.45, 0.55}));
+    if (covered_max == 0) {
+      EXPECT_EQ(s.blocks_rebuilt, 1u);
+      EXPECT_EQ(s.blocks_deferred_covered, 0u);
+      continue;
+    }
+    EXPECT_EQ(s.blocks_rebuilt, 0u);
+    EXPECT_EQ(s.blocks_deferred, 1u);
+    EXPECT_EQ(s.blocks_deferred_covered, 1u);
+    EXPECT_EQ(map.snapshot()->version, v1);
+    EXPECT_EQ(map.update(history, {}).blocks_deferred_covered, 1u);
+    s = map.update(history, {});  // the limit reached
+    EXPECT_EQ(s.blocks_rebuilt, 1u);
+    EXPECT_EQ(map.snapshot()->version, v1 + 1);
+    // Its hull now reaches y = 0.6. A column with a one-voxel gap (y = 0.75: 0.15 m beyond the
+    // hull) is new surface: rebuilt at once, however few voxels it has.
+    std::vector<Eigen::Vector3d> gap = columns({0.05, 0.15, 0.25, 0.35, 0.45, 0.55});
+    gap.emplace_back(0.55, 0.75, -0.45);
+    s = insert(gap);
+    EXPECT_EQ(s.blocks_rebuilt, 1u);
+    EXPECT_EQ(s.blocks_deferred, 0u);
+    EXPECT_EQ(map.snapshot()->version, v1 + 2);
+  }
+  ConvexHullMapConfig bad;
+  bad.rebuild_covered_tolerance_factor = -0.1;
+  EXPECT_THROW(ConvexHullMap{bad}, std::invalid_argument);
+  bad = ConvexHullMapConfig();
+  bad.rebuild_covered_max_deferred_updates = -1;
+  EXPECT_THROW(ConvexHullMap{bad}, std::invalid_argument);
 }
 
 TEST(ConvexHullMap, SnapshotsAreImmutableAndConsistentUnderAConcurrentWriter) {

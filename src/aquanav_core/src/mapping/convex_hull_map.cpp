@@ -101,6 +101,9 @@ class BlockDecomposer {
 
   struct Result {
     std::vector<ConvexPolytope> polytopes;
+    /// Per polytope: its outward facet planes (n, d) with n . x <= d inside, map frame; empty when
+    /// not known (the coverage test then treats the polytope as covering nothing).
+    std::vector<std::vector<Eigen::Vector4d>> planes;
     std::size_t triangles = 0;
     std::size_t splits = 0;
     double reconstruction_ms = 0.0;
@@ -226,7 +229,7 @@ class BlockDecomposer {
         if ((pts[i] - mean).dot(axis) < (pts[lo] - mean).dot(axis)) lo = i;
         if ((pts[i] - mean).dot(axis) > (pts[hi] - mean).dot(axis)) hi = i;
       }
-      emitGrown({pts[lo], pts[hi]});
+      emitGrown({pts[lo], pts[hi]}, nullptr);
       return;
     }
     // Solid: 3D hull. Planar patch: 3D hull of the patch offset by +-1 mm along its normal (a
@@ -308,8 +311,7 @@ class BlockDecomposer {
    * the open orthant of the sign vector s, which needs, on every axis j, an incident facet normal
    * n with s_j * n_j > 0 (a superset test, so the re-hull is exact; typically 2-3 of the 8 corners).
    */
-  void emitGrown(const std::vector<Eigen::Vector3d>& vertices,
-                 const std::vector<Eigen::Vector3i>* facets = nullptr) {
+  void emitGrown(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3i>* facets) {
     // Per vertex: bit (2 j) set if some incident outward normal has n_j > 0, bit (2 j + 1) if < 0.
     std::vector<unsigned> signs(vertices.size(), facets != nullptr ? 0u : 0x3fu);
     if (facets != nullptr) {
@@ -347,11 +349,41 @@ class BlockDecomposer {
     std::vector<int> all(grown.size());
     std::iota(all.begin(), all.end(), 0);
     std::vector<Eigen::Vector3d> hull_vertices;
-    if (grown.size() > 8 && qhull(toCloud(grown, all), 3, &hull_vertices, nullptr)) {
-      push(std::move(hull_vertices));
+    std::vector<Eigen::Vector3i> hull_facets;
+    if (grown.size() > 8 && qhull(toCloud(grown, all), 3, &hull_vertices, &hull_facets)) {
+      std::vector<Eigen::Vector4d> planes = facetPlanes(hull_vertices, hull_facets);
+      push(std::move(hull_vertices), std::move(planes));
     } else {
-      push(std::move(grown));
+      // The candidates are the sum's vertices (a grown box: its 8 corners). Its planes: those of
+      // the hull pushed out by the cube's support g |n|_1 (exact for axis-aligned faces; else
+      // slightly beyond the sum near edges, which the coverage test tolerates).
+      std::vector<Eigen::Vector4d> planes;
+      if (facets != nullptr) {
+        planes = facetPlanes(vertices, *facets);
+        for (Eigen::Vector4d& pl : planes) pl[3] += grow_m_ * pl.head<3>().lpNorm<1>();
+      }
+      push(std::move(grown), std::move(planes));
     }
+  }
+
+  /// Outward planes (n, d), |n| = 1, of a hull's triangles; degenerate triangles are skipped.
+  static std::vector<Eigen::Vector4d> facetPlanes(const std::vector<Eigen::Vector3d>& vertices,
+                                                  const std::vector<Eigen::Vector3i>& facets) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& v : vertices) centroid += v;
+    centroid /= static_cast<double>(std::max<std::size_t>(1, vertices.size()));
+    std::vector<Eigen::Vector4d> planes;
+    planes.reserve(facets.size());
+    for (const Eigen::Vector3i& f : facets) {
+      const Eigen::Vector3d& a = vertices[f[0]];
+      Eigen::Vector3d n = (vertices[f[1]] - a).cross(vertices[f[2]] - a);
+      const double len = n.norm();
+      if (!(len > 1e-12)) continue;
+      n /= len;
+      if (n.dot(a - centroid) < 0.0) n = -n;  // outward (the centroid is inside the hull)
+      planes.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
+    }
+    return planes;
   }
 
   /// Small-cluster fast path: the grown axis-aligned bounding box.
@@ -362,14 +394,26 @@ class BlockDecomposer {
     box.max().array() += grow_m_;
     std::vector<Eigen::Vector3d> corners;
     for (int k = 0; k < 8; ++k) corners.push_back(box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
-    push(std::move(corners));
+    std::vector<Eigen::Vector4d> planes;
+    for (int j = 0; j < 3; ++j) {
+      Eigen::Vector4d up = Eigen::Vector4d::Zero();
+      up[j] = 1.0;
+      up[3] = box.max()[j];
+      Eigen::Vector4d down = Eigen::Vector4d::Zero();
+      down[j] = -1.0;
+      down[3] = -box.min()[j];
+      planes.push_back(up);
+      planes.push_back(down);
+    }
+    push(std::move(corners), std::move(planes));
   }
 
-  void push(std::vector<Eigen::Vector3d> vertices) {
+  void push(std::vector<Eigen::Vector3d> vertices, std::vector<Eigen::Vector4d> planes) {
     ConvexPolytope p;
     p.vertices_map = std::move(vertices);
     p.name = *label_ + "#" + std::to_string(result_->polytopes.size());
     result_->polytopes.push_back(std::move(p));
+    result_->planes.push_back(std::move(planes));
   }
 
   const ConvexHullMapConfig& cfg_;
@@ -412,6 +456,9 @@ void validate(const ConvexHullMapConfig& c) {
   require(c.max_split_depth >= 0 && c.max_split_depth <= 20, "max_split_depth", "must be in [0, 20]");
   require(c.rebuild_min_changed_voxels >= 1, "rebuild_min_changed_voxels", "must be >= 1");
   require(c.rebuild_max_deferred_updates >= 0, "rebuild_max_deferred_updates", "must be >= 0");
+  require(c.rebuild_covered_max_deferred_updates >= 0, "rebuild_covered_max_deferred_updates", "must be >= 0");
+  require(c.rebuild_covered_tolerance_factor >= 0.0 && c.rebuild_covered_tolerance_factor <= 2.0,
+          "rebuild_covered_tolerance_factor", "must be in [0, 2]");
   require(c.rebuild_threads >= 1 && c.rebuild_threads <= 64, "rebuild_threads", "must be in [1, 64]");
 }
 
@@ -431,8 +478,38 @@ struct ConvexHullMap::Impl {
   /// number of update() calls it has been deferred for. Guarded by update_mutex.
   struct BlockState {
     std::vector<Eigen::Vector3d> built_from;
+    /// The facet planes of the block's polytopes (BlockDecomposer::Result::planes).
+    std::vector<std::vector<Eigen::Vector4d>> planes;
     int deferred = 0;
   };
+
+  /// True if every voxel centre of `pts` missing from `built_from` (both sorted) lies inside one
+  /// of the block's polytopes (`planes`) grown by `tolerance_m`: the block's map still contains
+  /// it up to that tolerance.
+  static bool additionsCovered(const std::vector<Eigen::Vector3d>& pts, const BlockState& st,
+                               double tolerance_m) {
+    auto inside = [&](const Eigen::Vector3d& x) {
+      for (const std::vector<Eigen::Vector4d>& poly : st.planes) {
+        if (poly.empty()) continue;
+        bool in = true;
+        for (const Eigen::Vector4d& pl : poly) {
+          if (pl.head<3>().dot(x) > pl[3] + tolerance_m) {
+            in = false;
+            break;
+          }
+        }
+        if (in) return true;
+      }
+      return false;
+    };
+    std::size_t j = 0;
+    for (const Eigen::Vector3d& p : pts) {
+      while (j < st.built_from.size() && lexLess(st.built_from[j], p)) ++j;
+      if (j < st.built_from.size() && !lexLess(p, st.built_from[j])) continue;  // was there
+      if (!inside(p)) return false;
+    }
+    return true;
+  }
   std::map<BlockIndex, BlockState> states;
 
   static bool lexLess(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -493,6 +570,13 @@ struct ConvexHullMap::Impl {
         if (diff < limit && st->second.deferred < config.rebuild_max_deferred_updates) {
           ++st->second.deferred;
           ++stats.blocks_deferred;
+          continue;
+        }
+        if (st->second.deferred < config.rebuild_covered_max_deferred_updates &&
+            additionsCovered(pts, st->second, config.rebuild_covered_tolerance_factor * config.resolution_m + 1e-9)) {
+          ++st->second.deferred;
+          ++stats.blocks_deferred;
+          ++stats.blocks_deferred_covered;
           continue;
         }
       }
@@ -560,6 +644,7 @@ struct ConvexHullMap::Impl {
       blocks[job.block] = std::make_shared<const std::vector<ConvexPolytope>>(std::move(r.polytopes));
       BlockState& state = states[job.block];
       state.built_from = std::move(job.pts);
+      state.planes = std::move(r.planes);
       state.deferred = 0;
       changed = true;
     }
@@ -651,7 +736,10 @@ HullMapMemory ConvexHullMap::memory() const {
   HullMapMemory m;
   m.blocks = impl_->blocks.size();
   m.block_states = impl_->states.size();
-  for (const auto& kv : impl_->states) m.built_from_points += kv.second.built_from.size();
+  for (const auto& kv : impl_->states) {
+    m.built_from_points += kv.second.built_from.size();
+    for (const auto& poly : kv.second.planes) m.hull_planes += poly.size();
+  }
   std::size_t name_chars = 0;
   for (const auto& kv : impl_->blocks) {
     m.polytopes += kv.second->size();
@@ -664,6 +752,7 @@ HullMapMemory ConvexHullMap::memory() const {
   m.bytes = m.blocks * (map_node + sizeof(BlockIndex) + 2 * sizeof(void*) + sizeof(std::vector<ConvexPolytope>)) +
             m.block_states * (map_node + sizeof(BlockIndex) + sizeof(Impl::BlockState)) +
             (m.built_from_points + m.polytope_vertices) * sizeof(Eigen::Vector3d) +
+            m.hull_planes * sizeof(Eigen::Vector4d) +
             m.polytopes * sizeof(ConvexPolytope) + name_chars;
   return m;
 }

@@ -97,6 +97,27 @@ struct ConvexHullMapConfig {
   /// diver's stale hull reached the vehicle's body on the map and pool_diver at real time
   /// (scripts/sim --rate 1) reached 2 of 4 runs; with 1, 3 of 3 (map median 23-25 ms) [-].
   int rebuild_max_deferred_updates = 1;
+  /// update(): a block changed by any number of voxels, all of whose new voxels lie inside the
+  /// block's current polytopes grown by rebuild_covered_tolerance_factor (removals do not matter:
+  /// the old polytopes still contain every voxel they were built from), is rebuilt only after
+  /// this many further update() calls. Surface jitter, re-observed voxels and the one-voxel creep
+  /// of a surface then no longer rebuild the block every frame; new voxels beyond the tolerance
+  /// (newly seen surface, a mover's edge once it moved more than the tolerance) still do at once,
+  /// so the map lags the occupied voxels by at most the tolerance in distance, and freed space
+  /// stays blocked for at most this many updates (5 = 1 s at 5 Hz). 0 = off.
+  /// aquanav_map_bench --only swim --covered-deferral N, dense camera, update wall ms median / p90
+  /// and blocks rebuilt per cloud (2026-12-17, normal host):
+  ///   N = 0: pool_diver 30.4 / 38.9 (24), wreck 33.7 / 52.2 (20);
+  ///   N = 3: pool_diver 16.4 / 24.5 (12), wreck 20.8 / 36.1 (11);
+  ///   N = 6: pool_diver 15.5 / 19.4 (12), wreck 16.0 / 27.0 (10);
+  ///   N = 5 (default): pool_diver 14.8 / 19.1 (12) [-].
+  int rebuild_covered_max_deferred_updates = 5;
+  /// The coverage test's tolerance, times resolution_m. 0.6 takes as covered the voxels next to
+  /// a hull's face (their centres lie half a voxel beyond the hull, which is grown by half a
+  /// voxel), not the voxels one further: the map then lags the occupied voxels by at most about
+  /// one voxel. Most rebuilds are that creep: with 0, pool_diver above (N = 5) takes 20.4 / 26.2 ms
+  /// and rebuilds 17 blocks per cloud, not 12 [-].
+  double rebuild_covered_tolerance_factor = 0.6;
   /// update(): blocks are reconstructed and decomposed on up to this many threads (the calling
   /// one and rebuild_threads - 1 helpers started per update); the result does not depend on it.
   /// 2 cuts the map update's wall time by ~30 % (aquanav_map_bench --threads), but in closed loop
@@ -120,6 +141,8 @@ struct MapSnapshot {
 struct HullMapUpdateStats {
   std::size_t blocks_rebuilt = 0;   ///< blocks whose polytopes were recomputed [-]
   std::size_t blocks_deferred = 0;  ///< changed blocks left for a later update (small change) [-]
+  /// of blocks_deferred: those deferred because every new voxel lay inside their polytopes [-]
+  std::size_t blocks_deferred_covered = 0;
   std::size_t blocks_removed = 0;   ///< rebuilt blocks that became empty [-]
   std::size_t points = 0;           ///< occupied voxel centres processed [-]
   std::size_t triangles = 0;        ///< triangles of the reconstructed surfaces [-]
@@ -142,6 +165,7 @@ struct HullMapMemory {
   std::size_t built_from_points = 0;  ///< voxel centres kept for the deferral test [-]
   std::size_t polytopes = 0;          ///< polytopes of all blocks [-]
   std::size_t polytope_vertices = 0;  ///< their vertices [-]
+  std::size_t hull_planes = 0;        ///< facet planes kept for the coverage deferral test [-]
   std::size_t bytes = 0;              ///< heap estimate of the above (element sizes) [byte]
 };
 
