@@ -322,6 +322,9 @@ class MapNodelet : public GuardedNodelet {
       last_update_cpu_ms_ = update_cpu_ms;
       last_insert_ms_ = insert.time_ms;
       last_hull_ms_ = update.time_ms;
+      last_blocks_rebuilt_ = update.blocks_rebuilt;
+      last_blocks_deferred_ = update.blocks_deferred;
+      last_blocks_deferred_covered_ = update.blocks_deferred_covered;
       last_points_ = points_sensor.size();
       polytopes_ = snapshot->polytopes.size();
       occupied_voxels_ = occupied_voxels;
@@ -442,6 +445,9 @@ class MapNodelet : public GuardedNodelet {
     stat.add("last update_cpu_ms", last_update_cpu_ms_);
     stat.add("last insert_ms", last_insert_ms_);
     stat.add("last hull_ms", last_hull_ms_);
+    stat.add("last blocks rebuilt", last_blocks_rebuilt_);
+    stat.add("last blocks deferred", last_blocks_deferred_);
+    stat.add("last blocks deferred (covered)", last_blocks_deferred_covered_);
     stat.add("last points inserted", last_points_);
     stat.add("polytopes", polytopes_);
     stat.add("occupied voxels", occupied_voxels_);
@@ -481,6 +487,7 @@ class MapNodelet : public GuardedNodelet {
   double last_update_cpu_ms_ = 0.0;  ///< thread CPU time of the last update [ms]
   double last_update_ms_ = 0.0, last_insert_ms_ = 0.0, last_hull_ms_ = 0.0;
   std::size_t last_points_ = 0, polytopes_ = 0, octree_bytes_ = 0, occupied_voxels_ = 0;
+  std::size_t last_blocks_rebuilt_ = 0, last_blocks_deferred_ = 0, last_blocks_deferred_covered_ = 0;
 };
 
 }  // namespace aquanav_ros
