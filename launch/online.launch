@@ -17,6 +17,7 @@
   <arg name="features_only" default="false" doc="sparse SVIn-like feature cloud"/>
   <arg name="max_points_per_cloud" default="20000"/>
   <arg name="map_rebuild_threads" default="1" doc="threads rebuilding the map's blocks (ConvexHullMapConfig rebuild_threads)"/>
+  <arg name="map_covered_deferral" default="5" doc="updates a block whose new voxels its hulls cover may wait (ConvexHullMapConfig rebuild_covered_max_deferred_updates; 0 = off)"/>
 
   <node if="$(arg camera)" pkg="nodelet" type="nodelet" name="camera" output="screen"
         args="load aquanav_ros/CameraNodelet $(arg manager)">
@@ -35,5 +36,6 @@
     <param name="max_points_per_cloud" value="$(arg max_points_per_cloud)"/>
     <param name="max_range_m" value="$(arg range_max_m)"/>
     <param name="rebuild_threads" value="$(arg map_rebuild_threads)"/>
+    <param name="rebuild_covered_max_deferred_updates" value="$(arg map_covered_deferral)"/>
   </node>
 </launch>

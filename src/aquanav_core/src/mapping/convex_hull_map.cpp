@@ -315,13 +315,9 @@ class BlockDecomposer {
     // Per vertex: bit (2 j) set if some incident outward normal has n_j > 0, bit (2 j + 1) if < 0.
     std::vector<unsigned> signs(vertices.size(), facets != nullptr ? 0u : 0x3fu);
     if (facets != nullptr) {
-      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-      for (const Eigen::Vector3d& v : vertices) centroid += v;
-      centroid /= static_cast<double>(std::max<std::size_t>(1, vertices.size()));
+      const Eigen::Vector3d centroid = centroidOf(vertices);
       for (const Eigen::Vector3i& f : *facets) {
-        const Eigen::Vector3d& a = vertices[f[0]];
-        Eigen::Vector3d n = (vertices[f[1]] - a).cross(vertices[f[2]] - a);
-        if (n.dot(a - centroid) < 0.0) n = -n;  // outward (the centroid is inside the hull)
+        const Eigen::Vector3d n = outwardNormal(vertices, f, centroid);
         const double tiny = 1e-12 * std::max(1.0, n.cwiseAbs().maxCoeff());
         unsigned bits = 0;
         for (int j = 0; j < 3; ++j) {
@@ -366,22 +362,32 @@ class BlockDecomposer {
     }
   }
 
+  static Eigen::Vector3d centroidOf(const std::vector<Eigen::Vector3d>& vertices) {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& v : vertices) centroid += v;
+    return centroid / static_cast<double>(std::max<std::size_t>(1, vertices.size()));
+  }
+
+  /// Normal of a hull triangle (not normalised), pointing away from `centroid` (inside the hull).
+  static Eigen::Vector3d outwardNormal(const std::vector<Eigen::Vector3d>& vertices,
+                                       const Eigen::Vector3i& f, const Eigen::Vector3d& centroid) {
+    const Eigen::Vector3d& a = vertices[f[0]];
+    const Eigen::Vector3d n = (vertices[f[1]] - a).cross(vertices[f[2]] - a);
+    return n.dot(a - centroid) < 0.0 ? Eigen::Vector3d(-n) : n;
+  }
+
   /// Outward planes (n, d), |n| = 1, of a hull's triangles; degenerate triangles are skipped.
   static std::vector<Eigen::Vector4d> facetPlanes(const std::vector<Eigen::Vector3d>& vertices,
                                                   const std::vector<Eigen::Vector3i>& facets) {
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& v : vertices) centroid += v;
-    centroid /= static_cast<double>(std::max<std::size_t>(1, vertices.size()));
+    const Eigen::Vector3d centroid = centroidOf(vertices);
     std::vector<Eigen::Vector4d> planes;
     planes.reserve(facets.size());
     for (const Eigen::Vector3i& f : facets) {
-      const Eigen::Vector3d& a = vertices[f[0]];
-      Eigen::Vector3d n = (vertices[f[1]] - a).cross(vertices[f[2]] - a);
+      Eigen::Vector3d n = outwardNormal(vertices, f, centroid);
       const double len = n.norm();
       if (!(len > 1e-12)) continue;
       n /= len;
-      if (n.dot(a - centroid) < 0.0) n = -n;  // outward (the centroid is inside the hull)
-      planes.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
+      planes.emplace_back(n.x(), n.y(), n.z(), n.dot(vertices[f[0]]));
     }
     return planes;
   }
