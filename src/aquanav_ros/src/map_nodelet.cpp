@@ -26,7 +26,8 @@
  * Config fields: resolution_m, block_size_m, max_range_m, clear_margin_voxels
  * (ObservationHistoryConfig) and
  * concavity_tolerance_m, inflation_factor, rebuild_min_changed_voxels,
- * rebuild_max_deferred_updates, rebuild_covered_max_deferred_updates, rebuild_threads (ConvexHullMapConfig). resolution_m / block_size_m set both.
+ * rebuild_max_deferred_updates, rebuild_covered_max_deferred_updates,
+ * rebuild_covered_tolerance_factor, rebuild_threads (ConvexHullMapConfig). resolution_m / block_size_m set both.
  */
 #include <aquanav_msgs/ConvexHullMap.h>
 #include <diagnostic_updater/diagnostic_updater.h>

@@ -283,6 +283,7 @@ aquanav::ConvexHullMapConfig loadConvexHullMapConfig(const ros::NodeHandle& nh,
   get(nh, "rebuild_min_changed_voxels", c.rebuild_min_changed_voxels);
   get(nh, "rebuild_max_deferred_updates", c.rebuild_max_deferred_updates);
   get(nh, "rebuild_covered_max_deferred_updates", c.rebuild_covered_max_deferred_updates);
+  get(nh, "rebuild_covered_tolerance_factor", c.rebuild_covered_tolerance_factor);
   get(nh, "rebuild_threads", c.rebuild_threads);
   return c;
 }

@@ -141,7 +141,8 @@ struct MapSnapshot {
 struct HullMapUpdateStats {
   std::size_t blocks_rebuilt = 0;   ///< blocks whose polytopes were recomputed [-]
   std::size_t blocks_deferred = 0;  ///< changed blocks left for a later update (small change) [-]
-  /// of blocks_deferred: those deferred because every new voxel lay inside their polytopes [-]
+  /// of blocks_deferred: those deferred because every new voxel lay within
+  /// rebuild_covered_tolerance_factor of their polytopes [-]
   std::size_t blocks_deferred_covered = 0;
   std::size_t blocks_removed = 0;   ///< rebuilt blocks that became empty [-]
   std::size_t points = 0;           ///< occupied voxel centres processed [-]
