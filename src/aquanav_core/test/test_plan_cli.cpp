@@ -22,6 +22,9 @@ namespace fs = std::filesystem;
 #ifndef AQUANAV_PLAN_BIN
 #error "AQUANAV_PLAN_BIN (path of the built aquanav_plan) must be defined by CMake"
 #endif
+#ifndef AQUANAV_MAP_BENCH_BIN
+#error "AQUANAV_MAP_BENCH_BIN (path of the built aquanav_map_bench) must be defined by CMake"
+#endif
 
 struct CliRun {
   int status = -1;
@@ -43,10 +46,11 @@ class PlanCli : public ::testing::Test {
     return (fs::path(AQUANAV_SOURCE_DIR) / "test" / "data" / "ompl" / name).string();
   }
 
-  CliRun plan(const std::string& args) const {
+  CliRun plan(const std::string& args) const { return run(AQUANAV_PLAN_BIN, args); }
+
+  CliRun run(const std::string& binary, const std::string& args) const {
     const fs::path err = dir_ / "stderr.txt";
-    const std::string command = std::string(AQUANAV_PLAN_BIN) + " " + args + " 2>'" +
-                                err.string() + "'";
+    const std::string command = binary + " " + args + " 2>'" + err.string() + "'";
     CliRun r;
     FILE* pipe = popen(command.c_str(), "r");
     if (!pipe) return r;
@@ -209,6 +213,24 @@ obstacles:
   const CliRun help = plan("--help");
   EXPECT_EQ(help.status, 0);
   EXPECT_FALSE(help.stdout_lines.empty());
+}
+
+TEST_F(PlanCli, MapBenchBadOptionsExitTwoNamingTheOption) {
+  // aquanav_map_bench rejects bad options before any work: exit 2, first stderr line names them.
+  const std::vector<std::string> cases = {"--bogus",           "--threads 0",
+                                          "--only nope",       "--covered-deferral -1",
+                                          "--covered-deferral x", "--covered-tolerance 3",
+                                          "--covered-tolerance", "--samples -2"};
+  for (const std::string& args : cases) {
+    SCOPED_TRACE(args);
+    const CliRun r = run(AQUANAV_MAP_BENCH_BIN, args);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_TRUE(r.stdout_lines.empty());
+    const std::string first_line = r.stderr_text.substr(0, r.stderr_text.find('\n'));
+    EXPECT_EQ(first_line.rfind("aquanav_map_bench: ", 0), 0u) << r.stderr_text;
+    const std::string option = args.substr(0, args.find(' '));
+    EXPECT_NE(first_line.find(option), std::string::npos) << r.stderr_text;
+  }
 }
 
 }  // namespace
