@@ -22,14 +22,22 @@ AQUANAV_DEBS=(
   libompl-dev ompl-demos libfcl-dev libeigen3-dev liboctomap-dev libmrpt-dev libyaml-cpp-dev
   libassimp-dev libgtest-dev libbenchmark-dev libcereal-dev libqhull-dev nlohmann-json3-dev
   rviz xvfb x11-apps imagemagick python3-matplotlib python3-numpy python3-yaml python3-pip
-  build-essential cmake
+  build-essential cmake curl ca-certificates
 )
 PROXSUITE_VERSION=0.8.0
 PROXSUITE_DIR="${AQUANAV_ROOT}/.deps/proxsuite"
+# DAQP (dual active-set QP solver, C, MIT licence): the optimiser's default QP solver. Its C sources
+# come from the PyPI source distribution, checked against this SHA-256, and are compiled by
+# aquanav_core's CMakeLists (no Python build).
+DAQP_VERSION=0.11.0
+DAQP_SHA256=2f27baf18d2acca14186498e651b34e0bed455627e777d3fd8ba655e7e40f920
+DAQP_URL="https://files.pythonhosted.org/packages/c2/5d/6ae925a74c02e68a1356a49261dc42af98fa1cda75c16428e49cb7b1f0f9/daqp-${DAQP_VERSION}.tar.gz"
+DAQP_DIR="${AQUANAV_ROOT}/.deps/daqp"
 
 aquanav_log() { echo "[aquanav] $*" >&2; }
 
-# Installs missing Debian packages (apt-get, non-interactive) and the ProxSuite headers.
+# Installs missing Debian packages (apt-get, non-interactive), the ProxSuite headers and DAQP's
+# C sources.
 aquanav_install() {
   local missing=()
   local pkg
@@ -71,6 +79,25 @@ aquanav_install() {
     mkdir -p "${PROXSUITE_DIR}"
     /usr/bin/python3 -m zipfile -e "$wheel" "${PROXSUITE_DIR}" || return 1
     rm -rf "$tmp"
+  fi
+  if [ ! -f "${DAQP_DIR}/csrc/src/api.c" ]; then
+    aquanav_log "installing DAQP ${DAQP_VERSION} C sources into ${DAQP_DIR}"
+    local tmp_daqp
+    tmp_daqp="$(mktemp -d)"
+    if ! curl -fsSL --retry 3 -o "${tmp_daqp}/daqp.tar.gz" "${DAQP_URL}"; then
+      aquanav_log "could not download ${DAQP_URL}"
+      rm -rf "$tmp_daqp"
+      return 1
+    fi
+    if ! echo "${DAQP_SHA256}  ${tmp_daqp}/daqp.tar.gz" | sha256sum -c --quiet - >&2; then
+      aquanav_log "daqp-${DAQP_VERSION}.tar.gz: SHA-256 mismatch (expected ${DAQP_SHA256})"
+      rm -rf "$tmp_daqp"
+      return 1
+    fi
+    rm -rf "${DAQP_DIR}"
+    mkdir -p "${DAQP_DIR}"
+    tar -xzf "${tmp_daqp}/daqp.tar.gz" -C "${DAQP_DIR}" --strip-components=1 || return 1
+    rm -rf "$tmp_daqp"
   fi
 }
 

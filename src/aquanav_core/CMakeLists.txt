@@ -16,7 +16,7 @@ if(AQUANAV_WERROR)
   list(APPEND AQUANAV_WARNINGS -Werror)
 endif()
 
-# QP solver: ProxSuite's ProxQP (header-only), installed by scripts/setup into .deps/proxsuite.
+# QP solver: ProxSuite's ProxQP (header-only), installed by aquanav_install (scripts/lib.sh) into .deps/proxsuite.
 set(AQUANAV_DEPS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../../.deps" CACHE PATH "Vendored-by-install deps")
 list(APPEND CMAKE_PREFIX_PATH "${AQUANAV_DEPS_DIR}/proxsuite/cmeel.prefix")
 
@@ -68,17 +68,32 @@ aquanav_library(aquanav_collision
 )
 target_link_libraries(aquanav_collision PUBLIC aquanav_scene PRIVATE fcl qhull_r)
 
+# ---------------------------------------------------------------- QP solver: DAQP (C sources)
+# DAQP's C sources, fetched by aquanav_install (scripts/lib.sh) into .deps/daqp; built here as a
+# static library with its own flags (third-party code: no project warnings).
+set(AQUANAV_DAQP_DIR "${AQUANAV_DEPS_DIR}/daqp/csrc")
+if(NOT EXISTS "${AQUANAV_DAQP_DIR}/src/api.c")
+  message(FATAL_ERROR "DAQP sources not found in ${AQUANAV_DAQP_DIR}: run scripts/demo or scripts/test (they install it)")
+endif()
+file(GLOB AQUANAV_DAQP_SOURCES "${AQUANAV_DAQP_DIR}/src/*.c")
+add_library(aquanav_daqp STATIC ${AQUANAV_DAQP_SOURCES})
+target_include_directories(aquanav_daqp SYSTEM PUBLIC "${AQUANAV_DAQP_DIR}/include")
+set_target_properties(aquanav_daqp PROPERTIES C_STANDARD 99 POSITION_INDEPENDENT_CODE ON)
+target_compile_options(aquanav_daqp PRIVATE -O3 -w)
+target_link_libraries(aquanav_daqp PRIVATE m)
+
 # ---------------------------------------------------------------- planning: optimiser, corrector, OMPL
 aquanav_library(aquanav_planning
   src/planning/planner_config.cpp
   src/planning/planner_factory.cpp
   src/planning/ompl_planners.cpp
   src/planning/trajectory_optimizer.cpp
+  src/planning/daqp_qp.cpp
   src/planning/corrector.cpp
   src/planning/replanner.cpp
 )
 target_include_directories(aquanav_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_LIBRARIES} proxsuite::proxsuite)
+target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_LIBRARIES} proxsuite::proxsuite aquanav_daqp)
 
 # ---------------------------------------------------------------- mapping: octomap history, hull map
 aquanav_library(aquanav_mapping
@@ -132,6 +147,7 @@ if(CATKIN_ENABLE_TESTING)
   aquanav_gtest(test_path_validator aquanav_collision)
   aquanav_gtest(test_ompl_planners aquanav_planning)
   aquanav_gtest(test_trajectory_optimizer aquanav_planning)
+  aquanav_gtest(test_daqp_qp aquanav_planning)
   aquanav_gtest(test_corrector aquanav_planning)
   aquanav_gtest(test_replanner aquanav_planning)
   aquanav_gtest(test_every_planner aquanav_planning)

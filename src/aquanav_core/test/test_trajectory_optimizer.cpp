@@ -118,9 +118,15 @@ TEST(TrajectoryOptimizer, NoObstaclesGivesEvenlySpacedStraightLine) {
   }
 }
 
-TEST(TrajectoryOptimizer, BendsAroundBallWithClearanceAndNearGeodesicLength) {
+// Both QP solvers (DAQP, the default, and ProxQP) must give the same known optimum.
+class TrajectoryOptimizerQp : public ::testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(Solvers, TrajectoryOptimizerQp, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "ProxQP" : "DAQP"; });
+
+TEST_P(TrajectoryOptimizerQp, BendsAroundBallWithClearanceAndNearGeodesicLength) {
   PlannerConfig c;
   c.d_min = 0.6;
+  c.qp_proxqp = GetParam();
   const Eigen::Vector3d start(0, 0, -5), goal(10, 0, -5), centre(5, 0.2, -5);
   const double radius = 1.0;
   OptimizerProblem p = lineProblem(start, goal, 8);
@@ -246,7 +252,11 @@ OptimizerProblem worldProblem(const Scene& scene, const CollisionWorld& world,
   return p;
 }
 
-TEST(TrajectoryOptimizerWorld, PassesThroughHoleInWall) {
+class TrajectoryOptimizerWorldQp : public ::testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(Solvers, TrajectoryOptimizerWorldQp, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "ProxQP" : "DAQP"; });
+
+TEST_P(TrajectoryOptimizerWorldQp, PassesThroughHoleInWall) {
   // Wall at x = 5 with a 2 m x 2 m hole centred at (y, z) = (1, -3); the straight line crosses
   // the wall 0.5 m off the hole's centre, too close to its edge for d_min = 0.4.
   Scene s = test::openWaterScene();
@@ -257,6 +267,7 @@ TEST(TrajectoryOptimizerWorld, PassesThroughHoleInWall) {
   PathValidator validator(s);
   PlannerConfig c;
   c.d_min = 0.4;
+  c.qp_proxqp = GetParam();
   OptimizerProblem p = worldProblem(s, world, at({0, 1.5, -3}), {10, 1.5, -3}, 8);
   const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
   EXPECT_TRUE(r.converged) << r.status;

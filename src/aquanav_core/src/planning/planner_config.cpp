@@ -56,6 +56,10 @@ const std::vector<Entry>& table() {
        "factor of each penalty increase"},
       {"initial_merit_coeff", &PlannerConfig::initial_merit_coeff,
        "initial penalty on constraint violations"},
+      {"qp_proxqp", &PlannerConfig::qp_proxqp,
+       "solve the SQP's QPs with ProxQP (sparse, slack variables) instead of DAQP"},
+      {"qp_soft_rho", &PlannerConfig::qp_soft_rho,
+       "DAQP soft-row reciprocal quadratic weight (large = exact l1 hinge)"},
       {"max_iterations", &PlannerConfig::max_iterations, "SQP iteration limit"},
       {"max_hull_rotation_rad", &PlannerConfig::max_hull_rotation_rad,
        "subdivide swept hulls above this rotation [rad]"},
@@ -172,6 +176,8 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
     throw std::invalid_argument(where + "must be in [0, 2]");
   if (name == "correction_local_time_s" && !(config.correction_local_time_s >= 0.0))
     throw std::invalid_argument(where + "must be >= 0");
+  if (name == "qp_soft_rho" && !(config.qp_soft_rho > 0.0))
+    throw std::invalid_argument(where + "must be > 0");
   if (name == "correction_local_margin_m" && !(config.correction_local_margin_m > 0.0))
     throw std::invalid_argument(where + "must be > 0");
 }

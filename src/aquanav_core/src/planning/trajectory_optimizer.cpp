@@ -20,6 +20,7 @@
 // finite tight bounds, and hinges that cannot become positive inside the box left out.
 #include "aquanav_core/planning/trajectory_optimizer.h"
 #include "aquanav_core/common/timing.h"
+#include "daqp_qp.h"
 
 #include <proxsuite/proxqp/sparse/sparse.hpp>
 
@@ -217,7 +218,18 @@ class SqpSolver {
   // ProxQP (sparse backend) problem of the current linearisation, warm-started across
   // trust-region trials.
   std::unique_ptr<proxsuite::proxqp::sparse::QP<double, int>> qp_;
+  // DAQP problem of the current linearisation (the default solver), warm-started across
+  // trust-region trials from its working set.
+  detail::DaqpQp daqp_;
   std::vector<int> active_hinges_;  ///< model hinges present in the QP
+  /// Forgets the current QP (a new linearisation, new weights, or a failed solve).
+  void resetQp() {
+    qp_.reset();
+    daqp_.release();
+  }
+  /// DAQP path of solveQp (Config::qp_proxqp false).
+  bool solveDaqp(const ConvexModel& model, bool model_changed, const Eigen::VectorXd& lbox_x,
+                 const Eigen::VectorXd& ubox_x, Eigen::VectorXd* dz);
 };
 
 std::vector<Eigen::Isometry3d> SqpSolver::initialTrajectory() const {
@@ -440,6 +452,7 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
       if (model.hinges[i].a + reachOf(model.hinges[i]) > 0.0) active_hinges_.push_back(i);
     }
   }
+  if (!c_.qp_proxqp) return solveDaqp(model, model_changed, lbox_x, ubox_x, dz);
   const int nh = static_cast<int>(active_hinges_.size());
   const int dim = nv + nh;    // [dz, one slack per active hinge]
   const int n_in = nh + dim;  // hinge rows, then the trust box / bounds as identity rows
@@ -514,6 +527,45 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
   if (status == pq::QPSolverOutput::PROXQP_NOT_RUN) return false;
   if (!qp_->results.x.allFinite()) return false;
   *dz = qp_->results.x.head(nv).cwiseMax(lbox.head(nv)).cwiseMin(ubox.head(nv));
+  return true;
+}
+
+bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
+                          const Eigen::VectorXd& lbox_x, const Eigen::VectorXd& ubox_x,
+                          Eigen::VectorXd* dz) {
+  const int nv = layout_.num_vars;
+  const int nh = static_cast<int>(active_hinges_.size());
+  if (model_changed || !daqp_.ready()) {
+    // min 0.5 dz^T H dz + g^T dz + sum_i w_i max(0, a_i + c_i^T dz) within the box: each hinge is
+    // a soft row c_i^T dz <= -a_i whose violation DAQP prices at w_i (the l1 penalty, without
+    // slack variables). Scaled to O(1) entries as for ProxQP; the minimiser is unchanged.
+    double scale = 1e-9;
+    for (int i : active_hinges_) scale = std::max(scale, model.hinges[i].weight);
+    if (nv > 0) scale = std::max(scale, model.H.cwiseAbs().maxCoeff());
+    Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nh, nv);
+    Eigen::VectorXd b(nh), w(nh);
+    for (int i = 0; i < nh; ++i) {
+      const Hinge& h = model.hinges[active_hinges_[i]];
+      for (const auto& [j, cj] : h.coeffs) A(i, j) += cj;
+      b[i] = -h.a;
+      w[i] = h.weight / scale;
+    }
+    if (!daqp_.setup(model.H / scale, model.g / scale, lbox_x, ubox_x, A, b, w, c_.qp_soft_rho)) {
+      if (debugEnabled("AQUANAV_QP_DEBUG"))
+        std::fprintf(stderr, "daqp setup failed: exit %d\n", daqp_.exitflag());
+      return false;
+    }
+  } else if (!daqp_.updateBox(lbox_x, ubox_x)) {
+    return false;
+  }
+  const bool ok = daqp_.solve();
+  ++qp_solves_;
+  if (debugEnabled("AQUANAV_QP_DEBUG")) {
+    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d\n", nv, nh, daqp_.exitflag(),
+                 daqp_.iterations());
+  }
+  if (!ok) return false;
+  *dz = daqp_.x().cwiseMax(lbox_x).cwiseMin(ubox_x);
   return true;
 }
 
@@ -593,7 +645,7 @@ OptimizerResult SqpSolver::run() {
           box_m *= c_.trust_shrink_ratio;
           box_rad *= c_.trust_shrink_ratio;
           model_changed = true;
-          qp_.reset();  // re-initialise the solver on failure
+          resetQp();  // re-initialise the solver on failure
           if (box_m < min_box_m) {
             round_converged = true;
             break;
@@ -671,7 +723,7 @@ OptimizerResult SqpSolver::run() {
     // would make the new round crawl, so it is reopened to at least a tenth of the initial one.
     box_m = std::max(box_m, 0.1 * c_.trust_box_size_m);
     box_rad = std::max(box_rad, 0.1 * c_.trust_box_size_rad);
-    qp_.reset();  // weights changed the problem scale: re-initialise ProxQP
+    resetQp();  // weights changed the problem scale: re-initialise the QP
     result.merit_history.push_back(ev.merit(c_, w));
     result.penalty_round_of_merit.push_back(round);
   }

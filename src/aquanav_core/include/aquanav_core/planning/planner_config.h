@@ -70,6 +70,14 @@ struct PlannerConfig {
   double merit_coeff_increase_ratio = 10.0;
   /// Initial penalty coefficient on constraint violations.
   double initial_merit_coeff = 10.0;
+  /// Solve the convex subproblems with ProxSuite's ProxQP (sparse backend, one slack variable per
+  /// l1 hinge) instead of DAQP (dense dual active set, the hinges as soft rows). Kept as an
+  /// ablation and fallback; DAQP is the default: it is several times faster on these small,
+  /// mostly box-constrained QPs and warm-starts the trust-region re-solves from its working set.
+  bool qp_proxqp = false;
+  /// Reciprocal quadratic weight of DAQP's soft rows: in the scaled QP a violated hinge s costs
+  /// weight * s + s^2 / (2 qp_soft_rho), so large values approach Trajopt's exact l1 penalty.
+  double qp_soft_rho = 1e6;
   /// SQP iteration limit (all penalty rounds).
   int max_iterations = 60;
   /// Rotation between waypoints above which the swept hull is subdivided [rad].

@@ -1,0 +1,130 @@
+#include "daqp_qp.h"
+
+extern "C" {
+#include <api.h>
+#include <constants.h>
+#include <utils.h>
+}
+
+#include <cstdlib>
+
+namespace aquanav {
+namespace detail {
+
+struct DaqpQp::Impl {
+  DAQPWorkspace* work = nullptr;
+  DAQPProblem qp{};
+  // Row-major storage the DAQPProblem points into (DAQP keeps the pointers).
+  std::vector<double> H, f, A, bupper, blower, lam;
+  std::vector<int> sense;
+  std::vector<double> rho_u, w_u;
+};
+
+DaqpQp::DaqpQp() : impl_(std::make_unique<Impl>()) {}
+
+DaqpQp::~DaqpQp() { release(); }
+
+void DaqpQp::release() {
+  if (impl_->work) {
+    free_daqp_workspace(impl_->work);  // also frees the settings it allocated
+    free_daqp_ldp(impl_->work);
+    std::free(impl_->work);
+    impl_->work = nullptr;
+  }
+  ready_ = false;
+}
+
+bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eigen::VectorXd& lb,
+                   const Eigen::VectorXd& ub, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
+                   const Eigen::VectorXd& w, double rho_soft) {
+  release();
+  const int n = static_cast<int>(f.size());
+  const int m_rows = static_cast<int>(A.rows());
+  const int m = n + m_rows;
+  Impl& s = *impl_;
+  s.H.resize(static_cast<size_t>(n) * n);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) s.H[static_cast<size_t>(r) * n + c] = H(r, c);
+  s.f.assign(f.data(), f.data() + n);
+  s.A.resize(static_cast<size_t>(m_rows) * n);
+  for (int r = 0; r < m_rows; ++r)
+    for (int c = 0; c < n; ++c) s.A[static_cast<size_t>(r) * n + c] = A(r, c);
+  s.bupper.resize(m);
+  s.blower.resize(m);
+  s.sense.assign(m, 0);
+  s.rho_u.assign(m, 0.0);
+  s.w_u.assign(m, 0.0);
+  for (int i = 0; i < n; ++i) {
+    s.blower[i] = lb[i];
+    s.bupper[i] = ub[i];
+  }
+  for (int i = 0; i < m_rows; ++i) {
+    s.blower[n + i] = -DAQP_INF;
+    s.bupper[n + i] = b[i];
+    s.sense[n + i] = DAQP_SOFT;
+    s.rho_u[n + i] = rho_soft;
+    s.w_u[n + i] = w[i];
+  }
+  s.lam.assign(m, 0.0);
+  s.qp = DAQPProblem{};
+  s.qp.n = n;
+  s.qp.m = m;
+  s.qp.ms = n;
+  s.qp.H = s.H.data();
+  s.qp.f = s.f.data();
+  s.qp.A = m_rows > 0 ? s.A.data() : nullptr;
+  s.qp.bupper = s.bupper.data();
+  s.qp.blower = s.blower.data();
+  s.qp.sense = s.sense.data();
+  s.qp.break_points = nullptr;
+  s.qp.nh = 0;
+  s.qp.problem_type = 0;
+
+  s.work = static_cast<DAQPWorkspace*>(std::calloc(1, sizeof(DAQPWorkspace)));
+  if (!s.work) {
+    exitflag_ = DAQP_EXIT_UNSUPPORTED;
+    return false;
+  }
+  allocate_daqp_settings(s.work);
+  exitflag_ = setup_daqp(&s.qp, s.work, nullptr);
+  if (exitflag_ < 0) {
+    // setup_daqp frees the workspace's contents (settings included) on failure.
+    std::free(s.work);
+    s.work = nullptr;
+    return false;
+  }
+  if (m_rows > 0 && !daqp_set_soft_weights(s.work, nullptr, s.rho_u.data(), nullptr, s.w_u.data())) {
+    exitflag_ = DAQP_EXIT_UNSUPPORTED;
+    release();
+    return false;
+  }
+  x_ = Eigen::VectorXd::Zero(n);
+  ready_ = true;
+  return true;
+}
+
+bool DaqpQp::updateBox(const Eigen::VectorXd& lb, const Eigen::VectorXd& ub) {
+  if (!ready_) return false;
+  Impl& s = *impl_;
+  for (int i = 0; i < s.qp.n; ++i) {
+    s.blower[i] = lb[i];
+    s.bupper[i] = ub[i];
+  }
+  exitflag_ = daqp_update_ldp(DAQP_UPDATE_d, s.work, &s.qp);
+  return exitflag_ >= 0;
+}
+
+bool DaqpQp::solve() {
+  if (!ready_) return false;
+  Impl& s = *impl_;
+  DAQPResult res{};
+  res.x = x_.data();
+  res.lam = s.lam.data();
+  daqp_solve(&res, s.work);
+  exitflag_ = res.exitflag;
+  iterations_ = res.iter;
+  return exitflag_ > 0 && x_.allFinite();
+}
+
+}  // namespace detail
+}  // namespace aquanav
