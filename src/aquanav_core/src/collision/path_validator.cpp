@@ -261,7 +261,12 @@ ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& w
         record(sample, i, T);
         if (s >= 1.0 || L < 1e-12) break;
         double slack = pass_step;
-        const double surface_slack = (im.surface_z - sample.top_z) - min_h;
+        // No body point moves more than `slack` to the next sample. Obstacles: the clearance can
+        // drop to the smallest sample so far (min_d), so it is exact to within pass_step. Surface:
+        // the body may rise to the surface (not only to its highest sample so far), so a body
+        // that stays deep is checked sparsely (a level path in a shallow pool was sampled every
+        // centimetre) and it still cannot cross surface_z by more than pass_step unseen.
+        const double surface_slack = im.surface_z - sample.top_z;
         if (std::isfinite(sample.distance_m)) {
           slack += std::max(0.0, std::min(sample.distance_m - min_d, surface_slack));
         } else {

@@ -215,6 +215,7 @@ class SqpSolver {
   int qp_solves_ = 0;
   double distance_ms_ = 0.0;
   double qp_ms_ = 0.0;
+  double dbg_setup_ms_ = 0.0;
   // ProxQP (sparse backend) problem of the current linearisation, warm-started across
   // trust-region trials.
   std::unique_ptr<proxsuite::proxqp::sparse::QP<double, int>> qp_;
@@ -550,7 +551,10 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
       b[i] = -h.a;
       w[i] = h.weight / scale;
     }
-    if (!daqp_.setup(model.H / scale, model.g / scale, lbox_x, ubox_x, A, b, w, c_.qp_soft_rho)) {
+    const auto t_setup = Clock::now();
+    const bool setup_ok = daqp_.setup(model.H / scale, model.g / scale, lbox_x, ubox_x, A, b, w, c_.qp_soft_rho);
+    dbg_setup_ms_ = msSince(t_setup);
+    if (!setup_ok) {
       if (debugEnabled("AQUANAV_QP_DEBUG"))
         std::fprintf(stderr, "daqp setup failed: exit %d\n", daqp_.exitflag());
       return false;
@@ -558,11 +562,13 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
   } else if (!daqp_.updateBox(lbox_x, ubox_x)) {
     return false;
   }
+  const auto t_solve = Clock::now();
   const bool ok = daqp_.solve();
+  const double dbg_solve_ms = msSince(t_solve);
   ++qp_solves_;
   if (debugEnabled("AQUANAV_QP_DEBUG")) {
-    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d\n", nv, nh, daqp_.exitflag(),
-                 daqp_.iterations());
+    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d setup %.3f solve %.3f\n", nv, nh, daqp_.exitflag(),
+                 daqp_.iterations(), dbg_setup_ms_, dbg_solve_ms);
   }
   if (!ok) return false;
   *dz = daqp_.x().cwiseMax(lbox_x).cwiseMin(ubox_x);

@@ -29,7 +29,9 @@ struct ValidationResult {
   int worst_segment = -1;             ///< segment index (waypoint i to i+1) of the minimum
   Eigen::Vector3d worst_position_map = Eigen::Vector3d::Zero();
   std::string worst_obstacle;         ///< name of the closest obstacle
-  double max_body_z = 0.0;            ///< highest body corner over the path [m, map]
+  /// Highest body corner over the samples [m, map]. Between samples the body stays below
+  /// surface_z + max_sample_displacement_m (it is not tracked more closely than that).
+  double max_body_z = 0.0;
   std::string reason;                 ///< "" when valid, else short cause
 };
 
