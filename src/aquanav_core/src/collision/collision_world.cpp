@@ -72,6 +72,14 @@ struct ObstacleEntry {
   int index = -1;
   std::string name;
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  /// Geometry of boolean collision tests, if not `geometry`: meshes as BVHModel<OBB>. In every
+  /// (OBBRSS mesh, box) collide FCL fits an OBBRSS to the query box by an eigen-decomposition
+  /// (~12 % of a wreck plan, mostly BiT-RRT's state checks); a box's OBB is the box itself.
+  /// (Not AABB: FCL copies and refits an AABB tree in every mesh-shape collide.)
+  std::shared_ptr<fcl::CollisionGeometryd> collide_geometry;
+  const fcl::CollisionGeometryd* collideGeometry() const {
+    return collide_geometry ? collide_geometry.get() : geometry.get();
+  }
   fcl::Transform3d T_map_obstacle = fcl::Transform3d::Identity();
   std::unique_ptr<fcl::CollisionObjectd> object;  ///< in the broadphase (not for the floor)
   std::unique_ptr<fcl::Halfspaced> floor;         ///< Kind::Floor only (map frame)
@@ -517,6 +525,8 @@ CollisionWorld::CollisionWorld(const Scene& scene)
         o.type == Obstacle::Type::Mesh ? ObstacleEntry::Kind::Mesh : ObstacleEntry::Kind::Shape;
     entry->name = o.name;
     entry->geometry = detail::makeObstacleGeometry(o);
+    if (o.type == Obstacle::Type::Mesh)
+      entry->collide_geometry = detail::makeObstacleGeometry(o, detail::MeshBv::Obb);
     entry->T_map_obstacle = fcl::Transform3d(o.T_map_obstacle.matrix());
     impl_->addEntry(std::move(entry), false);
   }
@@ -536,6 +546,8 @@ int CollisionWorld::addObstacle(const Obstacle& obstacle) {
                                                       : ObstacleEntry::Kind::Shape;
   entry->name = obstacle.name;
   entry->geometry = detail::makeObstacleGeometry(obstacle);
+  if (obstacle.type == Obstacle::Type::Mesh)
+    entry->collide_geometry = detail::makeObstacleGeometry(obstacle, detail::MeshBv::Obb);
   entry->T_map_obstacle = fcl::Transform3d(obstacle.T_map_obstacle.matrix());
   return impl_->addEntry(std::move(entry), true);
 }
@@ -653,11 +665,11 @@ bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clear
       fcl::CollisionRequestd request;
       request.gjk_solver_type = fcl::GST_LIBCCD;
       fcl::CollisionResultd grown_result;
-      fcl::collide(d->grown_box.get(), d->T_map_body, entry->geometry.get(),
+      fcl::collide(d->grown_box.get(), d->T_map_body, entry->collideGeometry(),
                    entry->T_map_obstacle, request, grown_result);
       if (!grown_result.isCollision()) return false;  // farther than clearance_m: next
       fcl::CollisionResultd body_result;
-      fcl::collide(d->impl->body_box.get(), d->T_map_body, entry->geometry.get(),
+      fcl::collide(d->impl->body_box.get(), d->T_map_body, entry->collideGeometry(),
                    entry->T_map_obstacle, request, body_result);
       if (body_result.isCollision()) {
         d->clear = false;
@@ -729,7 +741,7 @@ void CollisionWorld::setMaxHullError(double max_hull_error_m) {
 
 namespace detail {
 
-std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& o) {
+std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& o, MeshBv bv) {
   const std::string what = "obstacle '" + o.name + "'";
   switch (o.type) {
     case Obstacle::Type::Box:
@@ -766,6 +778,14 @@ std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& o)
           throw std::invalid_argument(what + ": mesh triangle index out of range");
         }
         triangles.emplace_back(t[0], t[1], t[2]);
+      }
+      if (bv == MeshBv::Obb) {
+        auto model = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
+        model->beginModel(static_cast<int>(triangles.size()), n);
+        model->addSubModel(vertices, triangles);
+        model->endModel();
+        model->computeLocalAABB();
+        return model;
       }
       auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
       model->beginModel(static_cast<int>(triangles.size()), n);

@@ -62,10 +62,15 @@ std::shared_ptr<fcl::Convexd> makeConvex(const std::vector<Eigen::Vector3d>& poi
 std::shared_ptr<fcl::Convexd> makeConvexCached(const std::vector<Eigen::Vector3d>& points_map,
                                                fcl::Transform3d* T_map_convex);
 
-/// FCL geometry of a scene obstacle (box, cylinder, sphere, mesh as BVHModel<OBBRSS>), in the
-/// obstacle frame. Throws std::invalid_argument naming the obstacle on bad data (non-positive
-/// size, empty mesh, triangle index out of range, cloud type).
-std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& obstacle);
+/// Bounding volumes of a mesh's BVH: OBBRSS (distance and collision) or OBB (collision only,
+/// cheaper against a box query).
+enum class MeshBv { Obbrss, Obb };
+
+/// FCL geometry of a scene obstacle (box, cylinder, sphere, mesh as BVHModel<OBBRSS>, or
+/// BVHModel<OBB> with MeshBv::Obb), in the obstacle frame. Throws std::invalid_argument naming
+/// the obstacle on bad data (non-positive size, empty mesh, triangle index out of range, cloud).
+std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& obstacle,
+                                                              MeshBv bv = MeshBv::Obbrss);
 
 /// Corners of a box of edge lengths size_m centred at the pose's origin, map frame [m].
 inline std::vector<Eigen::Vector3d> boxCorners(const Eigen::Isometry3d& T_map_body,
