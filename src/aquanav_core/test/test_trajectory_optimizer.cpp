@@ -161,6 +161,27 @@ TEST_P(TrajectoryOptimizerQp, BendsAroundBallWithClearanceAndNearGeodesicLength)
   EXPECT_EQ(r.distance_queries % 7, 0);  // whole-trajectory evaluations, 7 segments each
 }
 
+TEST(TrajectoryOptimizer, QpsDaqpGivesUpOnGoToProxQpAndTheOptimumIsTheSame) {
+  // One DAQP iteration solves no QP with an active hinge: those fall back to ProxQP.
+  const Eigen::Vector3d start(0, 0, -5), goal(10, 0, -5), centre(5, 0.2, -5);
+  OptimizerProblem p = lineProblem(start, goal, 8);
+  p.swept_distances = ballOracle({{centre, 1.0}});
+  PlannerConfig c;
+  c.d_min = 0.6;
+  const OptimizerResult normal = TrajectoryOptimizer(c).optimize(p);
+  c.qp_daqp_max_iterations = 1;
+  const OptimizerResult starved = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_EQ(normal.qp_fallbacks, 0);
+  EXPECT_GT(starved.qp_fallbacks, 0);
+  EXPECT_TRUE(starved.converged) << starved.status;
+  ASSERT_EQ(starved.waypoints_map.size(), normal.waypoints_map.size());
+  for (size_t k = 0; k < normal.waypoints_map.size(); ++k) {
+    EXPECT_LT((starved.waypoints_map[k].translation() - normal.waypoints_map[k].translation()).norm(),
+              0.05)
+        << "waypoint " << k;
+  }
+}
+
 TEST(TrajectoryOptimizer, DepthCostKeepsWaypointsDMinBelowSurface) {
   PlannerConfig c;
   c.d_min = 0.6;

@@ -36,7 +36,7 @@ void DaqpQp::release() {
 
 bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eigen::VectorXd& lb,
                    const Eigen::VectorXd& ub, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-                   const Eigen::VectorXd& w, double rho_soft) {
+                   const Eigen::VectorXd& w, double rho_soft, int max_iterations) {
   release();
   const int n = static_cast<int>(f.size());
   const int m_rows = static_cast<int>(A.rows());
@@ -86,6 +86,7 @@ bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eig
     return false;
   }
   allocate_daqp_settings(s.work);
+  s.work->settings->iter_limit = max_iterations;
   exitflag_ = setup_daqp(&s.qp, s.work, nullptr);
   if (exitflag_ < 0) {
     // setup_daqp frees the workspace's contents (settings included) on failure.

@@ -26,10 +26,12 @@ class DaqpQp {
 
   /// Sets up a new problem. H (n x n, symmetric positive semidefinite), f (n), box bounds
   /// lb/ub (n), soft rows A (m x n) with upper bounds b (m) and linear weights w (m, > 0).
+  /// rho_soft: reciprocal quadratic weight of the soft rows; max_iterations: active-set
+  /// iterations before solve() gives up (DAQP exit flag -4).
   /// Returns false (with the DAQP exit flag in exitflag()) if the set-up fails.
   bool setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eigen::VectorXd& lb,
              const Eigen::VectorXd& ub, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
-             const Eigen::VectorXd& w, double rho_soft);
+             const Eigen::VectorXd& w, double rho_soft, int max_iterations = 1000);
   /// New box bounds for the problem set up last, warm-started from the last working set.
   bool updateBox(const Eigen::VectorXd& lb, const Eigen::VectorXd& ub);
   /// Solves; true when DAQP reports an optimum (hard or with soft rows violated).

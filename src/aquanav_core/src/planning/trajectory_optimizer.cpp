@@ -215,6 +215,7 @@ class SqpSolver {
   int qp_solves_ = 0;
   double distance_ms_ = 0.0;
   double qp_ms_ = 0.0;
+  int qp_fallbacks_ = 0;  ///< QPs DAQP refused that ProxQP solved instead
   double dbg_setup_ms_ = 0.0;
   // ProxQP (sparse backend) problem of the current linearisation, warm-started across
   // trust-region trials.
@@ -453,7 +454,15 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
       if (model.hinges[i].a + reachOf(model.hinges[i]) > 0.0) active_hinges_.push_back(i);
     }
   }
-  if (!c_.qp_proxqp) return solveDaqp(model, model_changed, lbox_x, ubox_x, dz);
+  if (!c_.qp_proxqp) {
+    if (solveDaqp(model, model_changed, lbox_x, ubox_x, dz)) return true;
+    // DAQP refused (e.g. cycling or its iteration limit): this QP goes to ProxQP instead.
+    ++qp_fallbacks_;
+    if (debugEnabled("AQUANAV_QP_DEBUG"))
+      std::fprintf(stderr, "daqp exit %d: ProxQP fallback\n", daqp_.exitflag());
+    daqp_.release();
+    model_changed = true;
+  }
   const int nh = static_cast<int>(active_hinges_.size());
   const int dim = nv + nh;    // [dz, one slack per active hinge]
   const int n_in = nh + dim;  // hinge rows, then the trust box / bounds as identity rows
@@ -552,7 +561,8 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
       w[i] = h.weight / scale;
     }
     const auto t_setup = Clock::now();
-    const bool setup_ok = daqp_.setup(model.H / scale, model.g / scale, lbox_x, ubox_x, A, b, w, c_.qp_soft_rho);
+    const bool setup_ok = daqp_.setup(model.H / scale, model.g / scale, lbox_x, ubox_x, A, b, w, c_.qp_soft_rho,
+                                      c_.qp_daqp_max_iterations);
     dbg_setup_ms_ = msSince(t_setup);
     if (!setup_ok) {
       if (debugEnabled("AQUANAV_QP_DEBUG"))
@@ -738,6 +748,7 @@ OptimizerResult SqpSolver::run() {
   result.converged = status == "converged";
   result.iterations = iterations;
   result.qp_solves = qp_solves_;
+  result.qp_fallbacks = qp_fallbacks_;
   result.distance_queries = distance_queries_;
   result.penalty_rounds = round - skip + 1;
   result.merit = ev.merit(c_, w);

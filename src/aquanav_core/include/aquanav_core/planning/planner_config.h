@@ -78,6 +78,9 @@ struct PlannerConfig {
   /// Reciprocal quadratic weight of DAQP's soft rows: in the scaled QP a violated hinge s costs
   /// weight * s + s^2 / (2 qp_soft_rho), so large values approach Trajopt's exact l1 penalty.
   double qp_soft_rho = 1e6;
+  /// DAQP active-set iterations per QP before it gives up and the QP goes to ProxQP. The
+  /// optimiser's QPs take 3-70 on the bundled scenes; DAQP's own default is 10000.
+  int qp_daqp_max_iterations = 1000;
   /// SQP iteration limit (all penalty rounds).
   int max_iterations = 60;
   /// Rotation between waypoints above which the swept hull is subdivided [rad].

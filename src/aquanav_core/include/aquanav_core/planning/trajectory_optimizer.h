@@ -79,6 +79,7 @@ struct OptimizerResult {
   std::string status;
   int iterations = 0;      ///< convexifications (SQP iterations), all penalty rounds
   int qp_solves = 0;       ///< QPs solved (trust-region trials included)
+  int qp_fallbacks = 0;    ///< of those, QPs DAQP refused and ProxQP solved instead
   int distance_queries = 0;  ///< swept-volume oracle calls (one per segment per evaluation)
   int penalty_rounds = 0;  ///< penalty rounds run (1 + penalty increases)
   /// Final merit and its parts (at the final penalty weights).
