@@ -182,6 +182,25 @@ TEST(TrajectoryOptimizer, QpsDaqpGivesUpOnGoToProxQpAndTheOptimumIsTheSame) {
   }
 }
 
+TEST(TrajectoryOptimizer, QpsAboveTheDaqpSizeLimitGoToProxQp) {
+  const Eigen::Vector3d start(0, 0, -5), goal(10, 0, -5), centre(5, 0.2, -5);
+  OptimizerProblem p = lineProblem(start, goal, 8);
+  p.swept_distances = ballOracle({{centre, 1.0}});
+  PlannerConfig c;
+  c.d_min = 0.6;
+  c.qp_proxqp = true;
+  const OptimizerResult proxqp = TrajectoryOptimizer(c).optimize(p);
+  c.qp_proxqp = false;
+  const OptimizerResult daqp = TrajectoryOptimizer(c).optimize(p);
+  c.qp_daqp_max_variables = 0;  // every QP is larger
+  const OptimizerResult limited = TrajectoryOptimizer(c).optimize(p);
+  ASSERT_TRUE(proxqp.converged && daqp.converged && limited.converged);
+  // Deterministic: the size-limited run repeats the ProxQP run exactly, the DAQP run does not.
+  EXPECT_EQ(limited.merit_history, proxqp.merit_history);
+  EXPECT_NE(daqp.merit_history, proxqp.merit_history);
+  EXPECT_EQ(limited.qp_fallbacks, 0);
+}
+
 TEST(TrajectoryOptimizer, DepthCostKeepsWaypointsDMinBelowSurface) {
   PlannerConfig c;
   c.d_min = 0.6;

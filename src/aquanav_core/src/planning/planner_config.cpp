@@ -62,6 +62,8 @@ const std::vector<Entry>& table() {
        "DAQP soft-row reciprocal quadratic weight (large = exact l1 hinge)"},
       {"qp_daqp_max_iterations", &PlannerConfig::qp_daqp_max_iterations,
        "DAQP iterations per QP before that QP falls back to ProxQP"},
+      {"qp_daqp_max_variables", &PlannerConfig::qp_daqp_max_variables,
+       "QPs with more variables go to ProxQP (DAQP's dense set-up grows as n^3)"},
       {"max_iterations", &PlannerConfig::max_iterations, "SQP iteration limit"},
       {"max_hull_rotation_rad", &PlannerConfig::max_hull_rotation_rad,
        "subdivide swept hulls above this rotation [rad]"},
@@ -180,6 +182,8 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
     throw std::invalid_argument(where + "must be >= 0");
   if (name == "qp_daqp_max_iterations" && config.qp_daqp_max_iterations < 1)
     throw std::invalid_argument(where + "must be >= 1");
+  if (name == "qp_daqp_max_variables" && config.qp_daqp_max_variables < 0)
+    throw std::invalid_argument(where + "must be >= 0");
   if (name == "qp_soft_rho" && !(config.qp_soft_rho > 0.0))
     throw std::invalid_argument(where + "must be > 0");
   if (name == "correction_local_margin_m" && !(config.correction_local_margin_m > 0.0))

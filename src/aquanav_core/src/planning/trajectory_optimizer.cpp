@@ -454,7 +454,8 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
       if (model.hinges[i].a + reachOf(model.hinges[i]) > 0.0) active_hinges_.push_back(i);
     }
   }
-  if (!c_.qp_proxqp) {
+  // DAQP factorises densely (time ~ n^3): long paths go to ProxQP's sparse backend.
+  if (!c_.qp_proxqp && nv <= c_.qp_daqp_max_variables) {
     if (solveDaqp(model, model_changed, lbox_x, ubox_x, dz)) return true;
     // DAQP refused (e.g. cycling or its iteration limit): this QP goes to ProxQP instead.
     ++qp_fallbacks_;

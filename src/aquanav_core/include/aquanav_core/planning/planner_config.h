@@ -81,6 +81,11 @@ struct PlannerConfig {
   /// DAQP active-set iterations per QP before it gives up and the QP goes to ProxQP. The
   /// optimiser's QPs take 3-70 on the bundled scenes; DAQP's own default is 10000.
   int qp_daqp_max_iterations = 1000;
+  /// QPs with more variables than this go to ProxQP even when qp_proxqp is false. DAQP is dense
+  /// (set-up ~ n^3): aquanav_optimizer_growth, 20 pillars, per QP: 40 waypoints (231 variables)
+  /// DAQP 4.7 ms vs ProxQP ~8 ms, 80 waypoints (471) DAQP 34 ms vs ProxQP ~12 ms. 300 variables
+  /// is about 51 waypoints, a 75 m query at the paper's spacing.
+  int qp_daqp_max_variables = 300;
   /// SQP iteration limit (all penalty rounds).
   int max_iterations = 60;
   /// Rotation between waypoints above which the swept hull is subdivided [rad].
