@@ -14,10 +14,14 @@
 //    without an accepted step, end the optimisation (the correction step does better);
 //  - the rotation-cost weight is length_coeff * rotation_coeff (PlannerConfig documents
 //    rotation_coeff as relative to the length weight).
-// QPs: ProxQP sparse backend, one problem per linearisation (its sparsity changes with the
-// active hinges), warm-started at dz = 0 / slacks = hinge values, then re-solved from the
-// previous primal-dual solution for each trust-region shrink. Objective scaled to O(1) entries,
-// finite tight bounds, and hinges that cannot become positive inside the box left out.
+// QPs, one problem per linearisation, objective scaled to O(1) entries, and hinges that cannot
+// become positive inside the trust box left out:
+//  - default: DAQP (Arnstrom et al., IEEE TAC 2022), dense dual active set; the hinges are soft
+//    rows priced linearly (Trajopt's l1 penalty without slack variables), the trust box is
+//    simple bounds, and each trust-region shrink re-solves from the last working set;
+//  - qp_proxqp, QPs above qp_daqp_max_variables, or a QP DAQP gives up on: ProxQP's sparse
+//    backend with one slack per hinge, warm-started at dz = 0 / slacks = hinge values, then
+//    re-solved from the previous primal-dual solution for each shrink; finite tight bounds.
 #include "aquanav_core/planning/trajectory_optimizer.h"
 #include "aquanav_core/common/timing.h"
 #include "daqp_qp.h"
@@ -562,8 +566,8 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
       w[i] = h.weight / scale;
     }
     const auto t_setup = Clock::now();
-    const bool setup_ok = daqp_.setup(model.H / scale, model.g / scale, lbox_x, ubox_x, A, b, w, c_.qp_soft_rho,
-                                      c_.qp_daqp_max_iterations);
+    const bool setup_ok = daqp_.setup(model.H / scale, model.g / scale, lbox_x, ubox_x, A, b, w,
+                                      c_.qp_soft_rho, c_.qp_daqp_max_iterations);
     dbg_setup_ms_ = msSince(t_setup);
     if (!setup_ok) {
       if (debugEnabled("AQUANAV_QP_DEBUG"))
@@ -576,12 +580,12 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
   const auto t_solve = Clock::now();
   const bool ok = daqp_.solve();
   const double dbg_solve_ms = msSince(t_solve);
-  ++qp_solves_;
   if (debugEnabled("AQUANAV_QP_DEBUG")) {
-    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d setup %.3f solve %.3f\n", nv, nh, daqp_.exitflag(),
-                 daqp_.iterations(), dbg_setup_ms_, dbg_solve_ms);
+    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d setup %.3f solve %.3f\n", nv, nh,
+                 daqp_.exitflag(), daqp_.iterations(), dbg_setup_ms_, dbg_solve_ms);
   }
-  if (!ok) return false;
+  if (!ok) return false;  // not counted: the caller hands this QP to ProxQP
+  ++qp_solves_;
   *dz = daqp_.x().cwiseMax(lbox_x).cwiseMin(ubox_x);
   return true;
 }

@@ -7,7 +7,8 @@
  * fixed when given and free otherwise. Each free waypoint has 6 variables: a position increment
  * and a rotation increment omega in its local tangent space (R_k <- R_k * Exp(omega) after each
  * accepted step, so no quaternion constraint is needed). The SQP is Trajopt's l1-penalty
- * trust-region method; every convex subproblem is a QP solved by ProxSuite's ProxQP.
+ * trust-region method; every convex subproblem is a QP solved by DAQP (dense dual active set),
+ * or by ProxSuite's ProxQP (sparse) for large ones and as fallback (PlannerConfig qp_*).
  *
  * Header depends on Eigen and std only (ProxSuite stays in the .cpp).
  */
