@@ -161,11 +161,16 @@ TEST_P(TrajectoryOptimizerQp, BendsAroundBallWithClearanceAndNearGeodesicLength)
   EXPECT_EQ(r.distance_queries % 7, 0);  // whole-trajectory evaluations, 7 segments each
 }
 
+/// A unit ball 0.2 m off the 10 m line from (0, 0, -5): the QP solver tests' problem.
+OptimizerProblem ballProblem() {
+  OptimizerProblem p = lineProblem({0, 0, -5}, {10, 0, -5}, 8);
+  p.swept_distances = ballOracle({{Eigen::Vector3d(5, 0.2, -5), 1.0}});
+  return p;
+}
+
 TEST(TrajectoryOptimizer, QpsDaqpGivesUpOnGoToProxQpAndTheOptimumIsTheSame) {
   // One DAQP iteration solves no QP with an active hinge: those fall back to ProxQP.
-  const Eigen::Vector3d start(0, 0, -5), goal(10, 0, -5), centre(5, 0.2, -5);
-  OptimizerProblem p = lineProblem(start, goal, 8);
-  p.swept_distances = ballOracle({{centre, 1.0}});
+  const OptimizerProblem p = ballProblem();
   PlannerConfig c;
   c.d_min = 0.6;
   const OptimizerResult normal = TrajectoryOptimizer(c).optimize(p);
@@ -183,9 +188,7 @@ TEST(TrajectoryOptimizer, QpsDaqpGivesUpOnGoToProxQpAndTheOptimumIsTheSame) {
 }
 
 TEST(TrajectoryOptimizer, QpsAboveTheDaqpSizeLimitGoToProxQp) {
-  const Eigen::Vector3d start(0, 0, -5), goal(10, 0, -5), centre(5, 0.2, -5);
-  OptimizerProblem p = lineProblem(start, goal, 8);
-  p.swept_distances = ballOracle({{centre, 1.0}});
+  const OptimizerProblem p = ballProblem();
   PlannerConfig c;
   c.d_min = 0.6;
   c.qp_proxqp = true;

@@ -741,6 +741,19 @@ void CollisionWorld::setMaxHullError(double max_hull_error_m) {
 
 namespace detail {
 
+namespace {
+template <typename Bv>
+std::shared_ptr<fcl::CollisionGeometryd> makeBvhModel(const std::vector<fcl::Vector3d>& vertices,
+                                                      const std::vector<fcl::Triangle>& triangles) {
+  auto model = std::make_shared<fcl::BVHModel<Bv>>();
+  model->beginModel(static_cast<int>(triangles.size()), static_cast<int>(vertices.size()));
+  model->addSubModel(vertices, triangles);
+  model->endModel();
+  model->computeLocalAABB();
+  return model;
+}
+}  // namespace
+
 std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& o, MeshBv bv) {
   const std::string what = "obstacle '" + o.name + "'";
   switch (o.type) {
@@ -779,20 +792,8 @@ std::shared_ptr<fcl::CollisionGeometryd> makeObstacleGeometry(const Obstacle& o,
         }
         triangles.emplace_back(t[0], t[1], t[2]);
       }
-      if (bv == MeshBv::Obb) {
-        auto model = std::make_shared<fcl::BVHModel<fcl::OBBd>>();
-        model->beginModel(static_cast<int>(triangles.size()), n);
-        model->addSubModel(vertices, triangles);
-        model->endModel();
-        model->computeLocalAABB();
-        return model;
-      }
-      auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      model->beginModel(static_cast<int>(triangles.size()), n);
-      model->addSubModel(vertices, triangles);
-      model->endModel();
-      model->computeLocalAABB();
-      return model;
+      if (bv == MeshBv::Obb) return makeBvhModel<fcl::OBBd>(vertices, triangles);
+      return makeBvhModel<fcl::OBBRSSd>(vertices, triangles);
     }
     case Obstacle::Type::Cloud:
       break;
