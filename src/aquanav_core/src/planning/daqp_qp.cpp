@@ -13,6 +13,9 @@ namespace detail {
 
 struct DaqpQp::Impl {
   DAQPWorkspace* work = nullptr;
+  // Owned here, not by DAQP: its set-up, when it fails, drops a caller's settings pointer
+  // without freeing it, and free_daqp_workspace frees whatever settings it still points to.
+  DAQPSettings settings{};
   DAQPProblem qp{};
   // Row-major storage the DAQPProblem points into (DAQP keeps the pointers).
   std::vector<double> H, f, A, bupper, blower, lam;
@@ -26,7 +29,8 @@ DaqpQp::~DaqpQp() { release(); }
 
 void DaqpQp::release() {
   if (impl_->work) {
-    free_daqp_workspace(impl_->work);  // also frees the settings it allocated
+    impl_->work->settings = nullptr;  // ours (Impl::settings)
+    free_daqp_workspace(impl_->work);
     free_daqp_ldp(impl_->work);
     std::free(impl_->work);
     impl_->work = nullptr;
@@ -85,11 +89,12 @@ bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eig
     exitflag_ = DAQP_EXIT_UNSUPPORTED;
     return false;
   }
-  allocate_daqp_settings(s.work);
-  s.work->settings->iter_limit = max_iterations;
+  daqp_default_settings(&s.settings);
+  s.settings.iter_limit = max_iterations;
+  s.work->settings = &s.settings;
   exitflag_ = setup_daqp(&s.qp, s.work, nullptr);
   if (exitflag_ < 0) {
-    // setup_daqp frees the workspace's contents (settings included) on failure.
+    // setup_daqp frees the workspace's contents on failure (and forgets our settings).
     std::free(s.work);
     s.work = nullptr;
     return false;
