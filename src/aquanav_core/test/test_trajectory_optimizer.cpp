@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "aquanav_core/collision/collision_world.h"
 #include "aquanav_core/collision/path_validator.h"
+#include "aquanav_core/planning/planner_config.h"
 #include "aquanav_core/planning/trajectory_optimizer.h"
 #include "aquanav_core/scene/scene.h"
 
@@ -202,6 +205,27 @@ TEST(TrajectoryOptimizer, QpsAboveTheDaqpSizeLimitGoToProxQp) {
   EXPECT_EQ(limited.merit_history, proxqp.merit_history);
   EXPECT_NE(daqp.merit_history, proxqp.merit_history);
   EXPECT_EQ(limited.qp_fallbacks, 0);
+}
+
+TEST(TrajectoryOptimizer, QpSolverParametersAreValidated) {
+  PlannerConfig c;
+  EXPECT_NO_THROW(setPlannerParam(c, "qp_proxqp", "true"));
+  EXPECT_TRUE(c.qp_proxqp);
+  EXPECT_NO_THROW(setPlannerParam(c, "qp_daqp_max_variables", "0"));
+  EXPECT_EQ(c.qp_daqp_max_variables, 0);
+  for (const auto& [name, value] :
+       {std::pair<std::string, std::string>{"qp_soft_rho", "0"},
+        {"qp_soft_rho", "-1"},
+        {"qp_daqp_max_iterations", "0"},
+        {"qp_daqp_max_variables", "-1"},
+        {"qp_proxqp", "maybe"}}) {
+    try {
+      setPlannerParam(c, name, value);
+      ADD_FAILURE() << name << "=" << value << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(TrajectoryOptimizer, DepthCostKeepsWaypointsDMinBelowSurface) {
