@@ -8,14 +8,32 @@
 #pragma once
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
+#include <gtest/gtest.h>
 
+#include "aquanav_core/planning/planner_config.h"
 #include "aquanav_core/scene/scene.h"
 
 namespace aquanav {
 namespace test {
+
+/// Each (name, value) must make setPlannerParam throw std::invalid_argument naming the parameter.
+inline void expectParamsRejected(PlannerConfig& config,
+                                 const std::vector<std::pair<std::string, std::string>>& bad) {
+  for (const auto& [name, value] : bad) {
+    try {
+      setPlannerParam(config, name, value);
+      ADD_FAILURE() << name << "=" << value << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+}
 
 /// Aqua2 body box (length x, width y, height z) [m], the CollisionWorld default.
 inline const Eigen::Vector3d kBodySize_m(0.65, 0.45, 0.13);

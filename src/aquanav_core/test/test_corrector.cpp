@@ -238,16 +238,8 @@ TEST(Corrector, LocalCorrectionParametersAreValidated) {
   EXPECT_NO_THROW(setPlannerParam(c, "correction_local_time_s", "0"));
   EXPECT_NO_THROW(setPlannerParam(c, "correction_local_margin_m", "2.5"));
   EXPECT_DOUBLE_EQ(c.correction_local_margin_m, 2.5);
-  for (const auto& [name, value] :
-       {std::pair<std::string, std::string>{"correction_local_time_s", "-0.1"},
-        {"correction_local_margin_m", "0"}}) {
-    try {
-      setPlannerParam(c, name, value);
-      ADD_FAILURE() << name << "=" << value << " accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-    }
-  }
+  test::expectParamsRejected(c, {{"correction_local_time_s", "-0.1"},
+                                 {"correction_local_margin_m", "0"}});
 }
 
 TEST(OptimizerPlanners, WindowTrajoptFailsAquanavSucceeds) {

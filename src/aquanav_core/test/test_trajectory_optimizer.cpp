@@ -213,19 +213,11 @@ TEST(TrajectoryOptimizer, QpSolverParametersAreValidated) {
   EXPECT_TRUE(c.qp_proxqp);
   EXPECT_NO_THROW(setPlannerParam(c, "qp_daqp_max_variables", "0"));
   EXPECT_EQ(c.qp_daqp_max_variables, 0);
-  for (const auto& [name, value] :
-       {std::pair<std::string, std::string>{"qp_soft_rho", "0"},
-        {"qp_soft_rho", "-1"},
-        {"qp_daqp_max_iterations", "0"},
-        {"qp_daqp_max_variables", "-1"},
-        {"qp_proxqp", "maybe"}}) {
-    try {
-      setPlannerParam(c, name, value);
-      ADD_FAILURE() << name << "=" << value << " accepted";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
-    }
-  }
+  test::expectParamsRejected(c, {{"qp_soft_rho", "0"},
+                                 {"qp_soft_rho", "-1"},
+                                 {"qp_daqp_max_iterations", "0"},
+                                 {"qp_daqp_max_variables", "-1"},
+                                 {"qp_proxqp", "maybe"}});
 }
 
 TEST(TrajectoryOptimizer, DepthCostKeepsWaypointsDMinBelowSurface) {
