@@ -91,6 +91,7 @@ aquanav_library(aquanav_planning
   src/planning/daqp_qp.cpp
   src/planning/corrector.cpp
   src/planning/replanner.cpp
+  src/planning/mover_tracker.cpp
 )
 target_include_directories(aquanav_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_LIBRARIES} proxsuite::proxsuite aquanav_daqp)
@@ -150,6 +151,7 @@ if(CATKIN_ENABLE_TESTING)
   aquanav_gtest(test_daqp_qp aquanav_planning)
   aquanav_gtest(test_corrector aquanav_planning)
   aquanav_gtest(test_replanner aquanav_planning)
+  aquanav_gtest(test_mover_tracker aquanav_planning)
   aquanav_gtest(test_every_planner aquanav_planning)
   aquanav_gtest(test_bench_log aquanav_planning)
   add_dependencies(test_bench_log aquanav_bench)

@@ -5,7 +5,7 @@ catkin_make_args: []
 cmake_args:
 - -DCMAKE_BUILD_TYPE=Release
 - -DCATKIN_ENABLE_TESTING=ON
-devel_layout: linked
+devel_layout: merged
 devel_space: devel
 extend_path: null
 extends: null

@@ -94,6 +94,22 @@ aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh) {
   return c;
 }
 
+aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh) {
+  aquanav::MoverTrackerConfig c;
+  get(nh, "mover_cluster_gap_m", c.cluster_gap_m);
+  get(nh, "mover_gate_m", c.gate_m);
+  get(nh, "mover_window_s", c.window_s);
+  get(nh, "mover_min_history_s", c.min_history_s);
+  get(nh, "mover_min_speed_mps", c.min_speed_mps);
+  get(nh, "mover_max_speed_mps", c.max_speed_mps);
+  get(nh, "mover_max_cross_section_m", c.max_cross_section_m);
+  get(nh, "mover_min_travel_m", c.min_travel_m);
+  get(nh, "mover_max_vertical_fraction", c.max_vertical_fraction);
+  get(nh, "mover_horizon_s", c.horizon_s);
+  get(nh, "mover_max_sweep_m", c.max_sweep_m);
+  return c;
+}
+
 aquanav::ObservedSpaceConfig loadObservedSpaceConfig(const ros::NodeHandle& nh) {
   aquanav::ObservedSpaceConfig c;
   double hfov_deg = c.hfov_rad * 180.0 / M_PI, vfov_deg = c.vfov_rad * 180.0 / M_PI;

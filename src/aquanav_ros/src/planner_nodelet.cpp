@@ -60,6 +60,7 @@
 #include <boost/any.hpp>
 
 #include <atomic>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -402,6 +403,7 @@ class PlannerNodelet : public GuardedNodelet {
     shadow_height_m_ = p.shadow_height_m;
     replanner_ = aquanav::Replanner(loadReplannerConfig(pnh_));  // throws naming the field
     observed_ = aquanav::ObservedSpace(loadObservedSpaceConfig(pnh_));  // likewise
+    mover_tracker_ = aquanav::MoverTracker(loadMoverTrackerConfig(pnh_));  // likewise
   }
 
   void onMapSnapshot(const aquanav_msgs::ConvexHullMap::ConstPtr& msg) {
@@ -491,6 +493,7 @@ class PlannerNodelet : public GuardedNodelet {
         }
       }
       hulls_extruded_ = extruded;
+      predictMovers(*snapshot, have_pose, T_map_base, polytopes);
       auto world = std::make_shared<aquanav::CollisionWorld>(*online_scene_);
       world->setMaxHullRotation(config.max_hull_rotation_rad);
       const int first = world->addPolytopes(polytopes);
@@ -578,6 +581,69 @@ class PlannerNodelet : public GuardedNodelet {
     online_required_clearance_m_ = replanner_.requiredClearance(config.d_min, start_clearance_m);
     online_start_clearance_m_ = start_clearance_m;
     return true;
+  }
+
+  /**
+   * Online: moving obstacles (aquanav::MoverTracker). Tracks the snapshot's objects and replaces
+   * every mover's polytopes by the volume they sweep over ~mover_horizon_s along the estimated
+   * velocity, so that plans and the clearance check keep D_min from where a diver is about to
+   * be, not only from where it was seen. Where the body is already inside that volume (the
+   * mover heads for it) the prediction is shortened (1/2, then 1/4 of the horizon, then none)
+   * until the body is outside, so that the planner still has a start to move away from.
+   */
+  void predictMovers(const aquanav_msgs::ConvexHullMap& snapshot, bool have_pose,
+                     const Eigen::Isometry3d& T_map_base,
+                     std::vector<aquanav::ConvexPolytope>& polytopes) {
+    const auto& objects = mover_tracker_.update(snapshot.header.stamp.toSec(), polytopes);
+    const std::size_t movers = mover_tracker_.moverCount();
+    movers_now_ = movers;
+    static const bool debug = std::getenv("AQUANAV_MOVER_DEBUG") != nullptr;
+    if (debug) {
+      for (const auto& o : objects) {
+        const Eigen::Vector3d c = 0.5 * (o.min_map + o.max_map), e = o.max_map - o.min_map;
+        NODELET_INFO("mover debug t %.2f track %lu n %zu c (%.2f %.2f %.2f) e (%.2f %.2f %.2f) "
+                     "v (%.2f %.2f %.2f) age %.1f mover %d",
+                     snapshot.header.stamp.toSec(), o.track_id, o.polytope_indices.size(), c.x(),
+                     c.y(), c.z(), e.x(), e.y(), e.z(), o.velocity_map_mps.x(),
+                     o.velocity_map_mps.y(), o.velocity_map_mps.z(), o.history_s, o.mover ? 1 : 0);
+      }
+    }
+    if (movers == 0 || mover_tracker_.config().horizon_s <= 0.0) return;
+    ++mover_snapshots_;
+    for (const auto& o : objects) {
+      if (!o.mover) continue;
+      const Eigen::Vector3d c = 0.5 * (o.min_map + o.max_map);
+      NODELET_INFO_THROTTLE(2.0,
+                            "map v%lu: mover (track %lu, %zu hulls) at (%.2f, %.2f, %.2f) m, "
+                            "%.2f m/s (%.2f, %.2f, %.2f): swept over %.1f s",
+                            static_cast<unsigned long>(snapshot.version), o.track_id,
+                            o.polytope_indices.size(), c.x(), c.y(), c.z(),
+                            o.velocity_map_mps.norm(), o.velocity_map_mps.x(),
+                            o.velocity_map_mps.y(), o.velocity_map_mps.z(),
+                            mover_tracker_.config().horizon_s);
+    }
+    for (const double scale : {1.0, 0.5, 0.25}) {
+      std::vector<aquanav::ConvexPolytope> predicted = mover_tracker_.predict(polytopes, scale);
+      bool body_inside = false;
+      if (have_pose) {
+        std::vector<aquanav::ConvexPolytope> swept;
+        for (const auto& o : objects) {
+          if (!o.mover) continue;
+          for (std::size_t i : o.polytope_indices) swept.push_back(predicted[i]);
+        }
+        aquanav::CollisionWorld movers_world(*online_scene_);
+        const int first = movers_world.addPolytopes(swept);
+        for (const auto& d : movers_world.bodyDistances(T_map_base, 0.0)) {
+          if (d.obstacle_index >= first && d.distance_m <= 0.0) body_inside = true;
+        }
+      }
+      if (!body_inside) {
+        if (scale < 1.0) ++mover_shortened_;
+        polytopes.swap(predicted);
+        return;
+      }
+    }
+    ++mover_shortened_;  // the body is in the mover's way even at 1/4 of the horizon: as seen
   }
 
   /**
@@ -1225,6 +1291,9 @@ class PlannerNodelet : public GuardedNodelet {
       stat.add("online swim escapes", swim_escapes_);
       stat.add("online hulls extended over unseen tops", hulls_extruded_);
       stat.add("online observed voxels", observed_.size());
+      stat.add("online movers", movers_now_.load());
+      stat.add("online snapshots with movers", mover_snapshots_.load());
+      stat.add("online mover predictions shortened", mover_shortened_.load());
       const aquanav::ConvexCacheStats cache = aquanav::convexCacheStats();
       stat.add("hull geometries reused / built", std::to_string(cache.hits) + " / " +
                                                      std::to_string(cache.misses));
@@ -1299,6 +1368,10 @@ class PlannerNodelet : public GuardedNodelet {
   static constexpr double kShadowTopBand_m = 0.15;
   ros::Subscriber views_sub_;
   aquanav::ObservedSpace observed_;  ///< worker thread only
+  aquanav::MoverTracker mover_tracker_;  ///< worker thread only
+  std::atomic<std::size_t> movers_now_{0};         ///< movers in the last snapshot
+  std::atomic<unsigned long> mover_snapshots_{0};  ///< snapshots with a mover swept
+  std::atomic<unsigned long> mover_shortened_{0};  ///< predictions shortened or dropped
   std::deque<std::pair<std::string, ros::Time>> views_;  ///< camera views to add; mutex_
   unsigned long hulls_extruded_ = 0;  ///< in the latest snapshot
   std::shared_ptr<const aquanav::Scene> online_scene_;  ///< scene without obstacles

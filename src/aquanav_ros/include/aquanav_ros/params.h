@@ -18,6 +18,7 @@
 #include "aquanav_core/estimation/primitive_estimator.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_core/planning/mover_tracker.h"
 #include "aquanav_core/planning/planner_config.h"
 #include "aquanav_core/planning/replanner.h"
 #include "aquanav_core/sim/camera_model.h"
@@ -156,6 +157,9 @@ OnlinePlannerParams loadOnlinePlannerParams(const ros::NodeHandle& nh, const ros
 /// ReplannerConfig fields by name, except replan_period_s, which is given as `replan_rate_hz`.
 /// @throws std::invalid_argument naming the parameter on a bad value.
 aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh);
+/// MoverTrackerConfig fields by name with a `mover_` prefix (`mover_horizon_s`, ...).
+/// @throws std::invalid_argument (from aquanav::MoverTracker) naming the field on a bad value.
+aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh);
 /// ObservedSpaceConfig: `observed_voxel_m`, `observed_range_m`, `camera_hfov_deg`,
 /// `camera_vfov_deg`.
 aquanav::ObservedSpaceConfig loadObservedSpaceConfig(const ros::NodeHandle& nh);

@@ -1,0 +1,148 @@
+/**
+ * @file mover_tracker.h
+ * @brief Moving obstacles in the online map (the diver of paper section IV-B): tells a body that
+ * translates from a static surface that is being revealed, estimates its velocity from the map
+ * snapshots and predicts the water it is about to occupy. ROS-free; the planner nodelet calls it
+ * on every snapshot.
+ *
+ * The convex-hull map has no notion of motion: a diver shows up as hulls that appear in front of
+ * it and (once the camera has cleared the water behind it, see ObservationHistory) disappear
+ * behind it. Planning on the snapshot alone goes round where the diver is, often round its
+ * leading end, into the water it swims into next (measured in pool_diver: true clearance
+ * 0.13-0.60 m in closed loop, one contact in CI).
+ *
+ * What the map shows of a diver (measured with the simulated camera in pool_diver): its front
+ * advances at its speed, but its trail stays: the leading end cap sweeps every voxel of the
+ * body's cross-section as it passes, and the camera, tilted 40 deg down, sees those voxels again
+ * only while they stay in its rectangular field of view (|azimuth| shrinks towards the top of
+ * the image), so the trail is cleared only close to the body; in closed loop the diver's object
+ * grew to 6 m along its path. So the box cannot tell a translating body from a surface being
+ * revealed; the tracker uses the front and the shape instead.
+ *
+ * Method:
+ *  1. Objects: the snapshot's polytopes grouped by proximity (axis-aligned boxes grown by
+ *     cluster_gap_m overlap: one connected component = one object).
+ *  2. Tracks: each object continues the track of the previous snapshot whose box, grown by
+ *     gate_m, overlaps it most (one track per object; unmatched objects start new tracks).
+ *  3. Front velocity: least-squares slopes of the box's min and max faces over the last
+ *     window_s; per axis the face moving outwards faster is the front (a trail or a shrinking
+ *     side is ignored). A track is a mover when the front's speed lies in [min_speed_mps,
+ *     max_speed_mps], it is mostly horizontal (|v_z| <= max_vertical_fraction |v|: a pillar or
+ *     a wall revealed from top to bottom is not a diver), the object is no larger than
+ *     max_cross_section_m across the motion (floors, walls and hulls are larger), the front has
+ *     advanced at least min_travel_m since the track started (a small object being revealed
+ *     stops growing at its size) and the track is at least min_history_s old. Known false
+ *     positive: a long thin horizontal body (a pipe) revealed along its axis; its prediction
+ *     extends it along its axis into water not seen yet.
+ *  4. Prediction: each polytope of a mover is swept along the front velocity over horizon_s (at
+ *     most max_sweep_m): the convex hull of the polytope and of its copy translated by the
+ *     predicted displacement, which is the exact volume it covers while translating (convex).
+ *
+ * Thread safety: none (the planner's worker thread owns one).
+ */
+#pragma once
+
+#include "aquanav_core/collision/collision_world.h"
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <deque>
+#include <vector>
+
+namespace aquanav {
+
+/// Parameters of MoverTracker (defaults: a diver-sized body, 0.1-1.5 m/s, in the online map).
+struct MoverTrackerConfig {
+  /// Polytopes whose axis-aligned boxes, grown by this, overlap belong to one object [m].
+  double cluster_gap_m = 0.25;
+  /// An object continues a previous track whose box grown by this overlaps it [m].
+  double gate_m = 0.6;
+  /// Front velocity estimated over this much of a track's history [s].
+  double window_s = 1.2;
+  /// A track needs at least this much history to be a mover [s].
+  double min_history_s = 0.6;
+  /// Slowest mover: slower centres count as static (map jitter) [m/s].
+  double min_speed_mps = 0.1;
+  /// Fastest mover: faster centre motion is a mismatch or a merge, not a body [m/s].
+  double max_speed_mps = 1.5;
+  /// Objects larger than this across the motion are never movers (surfaces, floors, hulls) [m].
+  double max_cross_section_m = 1.2;
+  /// A mover's front has advanced at least this far since its track started [m].
+  double min_travel_m = 0.5;
+  /// A mover's front moves mostly horizontally: |v_z| <= this times its speed [-].
+  double max_vertical_fraction = 0.5;
+  /// Prediction horizon of the sweep [s]; 0 = track but do not sweep.
+  double horizon_s = 3.0;
+  /// Longest predicted displacement [m].
+  double max_sweep_m = 1.5;
+};
+
+/// One object of the latest snapshot.
+struct TrackedObject {
+  Eigen::Vector3d min_map = Eigen::Vector3d::Zero();  ///< box of its polytopes, min corner [m]
+  Eigen::Vector3d max_map = Eigen::Vector3d::Zero();  ///< box of its polytopes, max corner [m]
+  std::vector<std::size_t> polytope_indices;          ///< into the snapshot's polytope list
+  Eigen::Vector3d velocity_map_mps = Eigen::Vector3d::Zero();  ///< front velocity [m/s]
+  double history_s = 0.0;                             ///< track age [s]
+  bool mover = false;                                 ///< the classification of step 3
+  unsigned long track_id = 0;
+};
+
+class MoverTracker {
+ public:
+  /// @throws std::invalid_argument on a bad config, naming the field.
+  explicit MoverTracker(const MoverTrackerConfig& config = MoverTrackerConfig());
+
+  /**
+   * @brief Adds the snapshot taken at t_s [s] (monotonic; earlier than the last one resets the
+   * tracks) and returns its objects, classified. Polytopes with fewer than one finite vertex are
+   * ignored.
+   */
+  const std::vector<TrackedObject>& update(double t_s, const std::vector<ConvexPolytope>& polytopes);
+
+  /// The objects of the last update().
+  const std::vector<TrackedObject>& objects() const { return objects_; }
+
+  /**
+   * @brief The snapshot's polytopes with every mover's polytopes swept over horizon_s along its
+   * velocity (step 4); the others unchanged. Same order and names as @p polytopes, which must be
+   * the list last passed to update().
+   * @param horizon_scale multiplies horizon_s (e.g. 0.5 to shorten the prediction) [-].
+   */
+  std::vector<ConvexPolytope> predict(const std::vector<ConvexPolytope>& polytopes,
+                                      double horizon_scale = 1.0) const;
+
+  /// Drops every track (a new goal, a map reset).
+  void reset();
+
+  std::size_t moverCount() const;
+  const MoverTrackerConfig& config() const { return config_; }
+
+ private:
+  struct Sample {
+    double t_s;
+    Eigen::Vector3d min_map;
+    Eigen::Vector3d max_map;
+  };
+  struct Track {
+    unsigned long id = 0;
+    double start_t_s = 0.0;       ///< time of the track's first sample [s]
+    Sample first{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< that sample
+    std::deque<Sample> history;   ///< the samples within window_s [s]
+  };
+  void classify(const Track& track, TrackedObject& object) const;
+
+  MoverTrackerConfig config_;
+  std::vector<Track> tracks_;
+  std::vector<TrackedObject> objects_;
+  unsigned long next_id_ = 1;
+  double last_t_s_ = -1e300;
+};
+
+/// The convex volume a polytope covers while translating by displacement_m [m]: its vertices
+/// and the same vertices translated (the convex hull is taken by CollisionWorld::addPolytopes).
+std::vector<Eigen::Vector3d> sweptVertices(const std::vector<Eigen::Vector3d>& vertices_map,
+                                           const Eigen::Vector3d& displacement_m);
+
+}  // namespace aquanav

@@ -1,0 +1,267 @@
+/**
+ * @file mover_tracker.cpp
+ * @brief Moving obstacles in the online map (see mover_tracker.h).
+ */
+#include "aquanav_core/planning/mover_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace aquanav {
+namespace {
+
+bool overlap(const Eigen::Vector3d& a_min, const Eigen::Vector3d& a_max,
+             const Eigen::Vector3d& b_min, const Eigen::Vector3d& b_max, double grow_m) {
+  return ((a_min.array() - grow_m) <= b_max.array()).all() &&
+         ((b_min.array() - grow_m) <= a_max.array()).all();
+}
+
+/// Volume of the intersection of two boxes, each grown by grow_m [m^3].
+double overlapVolume(const Eigen::Vector3d& a_min, const Eigen::Vector3d& a_max,
+                     const Eigen::Vector3d& b_min, const Eigen::Vector3d& b_max, double grow_m) {
+  const Eigen::Array3d lo = (a_min.array() - grow_m).max(b_min.array() - grow_m);
+  const Eigen::Array3d hi = (a_max.array() + grow_m).min(b_max.array() + grow_m);
+  const Eigen::Array3d side = (hi - lo).max(0.0);
+  return side.prod();
+}
+
+int findRoot(std::vector<int>& parent, int i) {
+  while (parent[static_cast<std::size_t>(i)] != i) {
+    parent[static_cast<std::size_t>(i)] =
+        parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+    i = parent[static_cast<std::size_t>(i)];
+  }
+  return i;
+}
+
+void requirePositive(double value, const char* field) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    throw std::invalid_argument(std::string("MoverTrackerConfig.") + field +
+                                ": must be > 0 and finite");
+  }
+}
+
+void requireNonNegative(double value, const char* field) {
+  if (!(value >= 0.0) || !std::isfinite(value)) {
+    throw std::invalid_argument(std::string("MoverTrackerConfig.") + field +
+                                ": must be >= 0 and finite");
+  }
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> sweptVertices(const std::vector<Eigen::Vector3d>& vertices_map,
+                                           const Eigen::Vector3d& displacement_m) {
+  std::vector<Eigen::Vector3d> out = vertices_map;
+  if (!displacement_m.allFinite() || displacement_m.norm() < 1e-9) return out;
+  out.reserve(2 * vertices_map.size());
+  for (const auto& v : vertices_map) out.push_back(v + displacement_m);
+  return out;
+}
+
+MoverTracker::MoverTracker(const MoverTrackerConfig& config) : config_(config) {
+  requireNonNegative(config.cluster_gap_m, "cluster_gap_m");
+  requireNonNegative(config.gate_m, "gate_m");
+  requirePositive(config.window_s, "window_s");
+  requireNonNegative(config.min_history_s, "min_history_s");
+  requireNonNegative(config.min_speed_mps, "min_speed_mps");
+  requirePositive(config.max_speed_mps, "max_speed_mps");
+  if (!(config.max_speed_mps > config.min_speed_mps)) {
+    throw std::invalid_argument("MoverTrackerConfig.max_speed_mps: must exceed min_speed_mps");
+  }
+  requirePositive(config.max_cross_section_m, "max_cross_section_m");
+  requireNonNegative(config.min_travel_m, "min_travel_m");
+  if (!(config.max_vertical_fraction >= 0.0 && config.max_vertical_fraction <= 1.0)) {
+    throw std::invalid_argument("MoverTrackerConfig.max_vertical_fraction: must be in [0, 1]");
+  }
+  requireNonNegative(config.horizon_s, "horizon_s");
+  requireNonNegative(config.max_sweep_m, "max_sweep_m");
+}
+
+void MoverTracker::reset() {
+  tracks_.clear();
+  objects_.clear();
+  last_t_s_ = -1e300;
+}
+
+std::size_t MoverTracker::moverCount() const {
+  return static_cast<std::size_t>(std::count_if(
+      objects_.begin(), objects_.end(), [](const TrackedObject& o) { return o.mover; }));
+}
+
+const std::vector<TrackedObject>& MoverTracker::update(double t_s,
+                                                       const std::vector<ConvexPolytope>& polytopes) {
+  if (!std::isfinite(t_s)) return objects_;
+  if (t_s < last_t_s_) reset();  // time went backwards (simulation restart)
+  last_t_s_ = t_s;
+
+  // 1. Objects: connected components of the polytopes' boxes grown by cluster_gap_m.
+  const std::size_t n = polytopes.size();
+  std::vector<Eigen::Vector3d> lo(n), hi(n);
+  std::vector<bool> usable(n, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    lo[i] = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    hi[i] = -lo[i];
+    for (const auto& v : polytopes[i].vertices_map) {
+      if (!v.allFinite()) continue;
+      lo[i] = lo[i].cwiseMin(v);
+      hi[i] = hi[i].cwiseMax(v);
+      usable[i] = true;
+    }
+  }
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (!usable[j] || !overlap(lo[i], hi[i], lo[j], hi[j], config_.cluster_gap_m)) continue;
+      const int a = findRoot(parent, static_cast<int>(i));
+      const int b = findRoot(parent, static_cast<int>(j));
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    }
+  }
+  std::vector<TrackedObject> objects;
+  std::vector<int> object_of_root(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    const int root = findRoot(parent, static_cast<int>(i));
+    int& k = object_of_root[static_cast<std::size_t>(root)];
+    if (k < 0) {
+      k = static_cast<int>(objects.size());
+      objects.emplace_back();
+      objects.back().min_map = lo[i];
+      objects.back().max_map = hi[i];
+    }
+    TrackedObject& o = objects[static_cast<std::size_t>(k)];
+    o.min_map = o.min_map.cwiseMin(lo[i]);
+    o.max_map = o.max_map.cwiseMax(hi[i]);
+    o.polytope_indices.push_back(i);
+  }
+
+  // 2. Tracks: the best-overlapping (gate-grown) previous track, each track taken at most once,
+  // best pairs first.
+  struct Pair {
+    double score;
+    std::size_t object;
+    std::size_t track;
+  };
+  std::vector<Pair> pairs;
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    for (std::size_t t = 0; t < tracks_.size(); ++t) {
+      const Sample& last = tracks_[t].history.back();
+      if (!overlap(objects[k].min_map, objects[k].max_map, last.min_map, last.max_map,
+                   config_.gate_m)) {
+        continue;
+      }
+      pairs.push_back({overlapVolume(objects[k].min_map, objects[k].max_map, last.min_map,
+                                     last.max_map, config_.gate_m),
+                       k, t});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) {
+    return a.score > b.score || (a.score == b.score && a.track < b.track);
+  });
+  std::vector<int> track_of_object(objects.size(), -1);
+  std::vector<bool> track_taken(tracks_.size(), false);
+  for (const Pair& p : pairs) {
+    if (track_of_object[p.object] >= 0 || track_taken[p.track]) continue;
+    track_of_object[p.object] = static_cast<int>(p.track);
+    track_taken[p.track] = true;
+  }
+  std::vector<Track> tracks;
+  tracks.reserve(objects.size());
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    Track track;
+    if (track_of_object[k] >= 0) {
+      track = std::move(tracks_[static_cast<std::size_t>(track_of_object[k])]);
+    } else {
+      track.id = next_id_++;
+      track.start_t_s = t_s;
+      track.first = {t_s, objects[k].min_map, objects[k].max_map};
+    }
+    track.history.push_back({t_s, objects[k].min_map, objects[k].max_map});
+    while (track.history.size() > 1 && track.history.front().t_s < t_s - config_.window_s - 1e-9) {
+      track.history.pop_front();
+    }
+    objects[k].track_id = track.id;
+    classify(track, objects[k]);
+    tracks.push_back(std::move(track));
+  }
+  tracks_ = std::move(tracks);
+  objects_ = std::move(objects);
+  return objects_;
+}
+
+void MoverTracker::classify(const Track& track, TrackedObject& object) const {
+  const auto& h = track.history;
+  const double now_s = h.back().t_s;
+  object.history_s = now_s - track.start_t_s;
+  object.velocity_map_mps.setZero();
+  object.mover = false;
+  // Least-squares slopes of the box's min and max corners over the window.
+  double st = 0.0, stt = 0.0;
+  Eigen::Vector3d s_lo = Eigen::Vector3d::Zero(), st_lo = Eigen::Vector3d::Zero();
+  Eigen::Vector3d s_hi = Eigen::Vector3d::Zero(), st_hi = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (const Sample& s : h) {
+    const double t = s.t_s - now_s;
+    st += t;
+    stt += t * t;
+    s_lo += s.min_map;
+    st_lo += t * s.min_map;
+    s_hi += s.max_map;
+    st_hi += t * s.max_map;
+    ++count;
+  }
+  if (count < 3) return;
+  const double denom = count * stt - st * st;
+  if (!(denom > 1e-12)) return;
+  const Eigen::Vector3d v_lo = (count * st_lo - st * s_lo) / denom;
+  const Eigen::Vector3d v_hi = (count * st_hi - st * s_hi) / denom;
+  // The front: per axis, the face moving outwards faster (max face +, min face -).
+  Eigen::Vector3d front = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const double out_hi = std::max(0.0, v_hi[i]), out_lo = std::max(0.0, -v_lo[i]);
+    front[i] = out_hi >= out_lo ? out_hi : -out_lo;
+  }
+  object.velocity_map_mps = front;
+  const double speed = front.norm();
+  if (object.history_s < config_.min_history_s) return;
+  if (!(speed >= config_.min_speed_mps) || speed > config_.max_speed_mps) return;
+  if (std::abs(front.z()) > config_.max_vertical_fraction * speed) return;
+  // Cross-section: the extent along the axes other than the main axis of the motion.
+  int main_axis = 0;
+  front.cwiseAbs().maxCoeff(&main_axis);
+  const Eigen::Vector3d extent = object.max_map - object.min_map;
+  for (int i = 0; i < 3; ++i) {
+    if (i != main_axis && extent[i] > config_.max_cross_section_m) return;
+  }
+  // Travel of the front since the track started (a small object revealed stops growing).
+  const Sample& first = track.first;
+  const double travel = front[main_axis] >= 0.0
+                            ? object.max_map[main_axis] - first.max_map[main_axis]
+                            : first.min_map[main_axis] - object.min_map[main_axis];
+  object.mover = travel >= config_.min_travel_m;
+}
+
+std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolytope>& polytopes,
+                                                  double horizon_scale) const {
+  std::vector<ConvexPolytope> out = polytopes;
+  if (!(horizon_scale > 0.0) || config_.horizon_s <= 0.0) return out;
+  for (const TrackedObject& o : objects_) {
+    if (!o.mover) continue;
+    Eigen::Vector3d d = o.velocity_map_mps * config_.horizon_s * horizon_scale;
+    const double len = d.norm();
+    if (len > config_.max_sweep_m) d *= config_.max_sweep_m / len;
+    for (std::size_t i : o.polytope_indices) {
+      if (i < out.size()) out[i].vertices_map = sweptVertices(out[i].vertices_map, d);
+    }
+  }
+  return out;
+}
+
+}  // namespace aquanav

@@ -1,0 +1,256 @@
+// Moving obstacles in the online map (mover_tracker.h): the front's velocity (with a trail),
+// what is not a mover (reveal, pillars, jitter, large or fast objects), the sweep.
+#include "aquanav_core/planning/mover_tracker.h"
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/scene/scene.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace aquanav {
+namespace {
+
+/// The 8 corners of the box [lo, hi].
+ConvexPolytope box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const std::string& name) {
+  ConvexPolytope p;
+  p.name = name;
+  for (int i = 0; i < 8; ++i) {
+    p.vertices_map.emplace_back((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
+                                (i & 4) ? hi.z() : lo.z());
+  }
+  return p;
+}
+
+double maxCoordinate(const ConvexPolytope& p, int axis) {
+  double m = -1e300;
+  for (const auto& v : p.vertices_map) m = std::max(m, v[axis]);
+  return m;
+}
+
+/// The diver of pool_diver, as the map shows it: a 0.6 x 1.8 x 0.6 m box, centre (2, y, -2).
+ConvexPolytope diver(double y_m) {
+  return box({1.7, y_m - 0.9, -2.3}, {2.3, y_m + 0.9, -1.7}, "diver");
+}
+
+TEST(MoverTracker, TranslatingBodyIsAMoverWithItsVelocity) {
+  MoverTracker tracker;
+  for (int k = 0; k <= 10; ++k) {  // 5 Hz for 2 s at 0.3 m/s along +y
+    const double t = 0.2 * k;
+    tracker.update(t, {diver(-3.0 + 0.3 * t)});
+  }
+  ASSERT_EQ(tracker.objects().size(), 1u);
+  const TrackedObject& o = tracker.objects()[0];
+  EXPECT_TRUE(o.mover);
+  EXPECT_NEAR(o.velocity_map_mps.x(), 0.0, 1e-6);
+  EXPECT_NEAR(o.velocity_map_mps.y(), 0.3, 1e-6);
+  EXPECT_NEAR(o.velocity_map_mps.z(), 0.0, 1e-6);
+  EXPECT_NEAR(o.history_s, 2.0, 1e-9);
+  EXPECT_EQ(tracker.moverCount(), 1u);
+}
+
+TEST(MoverTracker, PredictionSweepsTheMoverAlongItsMotionOverTheHorizon) {
+  MoverTrackerConfig config;
+  config.horizon_s = 2.0;
+  MoverTracker tracker(config);
+  std::vector<ConvexPolytope> last;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.2 * k;
+    last = {diver(-3.0 + 0.3 * t)};
+    tracker.update(t, last);
+  }
+  const auto predicted = tracker.predict(last);
+  ASSERT_EQ(predicted.size(), 1u);
+  EXPECT_EQ(predicted[0].name, "diver");
+  // The leading end moves 0.3 m/s x 2 s = 0.6 m ahead; the trailing end stays.
+  EXPECT_NEAR(maxCoordinate(predicted[0], 1), maxCoordinate(last[0], 1) + 0.6, 1e-6);
+  EXPECT_NEAR(maxCoordinate(predicted[0], 0), maxCoordinate(last[0], 0), 1e-9);
+  // Half the horizon: half the sweep.
+  EXPECT_NEAR(maxCoordinate(tracker.predict(last, 0.5)[0], 1), maxCoordinate(last[0], 1) + 0.3,
+              1e-6);
+
+  // In a collision world, a body parked 0.4 m ahead of the leading end is clear of the diver as
+  // seen and inside the predicted volume.
+  Scene scene;
+  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-10, -10, -5), Eigen::Vector3d(10, 10, 0));
+  CollisionWorld seen(scene), ahead(scene);
+  seen.addPolytopes(last);
+  ahead.addPolytopes(predicted);
+  Eigen::Isometry3d T_map_body = Eigen::Isometry3d::Identity();
+  T_map_body.translation() = Eigen::Vector3d(2.0, maxCoordinate(last[0], 1) + 0.4 + 0.225, -2.0);
+  EXPECT_GT(seen.bodyDistance(T_map_body).distance_m, 0.3);
+  EXPECT_LE(ahead.bodyDistance(T_map_body).distance_m, 0.0);
+}
+
+TEST(MoverTracker, MaxSweepCapsThePrediction) {
+  MoverTrackerConfig config;
+  config.horizon_s = 10.0;
+  config.max_sweep_m = 0.5;
+  MoverTracker tracker(config);
+  std::vector<ConvexPolytope> last;
+  for (int k = 0; k <= 10; ++k) {
+    last = {diver(0.3 * 0.2 * k)};
+    tracker.update(0.2 * k, last);
+  }
+  EXPECT_NEAR(maxCoordinate(tracker.predict(last)[0], 1), maxCoordinate(last[0], 1) + 0.5, 1e-6);
+}
+
+TEST(MoverTracker, BodyWithATrailIsAMoverAtItsFrontsSpeed) {
+  // What the map shows of the diver: the front advances at 0.3 m/s, the trail stays.
+  MoverTracker tracker;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    tracker.update(t, {box({1.7, -4.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")});
+  }
+  ASSERT_EQ(tracker.objects().size(), 1u);
+  EXPECT_TRUE(tracker.objects()[0].mover);
+  EXPECT_NEAR(tracker.objects()[0].velocity_map_mps.y(), 0.3, 1e-6);
+  // The same swimming towards -y.
+  MoverTracker back;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    back.update(t, {box({1.7, 2.2 - 0.3 * t, -2.3}, {2.3, 4.0, -1.7}, "diver_and_trail")});
+  }
+  EXPECT_TRUE(back.objects()[0].mover);
+  EXPECT_NEAR(back.objects()[0].velocity_map_mps.y(), -0.3, 1e-6);
+}
+
+TEST(MoverTracker, PillarRevealedVerticallyAndSmallObjectRevealedAreNotMovers) {
+  MoverTracker pillar, small;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    // A pillar seen higher and higher (0.4 m/s up) as the vehicle approaches.
+    pillar.update(t, {box({-3.2, 0.2, -4.0}, {-2.8, 0.6, -3.0 + 0.4 * t}, "pillar")});
+    // A 0.4 m box revealed over 1 s, then fully seen.
+    small.update(t, {box({0.0, 0.0, -2.0}, {0.4, std::min(0.4, 0.05 + 0.4 * t), -1.6}, "box")});
+  }
+  EXPECT_FALSE(pillar.objects()[0].mover);
+  EXPECT_FALSE(small.objects()[0].mover);
+}
+
+TEST(MoverTracker, SurfaceBeingRevealedIsNotAMover) {
+  // A wall seen a little more every frame (the vehicle swims along it): the far edge grows at
+  // 0.4 m/s, the near edge stays; the wall is 1.5 m tall (more than max_cross_section_m).
+  MoverTracker tracker;
+  std::vector<ConvexPolytope> last;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.2 * k;
+    last = {box({3.0, -1.0, -3.0}, {3.2, -0.5 + 0.4 * t, -1.5}, "wall")};
+    tracker.update(t, last);
+  }
+  ASSERT_EQ(tracker.objects().size(), 1u);
+  EXPECT_GT(tracker.objects()[0].velocity_map_mps.y(), 0.15);  // the centre does move
+  EXPECT_FALSE(tracker.objects()[0].mover);
+  EXPECT_EQ(tracker.predict(last)[0].vertices_map, last[0].vertices_map);
+}
+
+TEST(MoverTracker, SurfaceBeingClearedIsNotAMover) {
+  MoverTracker tracker;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.2 * k;
+    tracker.update(t, {box({3.0, -1.0 + 0.4 * t, -3.0}, {3.2, 1.0, -1.5}, "cleared")});
+  }
+  EXPECT_FALSE(tracker.objects()[0].mover);
+}
+
+TEST(MoverTracker, JitterAndSlowCreepAreStatic) {
+  MoverTracker tracker;
+  for (int k = 0; k <= 20; ++k) {
+    const double jitter_m = (k % 2 ? 0.03 : -0.03);
+    tracker.update(0.2 * k, {diver(1.0 + jitter_m + 0.05 * 0.2 * k)});  // 0.05 m/s creep
+  }
+  EXPECT_FALSE(tracker.objects()[0].mover);
+}
+
+TEST(MoverTracker, LargeObjectsAndFastJumpsAreNotMovers) {
+  MoverTracker tracker;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.2 * k;
+    const double y = 0.3 * t;
+    // A hull 3 m wide across its motion (more than max_cross_section_m) and a box jumping at
+    // 2 m/s.
+    tracker.update(t, {box({-6.5, y - 0.5, -3.0}, {-3.5, y + 0.5, -2.5}, "hull"),
+                       box({5.0, 2.0 * t, -3.0}, {5.5, 2.0 * t + 0.5, -2.5}, "jump")});
+  }
+  ASSERT_EQ(tracker.objects().size(), 2u);
+  EXPECT_EQ(tracker.moverCount(), 0u);
+}
+
+TEST(MoverTracker, NeedsHistoryBeforeCallingAMover) {
+  MoverTrackerConfig config;
+  config.min_history_s = 1.0;
+  config.min_travel_m = 0.2;
+  MoverTracker tracker(config);
+  for (int k = 0; k <= 3; ++k) tracker.update(0.2 * k, {diver(0.3 * 0.2 * k)});  // 0.6 s
+  EXPECT_FALSE(tracker.objects()[0].mover);
+  for (int k = 4; k <= 6; ++k) tracker.update(0.2 * k, {diver(0.3 * 0.2 * k)});  // 1.2 s
+  EXPECT_TRUE(tracker.objects()[0].mover);
+}
+
+TEST(MoverTracker, PolytopesOfOneBodyAcrossBlocksMoveTogetherAndStaticOnesStay) {
+  // The diver split by a block boundary at y = 0 into two hulls, and a static pillar 5 m away.
+  MoverTracker tracker;
+  std::vector<ConvexPolytope> last;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.2 * k;
+    const double y = -0.9 + 0.3 * t;
+    last = {box({1.7, y - 0.9, -2.3}, {2.3, y, -1.7}, "diver_a"),
+            box({-3.2, 0.2, -4.0}, {-2.8, 0.6, 0.0}, "pillar"),
+            box({1.7, y, -2.3}, {2.3, y + 0.9, -1.7}, "diver_b")};
+    tracker.update(t, last);
+  }
+  ASSERT_EQ(tracker.objects().size(), 2u);
+  EXPECT_EQ(tracker.moverCount(), 1u);
+  const auto predicted = tracker.predict(last);
+  ASSERT_EQ(predicted.size(), 3u);
+  EXPECT_EQ(predicted[1].vertices_map, last[1].vertices_map);  // the pillar is unchanged
+  EXPECT_EQ(predicted[0].vertices_map.size(), 16u);           // both diver hulls swept
+  EXPECT_EQ(predicted[2].vertices_map.size(), 16u);
+  EXPECT_EQ(predicted[0].name, "diver_a");
+}
+
+TEST(MoverTracker, TimeGoingBackwardsRestartsTheTracks) {
+  MoverTracker tracker;
+  for (int k = 0; k <= 10; ++k) tracker.update(10.0 + 0.2 * k, {diver(0.3 * 0.2 * k)});
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  tracker.update(0.0, {diver(0.0)});
+  EXPECT_FALSE(tracker.objects()[0].mover);
+  EXPECT_DOUBLE_EQ(tracker.objects()[0].history_s, 0.0);
+}
+
+TEST(MoverTracker, NonFiniteVerticesAndEmptySnapshotsAreHarmless) {
+  MoverTracker tracker;
+  ConvexPolytope bad;
+  bad.name = "nan";
+  bad.vertices_map = {Eigen::Vector3d(std::nan(""), 0, 0)};
+  EXPECT_TRUE(tracker.update(0.0, {bad}).empty());
+  EXPECT_TRUE(tracker.update(0.2, {}).empty());
+  EXPECT_EQ(tracker.predict({bad}).size(), 1u);
+}
+
+TEST(MoverTracker, BadConfigIsRejectedNamingTheField) {
+  const auto rejects = [](auto mutate, const std::string& field) {
+    MoverTrackerConfig config;
+    mutate(config);
+    try {
+      MoverTracker tracker(config);
+      ADD_FAILURE() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  rejects([](MoverTrackerConfig& c) { c.window_s = 0.0; }, "window_s");
+  rejects([](MoverTrackerConfig& c) { c.gate_m = -1.0; }, "gate_m");
+  rejects([](MoverTrackerConfig& c) { c.max_speed_mps = 0.05; }, "max_speed_mps");
+  rejects([](MoverTrackerConfig& c) { c.horizon_s = std::nan(""); }, "horizon_s");
+  rejects([](MoverTrackerConfig& c) { c.max_cross_section_m = 0.0; }, "max_cross_section_m");
+  rejects([](MoverTrackerConfig& c) { c.max_vertical_fraction = 2.0; }, "max_vertical_fraction");
+  rejects([](MoverTrackerConfig& c) { c.min_travel_m = -0.1; }, "min_travel_m");
+}
+
+}  // namespace
+}  // namespace aquanav
