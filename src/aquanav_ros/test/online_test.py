@@ -3,7 +3,8 @@
 
 reach       the scene's goal is reached with no ground-truth contact (static obstacles, floor and
             movers), the map was built (snapshots, update times) and the planner replanned on it
-            (at least ~min_replans plans)
+            (at least ~min_replans plans); with ~expect_movers "yes" / "no" the planner's
+            diagnostics show that it tracked a mover / none (MoverTracker)
 planner_lost  while swimming, the planner nodelet is unloaded from the manager (a planner that
             stops): within ~max_path_age_s the controller reports "stale_path" and holds (zero
             forward speed), and the vehicle stops instead of following its last plan
@@ -54,6 +55,10 @@ class OnlineTest(unittest.TestCase):
         cls.timeout_sim_s = rospy.get_param("~timeout_sim_s", 200.0)
         cls.wall_timeout_s = rospy.get_param("~wall_timeout_s", 200.0)
         cls.min_replans = rospy.get_param("~min_replans", 3)
+        # "yes": the planner must have tracked a mover (MoverTracker); "no": it must not have;
+        # "": not checked.
+        cls.expect_movers = str(rospy.get_param("~expect_movers", ""))
+        cls.planner_stats = {}
         cls.monitor = RunMonitor()
         cls.map_stats = {}
         cls.map_updates = []  # (wall time, update_ms)
@@ -68,6 +73,8 @@ class OnlineTest(unittest.TestCase):
             values = {kv.key: kv.value for kv in status.values}
             if "clouds integrated" in values:
                 cls.map_stats = values
+            if "online snapshots with movers" in values:
+                cls.planner_stats = values
 
     def counter(self, key):
         return int(float(self.map_stats.get(key, "0")))
@@ -95,6 +102,11 @@ class OnlineTest(unittest.TestCase):
         r = self.monitor.report(self.scene["name"], "online", outcome)
         self.check_run(r)
         self.assertGreater(self.counter("polytopes"), 0, "the camera saw nothing")
+        movers = int(float(self.planner_stats.get("online snapshots with movers", "-1")))
+        if self.expect_movers == "yes":
+            self.assertGreater(movers, 0, "the planner never tracked the mover")
+        elif self.expect_movers == "no":
+            self.assertEqual(movers, 0, "the planner took a static obstacle for a mover")
 
     def case_planner_lost(self):
         m = self.monitor
