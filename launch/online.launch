@@ -17,6 +17,8 @@
   <arg name="features_only" default="false" doc="sparse SVIn-like feature cloud"/>
   <arg name="max_points_per_cloud" default="20000"/>
   <arg name="map_rebuild_threads" default="1" doc="threads rebuilding the map's blocks (ConvexHullMapConfig rebuild_threads)"/>
+  <arg name="map_known_floor_scene" default="$(arg scene)" doc="scene whose floor_z the planner knows: hits on that floor are free rays only, not mapped; empty = map the floor"/>
+  <arg name="map_known_floor_band_m" default="0.15" doc="hits less than this above the known floor are not mapped (0 = off) [m]"/>
   <arg name="map_covered_deferral" default="5" doc="updates a block whose new voxels its hulls cover may wait (ConvexHullMapConfig rebuild_covered_max_deferred_updates; 0 = off)"/>
 
   <node if="$(arg camera)" pkg="nodelet" type="nodelet" name="camera" output="screen"
@@ -35,6 +37,8 @@
         args="load aquanav_ros/MapNodelet $(arg manager)">
     <param name="max_points_per_cloud" value="$(arg max_points_per_cloud)"/>
     <param name="max_range_m" value="$(arg range_max_m)"/>
+    <param name="scene_file" value="$(arg map_known_floor_scene)"/>
+    <param name="known_floor_band_m" value="$(arg map_known_floor_band_m)"/>
     <param name="rebuild_threads" value="$(arg map_rebuild_threads)"/>
     <param name="rebuild_covered_max_deferred_updates" value="$(arg map_covered_deferral)"/>
   </node>

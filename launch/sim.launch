@@ -14,6 +14,7 @@
   <arg name="record" default="false" doc="record a bag"/>
   <arg name="bag" default="/tmp/aquanav_sim.bag" doc="bag file when record:=true"/>
   <arg name="rviz" default="false" doc="also start RViz"/>
+  <arg name="map_known_floor_scene" default="$(arg scene)" doc="online: scene whose known floor the map does not map (online.launch); empty = map the floor"/>
   <arg name="manager" default="aquanav_manager"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -54,6 +55,7 @@
   <include if="$(eval arg('mode') == 'online')" file="$(dirname)/online.launch">
     <arg name="scene" value="$(arg scene)"/>
     <arg name="manager" value="$(arg manager)"/>
+    <arg name="map_known_floor_scene" value="$(arg map_known_floor_scene)"/>
   </include>
 
   <include if="$(arg rviz)" file="$(dirname)/rviz.launch"/>

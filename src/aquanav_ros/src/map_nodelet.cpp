@@ -22,7 +22,9 @@
  * Memory is that of the octree and of the hull blocks: bounded by the explored volume.
  *
  * Parameters (private): frames, max_points_per_cloud (20000), voxel_leaf_m (0.1), tf_wait_s
- * (0.1), markers_period_s (1.0), warn_throttle_s (5.0), use_no_return (true), and the map's
+ * (0.1), markers_period_s (1.0), warn_throttle_s (5.0), use_no_return (true), scene_file (""; its
+ * known floor only) and known_floor_band_m (0.15: hits this close above the known floor are free
+ * rays only, see MapNodeParams), and the map's
  * Config fields: resolution_m, block_size_m, max_range_m, clear_margin_voxels
  * (ObservationHistoryConfig) and
  * concavity_tolerance_m, inflation_factor, rebuild_min_changed_voxels,
@@ -53,11 +55,13 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "aquanav_core/common/timing.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_core/scene/scene.h"
 #include "aquanav_ros/guarded_nodelet.h"
 #include "aquanav_ros/params.h"
 
@@ -144,6 +148,14 @@ class MapNodelet : public GuardedNodelet {
     const aquanav::ConvexHullMapConfig hull_config = loadConvexHullMapConfig(pnh_, history_config);
     history_ = std::make_unique<aquanav::ObservationHistory>(history_config);  // validates
     hulls_ = std::make_unique<aquanav::ConvexHullMap>(hull_config);
+    if (!params_.scene_file.empty() && params_.known_floor_band_m > 0.0) {
+      try {
+        known_floor_z_ = aquanav::loadScene(params_.scene_file).floor_z;
+      } catch (const std::exception& e) {
+        NODELET_ERROR("map: ~scene_file: %s: the floor is mapped like any other surface",
+                      e.what());
+      }
+    }
 
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
@@ -300,6 +312,21 @@ class MapNodelet : public GuardedNodelet {
         for (const auto& p : free_points) free_sensor.emplace_back(p.x, p.y, p.z);
       }
     }
+    std::size_t on_floor = 0;
+    if (known_floor_z_) {
+      // Hits on the known floor: free-space evidence up to them, not obstacles to map.
+      const double z_max = *known_floor_z_ + params_.known_floor_band_m;
+      std::size_t kept = 0;
+      for (std::size_t i = 0; i < points_sensor.size(); ++i) {
+        if ((T_map_sensor * points_sensor[i]).z() < z_max) {
+          free_sensor.push_back(points_sensor[i]);
+        } else {
+          points_sensor[kept++] = points_sensor[i];
+        }
+      }
+      on_floor = points_sensor.size() - kept;
+      points_sensor.resize(kept);
+    }
     const aquanav::InsertStats insert = history_->insert(points_sensor, T_map_sensor, free_sensor);
     const aquanav::HullMapUpdateStats update = hulls_->update(*history_, insert.changed_blocks);
     const std::shared_ptr<const aquanav::MapSnapshot> snapshot = hulls_->snapshot();
@@ -327,6 +354,7 @@ class MapNodelet : public GuardedNodelet {
       last_blocks_deferred_ = update.blocks_deferred;
       last_blocks_deferred_covered_ = update.blocks_deferred_covered;
       last_points_ = points_sensor.size();
+      points_on_known_floor_ += on_floor;
       polytopes_ = snapshot->polytopes.size();
       occupied_voxels_ = occupied_voxels;
       octree_bytes_ = octree_bytes_now_;
@@ -441,6 +469,7 @@ class MapNodelet : public GuardedNodelet {
     stat.add("clouds failed", clouds_failed_);
     stat.add("points non-finite", points_nonfinite_);
     stat.add("points subsampled away", points_capped_);
+    stat.add("points on the known floor (free rays only)", points_on_known_floor_);
     stat.add("last update_ms", last_update_ms_);
     stat.add("last tf_wait_ms", last_tf_wait_ms_);
     stat.add("last update_cpu_ms", last_update_cpu_ms_);
@@ -488,6 +517,8 @@ class MapNodelet : public GuardedNodelet {
   double last_update_cpu_ms_ = 0.0;  ///< thread CPU time of the last update [ms]
   double last_update_ms_ = 0.0, last_insert_ms_ = 0.0, last_hull_ms_ = 0.0;
   std::size_t last_points_ = 0, polytopes_ = 0, octree_bytes_ = 0, occupied_voxels_ = 0;
+  unsigned long points_on_known_floor_ = 0;  ///< hits used as free rays (known floor); mutex_
+  std::optional<double> known_floor_z_;       ///< the scene's floor, if ~scene_file gives one
   std::size_t last_blocks_rebuilt_ = 0, last_blocks_deferred_ = 0, last_blocks_deferred_covered_ = 0;
 };
 

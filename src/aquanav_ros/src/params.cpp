@@ -274,6 +274,11 @@ MapNodeParams loadMapNodeParams(const ros::NodeHandle& nh) {
   get(nh, "markers_period_s", p.markers_period_s);
   get(nh, "warn_throttle_s", p.warn_throttle_s);
   get(nh, "use_no_return", p.use_no_return);
+  get(nh, "scene_file", p.scene_file);
+  get(nh, "known_floor_band_m", p.known_floor_band_m);
+  if (!(p.known_floor_band_m >= 0.0) || !std::isfinite(p.known_floor_band_m)) {
+    throw std::invalid_argument("parameter 'known_floor_band_m' must be >= 0 and finite");
+  }
   if (p.max_points_per_cloud < 1) {
     throw std::invalid_argument("parameter 'max_points_per_cloud' must be >= 1");
   }

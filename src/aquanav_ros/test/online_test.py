@@ -4,7 +4,9 @@
 reach       the scene's goal is reached with no ground-truth contact (static obstacles, floor and
             movers), the map was built (snapshots, update times) and the planner replanned on it
             (at least ~min_replans plans); with ~expect_movers "yes" / "no" the planner's
-            diagnostics show that it tracked a mover / none (MoverTracker)
+            diagnostics show that it tracked a mover / none (MoverTracker); with
+            ~expect_known_floor "yes" / "no" the map's diagnostics show hits on the scene's known
+            floor used as free rays only / none
 planner_lost  while swimming, the planner nodelet is unloaded from the manager (a planner that
             stops): within ~max_path_age_s the controller reports "stale_path" and holds (zero
             forward speed), and the vehicle stops instead of following its last plan
@@ -59,6 +61,8 @@ class OnlineTest(unittest.TestCase):
         # "": not checked.
         cls.expect_movers = str(rospy.get_param("~expect_movers", ""))
         cls.planner_stats = {}
+        # "yes": the map used hits on the scene's known floor as free rays only; "no": none.
+        cls.expect_known_floor = str(rospy.get_param("~expect_known_floor", ""))
         cls.monitor = RunMonitor()
         cls.map_stats = {}
         cls.map_updates = []  # (wall time, update_ms)
@@ -95,6 +99,11 @@ class OnlineTest(unittest.TestCase):
         self.assertGreaterEqual(r["replans"], self.min_replans, "the planner did not replan")
         self.assertIsNotNone(r["map_ms_median"], "no map update was reported")
         self.assertGreater(self.counter("clouds integrated"), 0)
+        on_floor = self.counter("points on the known floor (free rays only)")
+        if self.expect_known_floor == "yes":
+            self.assertGreater(on_floor, 0, "the map inserted the known floor")
+        elif self.expect_known_floor == "no":
+            self.assertEqual(on_floor, 0, "the map used a known floor it should not have")
 
     def case_reach(self):
         self.monitor.send_goal(*self.scene["goal"])

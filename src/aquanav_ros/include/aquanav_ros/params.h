@@ -133,6 +133,14 @@ struct MapNodeParams {
   double warn_throttle_s = 5.0;
   /// Use `camera/no_return` free rays (same stamp as the cloud) for free-space clearing.
   bool use_no_return = true;
+  /// Optional scene file: only its known floor (`floor_z`) is used, see known_floor_band_m
+  /// ("" = no known floor).
+  std::string scene_file;
+  /// Hits less than this above the scene's known floor are used as free-space ray ends only,
+  /// not inserted: the planner keeps d_min from the known floor itself, and in the pools most
+  /// of the down-tilted camera's hits are on the floor. Anything lower than this on the floor
+  /// is not mapped (the floor's clearance covers all but this much of it) [m]; 0 = off.
+  double known_floor_band_m = 0.15;
 };
 
 /// PlannerNodelet settings of online navigation (besides aquanav::ReplannerConfig and
