@@ -6,7 +6,8 @@
  * Inputs: NavigateTo action `navigate_to` and geometry_msgs/PoseStamped `goal` (RViz); start pose
  * from tf map -> base_link; controller progress on `controller/status`.
  * Outputs (latched): nav_msgs/Path `plan`, aquanav_msgs/PlanStatus `plan_status`,
- * visualization_msgs/MarkerArray `plan_markers` (swept volumes coloured by clearance, virtual
+ * visualization_msgs/MarkerArray `plan_markers` (swept volumes coloured by clearance, predicted
+ * movers (online), virtual
  * obstacles of the correction, goal) and `obstacles`.
  * Planning runs in one worker thread; callbacks only queue requests. A plan is published only if
  * the independent PathValidator accepts it.
@@ -597,6 +598,7 @@ class PlannerNodelet : public GuardedNodelet {
     const auto& objects = mover_tracker_.update(snapshot.header.stamp.toSec(), polytopes);
     const std::size_t movers = mover_tracker_.moverCount();
     movers_now_ = movers;
+    mover_boxes_map_.clear();
     static const bool debug = std::getenv("AQUANAV_MOVER_DEBUG") != nullptr;
     if (debug) {
       for (const auto& o : objects) {
@@ -640,10 +642,19 @@ class PlannerNodelet : public GuardedNodelet {
       if (!body_inside) {
         if (scale < 1.0) ++mover_shortened_;
         polytopes.swap(predicted);
-        return;
+        break;
       }
+      if (scale == 0.25) ++mover_shortened_;  // in the way even at 1/4 of the horizon: as seen
     }
-    ++mover_shortened_;  // the body is in the mover's way even at 1/4 of the horizon: as seen
+    // The predicted volumes' boxes, for plan_markers (namespace "predicted_movers").
+    for (const auto& o : objects) {
+      if (!o.mover) continue;
+      Eigen::AlignedBox3d box;
+      for (std::size_t i : o.polytope_indices) {
+        for (const auto& v : polytopes[i].vertices_map) box.extend(v);
+      }
+      if (!box.isEmpty()) mover_boxes_map_.push_back(box);
+    }
   }
 
   /**
@@ -1134,6 +1145,21 @@ class PlannerNodelet : public GuardedNodelet {
         array.markers.push_back(m);
       }
     }
+    for (const auto& box : mover_boxes_map_) {
+      // A mover's hulls swept over the prediction horizon (MoverTracker), as planned around.
+      visualization_msgs::Marker m;
+      m.header = header;
+      m.ns = "predicted_movers";
+      m.id = id++;
+      m.type = visualization_msgs::Marker::CUBE;
+      m.pose.position = tf2::toMsg(Eigen::Vector3d(box.center()));
+      m.pose.orientation.w = 1.0;
+      m.scale.x = box.sizes().x();
+      m.scale.y = box.sizes().y();
+      m.scale.z = box.sizes().z();
+      m.color = rgba(1.0f, 0.5f, 0.0f, 0.3f);
+      array.markers.push_back(m);
+    }
     for (const auto& c : result.virtual_obstacles_map) {
       visualization_msgs::Marker m;
       m.header = header;
@@ -1369,6 +1395,7 @@ class PlannerNodelet : public GuardedNodelet {
   ros::Subscriber views_sub_;
   aquanav::ObservedSpace observed_;  ///< worker thread only
   aquanav::MoverTracker mover_tracker_;  ///< worker thread only
+  std::vector<Eigen::AlignedBox3d> mover_boxes_map_;  ///< predicted movers' boxes; worker only
   std::atomic<std::size_t> movers_now_{0};         ///< movers in the last snapshot
   std::atomic<unsigned long> mover_snapshots_{0};  ///< snapshots with a mover swept
   std::atomic<unsigned long> mover_shortened_{0};  ///< predictions shortened or dropped
