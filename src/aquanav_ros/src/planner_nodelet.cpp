@@ -494,7 +494,13 @@ class PlannerNodelet : public GuardedNodelet {
         }
       }
       hulls_extruded_ = extruded;
-      predictMovers(*snapshot, have_pose, T_map_base, polytopes);
+      try {
+        predictMovers(*snapshot, have_pose, T_map_base, polytopes);
+      } catch (const std::exception& e) {
+        // A swept hull FCL / qhull refuses: plan on the map as seen (the prediction is extra).
+        NODELET_ERROR_THROTTLE(5.0, "map v%lu: mover prediction skipped: %s",
+                               static_cast<unsigned long>(snapshot->version), e.what());
+      }
       auto world = std::make_shared<aquanav::CollisionWorld>(*online_scene_);
       world->setMaxHullRotation(config.max_hull_rotation_rad);
       const int first = world->addPolytopes(polytopes);
@@ -624,8 +630,9 @@ class PlannerNodelet : public GuardedNodelet {
                             o.velocity_map_mps.y(), o.velocity_map_mps.z(),
                             mover_tracker_.config().horizon_s);
     }
+    const std::vector<aquanav::ConvexPolytope> as_seen = polytopes;
     for (const double scale : {1.0, 0.5, 0.25}) {
-      std::vector<aquanav::ConvexPolytope> predicted = mover_tracker_.predict(polytopes, scale);
+      std::vector<aquanav::ConvexPolytope> predicted = mover_tracker_.predict(as_seen, scale);
       bool body_inside = false;
       if (have_pose) {
         std::vector<aquanav::ConvexPolytope> swept;
