@@ -119,6 +119,40 @@ TEST(MoverTracker, BodyWithATrailIsAMoverAtItsFrontsSpeed) {
   EXPECT_NEAR(back.objects()[0].velocity_map_mps.y(), -0.3, 1e-6);
 }
 
+TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
+  // The diver's front advances for 2 s, then the map shows no change for a while (deferred
+  // blocks, the front out of view): it stays a mover with its last velocity for hold_s (4 s).
+  MoverTracker tracker;
+  double t = 0.0;
+  for (int k = 0; k <= 10; ++k, t = 0.2 * k) tracker.update(t, {diver(-3.0 + 0.3 * t)});
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  const auto stalled = diver(-3.0 + 0.3 * 2.0);
+  for (double s = 2.2; s <= 3.8 + 1e-9; s += 0.2) {
+    tracker.update(s, {stalled});
+    EXPECT_TRUE(tracker.objects()[0].mover) << "t " << s;
+    EXPECT_NEAR(tracker.objects()[0].velocity_map_mps.y(), 0.3, 1e-6) << "t " << s;
+  }
+  // Held for 1.8 s: the prediction starts where the diver would be by now.
+  EXPECT_NEAR(tracker.objects()[0].stalled_s, 1.8, 1e-6);
+  EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 0.5)[0], 1),
+              maxCoordinate(stalled, 1) + 0.3 * (1.8 + 1.5), 1e-6);
+  // No snapshot for 1 more second (a map that does not change publishes none): predicted at
+  // now_s, the sweep starts where the diver would be by then; beyond hold_s, not swept.
+  EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 0.5, 4.8)[0], 1),
+              maxCoordinate(stalled, 1) + 0.3 * (2.8 + 1.5), 1e-6);
+  EXPECT_EQ(tracker.predict({stalled}, 1.0, 6.5)[0].vertices_map, stalled.vertices_map);
+  for (double s = 4.0; s <= 6.2 + 1e-9; s += 0.2) tracker.update(s, {stalled});
+  EXPECT_FALSE(tracker.objects()[0].mover);  // more than hold_s since it last moved
+  // No hold at all with hold_s 0.
+  MoverTrackerConfig config;
+  config.hold_s = 0.0;
+  MoverTracker strict(config);
+  for (int k = 0; k <= 10; ++k) strict.update(0.2 * k, {diver(-3.0 + 0.06 * k)});
+  ASSERT_TRUE(strict.objects()[0].mover);
+  for (int k = 11; k <= 20; ++k) strict.update(0.2 * k, {stalled});
+  EXPECT_FALSE(strict.objects()[0].mover);
+}
+
 TEST(MoverTracker, PillarRevealedVerticallyAndSmallObjectRevealedAreNotMovers) {
   MoverTracker pillar, small;
   for (int k = 0; k <= 15; ++k) {
@@ -250,6 +284,7 @@ TEST(MoverTracker, BadConfigIsRejectedNamingTheField) {
   rejects([](MoverTrackerConfig& c) { c.max_cross_section_m = 0.0; }, "max_cross_section_m");
   rejects([](MoverTrackerConfig& c) { c.max_vertical_fraction = 2.0; }, "max_vertical_fraction");
   rejects([](MoverTrackerConfig& c) { c.min_travel_m = -0.1; }, "min_travel_m");
+  rejects([](MoverTrackerConfig& c) { c.hold_s = -1.0; }, "hold_s");
 }
 
 }  // namespace

@@ -460,10 +460,19 @@ class PlannerNodelet : public GuardedNodelet {
    */
   bool prepareOnline(bool replan, bool new_goal) {
     aquanav_msgs::ConvexHullMap::ConstPtr snapshot;
+    bool advance_only = false;  // the last snapshot again, only the mover prediction advanced
     aquanav::PlannerConfig config;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (new_snapshot_) snapshot = snapshot_msg_;
+      if (new_snapshot_) {
+        snapshot = snapshot_msg_;
+      } else if (snapshot_msg_ && movers_now_ > 0 &&
+                 ros::Time::now().toSec() - last_mover_prediction_s_ >= kMoverRepredictPeriod_s) {
+        // Movers keep moving when the map does not change (no snapshot): the last snapshot is
+        // processed again with the prediction advanced to now (MoverTracker::predict now_s).
+        snapshot = snapshot_msg_;
+        advance_only = true;
+      }
       new_snapshot_ = false;
       config = config_;
     }
@@ -495,7 +504,7 @@ class PlannerNodelet : public GuardedNodelet {
       }
       hulls_extruded_ = extruded;
       try {
-        predictMovers(*snapshot, have_pose, T_map_base, polytopes);
+        predictMovers(*snapshot, have_pose, T_map_base, polytopes, advance_only);
       } catch (const std::exception& e) {
         // A swept hull FCL / qhull refuses: plan on the map as seen (the prediction is extra).
         NODELET_ERROR_THROTTLE(5.0, "map v%lu: mover prediction skipped: %s",
@@ -534,7 +543,7 @@ class PlannerNodelet : public GuardedNodelet {
       auto validator = std::make_shared<aquanav::PathValidator>(
           *online_scene_, aquanav::PathValidatorConfig(), polytopes);
       context_ = aquanav::PlanningContext{online_scene_, world, validator};
-      ++snapshots_used_;
+      if (!advance_only) ++snapshots_used_;
       map_version_ = snapshot->version;
       // Re-check the remaining current path against the new map (clearance loss -> replan now).
       std::vector<Eigen::Isometry3d> rest;
@@ -600,13 +609,17 @@ class PlannerNodelet : public GuardedNodelet {
    */
   void predictMovers(const aquanav_msgs::ConvexHullMap& snapshot, bool have_pose,
                      const Eigen::Isometry3d& T_map_base,
-                     std::vector<aquanav::ConvexPolytope>& polytopes) {
-    const auto& objects = mover_tracker_.update(snapshot.header.stamp.toSec(), polytopes);
+                     std::vector<aquanav::ConvexPolytope>& polytopes, bool advance_only) {
+    const double now_s = ros::Time::now().toSec();
+    last_mover_prediction_s_ = now_s;
+    const auto& objects = advance_only
+                              ? mover_tracker_.objects()
+                              : mover_tracker_.update(snapshot.header.stamp.toSec(), polytopes);
     const std::size_t movers = mover_tracker_.moverCount();
     movers_now_ = movers;
     mover_boxes_map_.clear();
     static const bool debug = std::getenv("AQUANAV_MOVER_DEBUG") != nullptr;
-    if (debug) {
+    if (debug && !advance_only) {
       for (const auto& o : objects) {
         const Eigen::Vector3d c = 0.5 * (o.min_map + o.max_map), e = o.max_map - o.min_map;
         NODELET_INFO("mover debug t %.2f track %lu n %zu c (%.2f %.2f %.2f) e (%.2f %.2f %.2f) "
@@ -632,7 +645,8 @@ class PlannerNodelet : public GuardedNodelet {
     }
     const std::vector<aquanav::ConvexPolytope> as_seen = polytopes;
     for (const double scale : {1.0, 0.5, 0.25}) {
-      std::vector<aquanav::ConvexPolytope> predicted = mover_tracker_.predict(as_seen, scale);
+      std::vector<aquanav::ConvexPolytope> predicted =
+          mover_tracker_.predict(as_seen, scale, now_s);
       bool body_inside = false;
       if (have_pose) {
         std::vector<aquanav::ConvexPolytope> swept;
@@ -1402,6 +1416,9 @@ class PlannerNodelet : public GuardedNodelet {
   ros::Subscriber views_sub_;
   aquanav::ObservedSpace observed_;  ///< worker thread only
   aquanav::MoverTracker mover_tracker_;  ///< worker thread only
+  double last_mover_prediction_s_ = -1e300;  ///< ROS time of the last prediction; worker only
+  /// With movers tracked, the last snapshot is re-predicted at least this often [s].
+  static constexpr double kMoverRepredictPeriod_s = 0.2;
   std::vector<Eigen::AlignedBox3d> mover_boxes_map_;  ///< predicted movers' boxes; worker only
   std::atomic<std::size_t> movers_now_{0};         ///< movers in the last snapshot
   std::atomic<unsigned long> mover_snapshots_{0};  ///< snapshots with a mover swept

@@ -79,6 +79,7 @@ MoverTracker::MoverTracker(const MoverTrackerConfig& config) : config_(config) {
     throw std::invalid_argument("MoverTrackerConfig.max_vertical_fraction: must be in [0, 1]");
   }
   requireNonNegative(config.horizon_s, "horizon_s");
+  requireNonNegative(config.hold_s, "hold_s");
   requireNonNegative(config.max_sweep_m, "max_sweep_m");
 }
 
@@ -196,11 +197,12 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
   return objects_;
 }
 
-void MoverTracker::classify(const Track& track, TrackedObject& object) const {
+void MoverTracker::classify(Track& track, TrackedObject& object) const {
   const auto& h = track.history;
   const double now_s = h.back().t_s;
   object.history_s = now_s - track.start_t_s;
   object.velocity_map_mps.setZero();
+  object.stalled_s = 0.0;
   object.mover = false;
   // Least-squares slopes of the box's min and max corners over the window.
   double st = 0.0, stt = 0.0;
@@ -217,9 +219,24 @@ void MoverTracker::classify(const Track& track, TrackedObject& object) const {
     st_hi += t * s.max_map;
     ++count;
   }
-  if (count < 3) return;
+  // Hold: a recent mover whose front is not seen to advance keeps its last velocity while its
+  // shape still qualifies (small across that velocity).
+  const auto hold = [&]() {
+    if (!(now_s - track.last_mover_t_s <= config_.hold_s)) return;
+    const Eigen::Vector3d v = track.last_velocity_mps;
+    int axis = 0;
+    v.cwiseAbs().maxCoeff(&axis);
+    const Eigen::Vector3d e = object.max_map - object.min_map;
+    for (int i = 0; i < 3; ++i) {
+      if (i != axis && e[i] > config_.max_cross_section_m) return;
+    }
+    object.velocity_map_mps = v;
+    object.stalled_s = now_s - track.last_mover_t_s;
+    object.mover = true;
+  };
+  if (count < 3) return hold();
   const double denom = count * stt - st * st;
-  if (!(denom > 1e-12)) return;
+  if (!(denom > 1e-12)) return hold();
   const Eigen::Vector3d v_lo = (count * st_lo - st * s_lo) / denom;
   const Eigen::Vector3d v_hi = (count * st_hi - st * s_hi) / denom;
   // The front: per axis, the face moving outwards faster (max face +, min face -).
@@ -231,7 +248,8 @@ void MoverTracker::classify(const Track& track, TrackedObject& object) const {
   object.velocity_map_mps = front;
   const double speed = front.norm();
   if (object.history_s < config_.min_history_s) return;
-  if (!(speed >= config_.min_speed_mps) || speed > config_.max_speed_mps) return;
+  if (!(speed >= config_.min_speed_mps)) return hold();  // stalled front
+  if (speed > config_.max_speed_mps) return;
   if (std::abs(front.z()) > config_.max_vertical_fraction * speed) return;
   // Cross-section: the extent along the axes other than the main axis of the motion.
   int main_axis = 0;
@@ -246,15 +264,30 @@ void MoverTracker::classify(const Track& track, TrackedObject& object) const {
                             ? object.max_map[main_axis] - first.max_map[main_axis]
                             : first.min_map[main_axis] - object.min_map[main_axis];
   object.mover = travel >= config_.min_travel_m;
+  if (!object.mover) return;
+  // Peak hold: a slower front within hold_s of a faster one is a stall being averaged in (the
+  // window mixes moving and stalled samples), not a slower body; the faster velocity is kept
+  // until hold_s has passed.
+  if (now_s - track.last_mover_t_s > config_.hold_s ||
+      speed >= track.last_velocity_mps.norm()) {
+    track.last_mover_t_s = now_s;
+    track.last_velocity_mps = front;
+  } else {
+    object.velocity_map_mps = track.last_velocity_mps;
+    object.stalled_s = now_s - track.last_mover_t_s;
+  }
 }
 
 std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolytope>& polytopes,
-                                                  double horizon_scale) const {
+                                                  double horizon_scale, double now_s) const {
   std::vector<ConvexPolytope> out = polytopes;
   if (!(horizon_scale > 0.0) || config_.horizon_s <= 0.0) return out;
+  const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
   for (const TrackedObject& o : objects_) {
     if (!o.mover) continue;
-    Eigen::Vector3d d = o.velocity_map_mps * config_.horizon_s * horizon_scale;
+    const double stalled_s = o.stalled_s + since_update_s;
+    if (stalled_s > config_.hold_s + 1e-9) continue;  // not seen for too long: as seen
+    Eigen::Vector3d d = o.velocity_map_mps * (config_.horizon_s * horizon_scale + stalled_s);
     const double len = d.norm();
     if (len > config_.max_sweep_m) d *= config_.max_sweep_m / len;
     for (std::size_t i : o.polytope_indices) {

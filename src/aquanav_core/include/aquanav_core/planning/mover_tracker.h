@@ -31,11 +31,14 @@
  *     a wall revealed from top to bottom is not a diver), the object is no larger than
  *     max_cross_section_m across the motion (floors, walls and hulls are larger), the front has
  *     advanced at least min_travel_m since the track started (a small object being revealed
- *     stops growing at its size) and the track is at least min_history_s old. Known false
+ *     stops growing at its size) and the track is at least min_history_s old; once a mover, a
+ *     track whose front stalls stays one with its last velocity for hold_s, and a slower front
+ *     within hold_s of a faster one keeps the faster velocity (peak hold). Known false
  *     positive: a long thin horizontal body (a pipe) revealed along its axis; its prediction
  *     extends it along its axis into water not seen yet.
- *  4. Prediction: each polytope of a mover is swept along the front velocity over horizon_s (at
- *     most max_sweep_m): the convex hull of the polytope and of its copy translated by the
+ *  4. Prediction: each polytope of a mover is swept along the front velocity over horizon_s plus
+ *     the time its front has been stalled (held movers: where it would be by now and then
+ *     horizon_s on; at most max_sweep_m): the convex hull of the polytope and of its copy translated by the
  *     predicted displacement, which is the exact volume it covers while translating (convex).
  *
  * Thread safety: none (the planner's worker thread owns one).
@@ -48,6 +51,7 @@
 
 #include <cstddef>
 #include <deque>
+#include <limits>
 #include <vector>
 
 namespace aquanav {
@@ -72,10 +76,17 @@ struct MoverTrackerConfig {
   double min_travel_m = 0.5;
   /// A mover's front moves mostly horizontally: |v_z| <= this times its speed [-].
   double max_vertical_fraction = 0.5;
+  /// A mover whose front is not seen to advance any more (the map defers small changes for up
+  /// to 1 s; the camera, looking ahead and down, loses a diver that comes alongside) stays a
+  /// mover with its last velocity for this long, as long as its shape still qualifies; its
+  /// prediction then starts where it would be by now (measured in pool_diver: the diver's front
+  /// unseen for 1.2-5 s while the vehicle crossed its path; with no hold the prediction dropped
+  /// and the diver swam into the vehicle) [s].
+  double hold_s = 4.0;
   /// Prediction horizon of the sweep [s]; 0 = track but do not sweep.
   double horizon_s = 3.0;
   /// Longest predicted displacement [m].
-  double max_sweep_m = 1.5;
+  double max_sweep_m = 2.5;
 };
 
 /// One object of the latest snapshot.
@@ -85,6 +96,8 @@ struct TrackedObject {
   std::vector<std::size_t> polytope_indices;          ///< into the snapshot's polytope list
   Eigen::Vector3d velocity_map_mps = Eigen::Vector3d::Zero();  ///< front velocity [m/s]
   double history_s = 0.0;                             ///< track age [s]
+  /// Time since the front was last seen advancing at velocity_map_mps (held movers) [s].
+  double stalled_s = 0.0;
   bool mover = false;                                 ///< the classification of step 3
   unsigned long track_id = 0;
 };
@@ -109,9 +122,13 @@ class MoverTracker {
    * velocity (step 4); the others unchanged. Same order and names as @p polytopes, which must be
    * the list last passed to update().
    * @param horizon_scale multiplies horizon_s (e.g. 0.5 to shorten the prediction) [-].
+   * @param now_s current time [s]: the time since the last update() counts as stalled (a map
+   *        that does not change publishes no snapshot, but the mover keeps moving); movers
+   *        stalled longer than hold_s are not swept. NaN: at the last update's time.
    */
   std::vector<ConvexPolytope> predict(const std::vector<ConvexPolytope>& polytopes,
-                                      double horizon_scale = 1.0) const;
+                                      double horizon_scale = 1.0,
+                                      double now_s = std::numeric_limits<double>::quiet_NaN()) const;
 
   /// Drops every track (a new goal, a map reset).
   void reset();
@@ -129,9 +146,11 @@ class MoverTracker {
     unsigned long id = 0;
     double start_t_s = 0.0;       ///< time of the track's first sample [s]
     Sample first{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< that sample
+    double last_mover_t_s = -1e300;  ///< time of the held (peak) mover velocity [s]
+    Eigen::Vector3d last_velocity_mps = Eigen::Vector3d::Zero();  ///< that velocity [m/s]
     std::deque<Sample> history;   ///< the samples within window_s [s]
   };
-  void classify(const Track& track, TrackedObject& object) const;
+  void classify(Track& track, TrackedObject& object) const;
 
   MoverTrackerConfig config_;
   std::vector<Track> tracks_;
