@@ -630,7 +630,7 @@ class PlannerNodelet : public GuardedNodelet {
       }
     }
     if (movers == 0 || mover_tracker_.config().horizon_s <= 0.0) return;
-    ++mover_snapshots_;
+    if (!advance_only) ++mover_snapshots_;
     for (const auto& o : objects) {
       if (!o.mover) continue;
       const Eigen::Vector3d c = 0.5 * (o.min_map + o.max_map);
@@ -643,10 +643,10 @@ class PlannerNodelet : public GuardedNodelet {
                             o.velocity_map_mps.y(), o.velocity_map_mps.z(),
                             mover_tracker_.config().horizon_s);
     }
-    const std::vector<aquanav::ConvexPolytope> as_seen = polytopes;
     for (const double scale : {1.0, 0.5, 0.25}) {
+      // polytopes stays as seen until a prediction is taken (swap, then break).
       std::vector<aquanav::ConvexPolytope> predicted =
-          mover_tracker_.predict(as_seen, scale, now_s);
+          mover_tracker_.predict(polytopes, scale, now_s);
       bool body_inside = false;
       if (have_pose) {
         std::vector<aquanav::ConvexPolytope> swept;

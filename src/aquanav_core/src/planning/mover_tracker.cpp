@@ -52,6 +52,18 @@ void requireNonNegative(double value, const char* field) {
   }
 }
 
+/// True iff a box of this extent [m] is at most max_cross_m [m] across the main axis of the
+/// velocity (the axis of its largest component).
+bool narrowAcrossMotion(const Eigen::Vector3d& extent_m, const Eigen::Vector3d& velocity_mps,
+                        double max_cross_m) {
+  int main_axis = 0;
+  velocity_mps.cwiseAbs().maxCoeff(&main_axis);
+  for (int i = 0; i < 3; ++i) {
+    if (i != main_axis && extent_m[i] > max_cross_m) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> sweptVertices(const std::vector<Eigen::Vector3d>& vertices_map,
@@ -224,11 +236,8 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   const auto hold = [&]() {
     if (!(now_s - track.last_mover_t_s <= config_.hold_s)) return;
     const Eigen::Vector3d v = track.last_velocity_mps;
-    int axis = 0;
-    v.cwiseAbs().maxCoeff(&axis);
-    const Eigen::Vector3d e = object.max_map - object.min_map;
-    for (int i = 0; i < 3; ++i) {
-      if (i != axis && e[i] > config_.max_cross_section_m) return;
+    if (!narrowAcrossMotion(object.max_map - object.min_map, v, config_.max_cross_section_m)) {
+      return;
     }
     object.velocity_map_mps = v;
     object.stalled_s = now_s - track.last_mover_t_s;
@@ -252,12 +261,11 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   if (speed > config_.max_speed_mps) return;
   if (std::abs(front.z()) > config_.max_vertical_fraction * speed) return;
   // Cross-section: the extent along the axes other than the main axis of the motion.
+  if (!narrowAcrossMotion(object.max_map - object.min_map, front, config_.max_cross_section_m)) {
+    return;
+  }
   int main_axis = 0;
   front.cwiseAbs().maxCoeff(&main_axis);
-  const Eigen::Vector3d extent = object.max_map - object.min_map;
-  for (int i = 0; i < 3; ++i) {
-    if (i != main_axis && extent[i] > config_.max_cross_section_m) return;
-  }
   // Travel of the front since the track started (a small object revealed stops growing).
   const Sample& first = track.first;
   const double travel = front[main_axis] >= 0.0
