@@ -141,6 +141,11 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 0.5, 4.8)[0], 1),
               maxCoordinate(stalled, 1) + 0.3 * (2.8 + 1.5), 1e-6);
   EXPECT_EQ(tracker.predict({stalled}, 1.0, 6.5)[0].vertices_map, stalled.vertices_map);
+  // The re-prediction between snapshots can stop once nothing is swept any more.
+  EXPECT_EQ(tracker.sweptMoverCount(), 1u);
+  EXPECT_EQ(tracker.sweptMoverCount(5.9), 1u);
+  EXPECT_EQ(tracker.sweptMoverCount(6.5), 0u);
+  EXPECT_EQ(tracker.moverCount(), 1u);  // still classified a mover until the next snapshot
   for (double s = 4.0; s <= 6.2 + 1e-9; s += 0.2) tracker.update(s, {stalled});
   EXPECT_FALSE(tracker.objects()[0].mover);  // more than hold_s since it last moved
   // No hold at all with hold_s 0.

@@ -466,10 +466,11 @@ class PlannerNodelet : public GuardedNodelet {
       std::lock_guard<std::mutex> lock(mutex_);
       if (new_snapshot_) {
         snapshot = snapshot_msg_;
-      } else if (snapshot_msg_ && movers_now_ > 0 &&
+      } else if (snapshot_msg_ && movers_swept_ > 0 &&
                  ros::Time::now().toSec() - last_mover_prediction_s_ >= kMoverRepredictPeriod_s) {
         // Movers keep moving when the map does not change (no snapshot): the last snapshot is
-        // processed again with the prediction advanced to now (MoverTracker::predict now_s).
+        // processed again with the prediction advanced to now (MoverTracker::predict now_s),
+        // until every hold has expired (the last re-prediction leaves the movers as seen).
         snapshot = snapshot_msg_;
         advance_only = true;
       }
@@ -617,6 +618,7 @@ class PlannerNodelet : public GuardedNodelet {
                               : mover_tracker_.update(snapshot.header.stamp.toSec(), polytopes);
     const std::size_t movers = mover_tracker_.moverCount();
     movers_now_ = movers;
+    movers_swept_ = mover_tracker_.sweptMoverCount(now_s);
     mover_boxes_map_.clear();
     static const bool debug = std::getenv("AQUANAV_MOVER_DEBUG") != nullptr;
     if (debug && !advance_only) {
@@ -1421,6 +1423,8 @@ class PlannerNodelet : public GuardedNodelet {
   static constexpr double kMoverRepredictPeriod_s = 0.2;
   std::vector<Eigen::AlignedBox3d> mover_boxes_map_;  ///< predicted movers' boxes; worker only
   std::atomic<std::size_t> movers_now_{0};         ///< movers in the last snapshot
+  /// Movers the last prediction swept (held no longer than hold_s): re-predict while > 0.
+  std::atomic<std::size_t> movers_swept_{0};
   std::atomic<unsigned long> mover_snapshots_{0};  ///< snapshots with a mover swept
   std::atomic<unsigned long> mover_shortened_{0};  ///< predictions shortened or dropped
   std::deque<std::pair<std::string, ros::Time>> views_;  ///< camera views to add; mutex_

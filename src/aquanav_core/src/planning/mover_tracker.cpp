@@ -286,6 +286,15 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   }
 }
 
+std::size_t MoverTracker::sweptMoverCount(double now_s) const {
+  if (config_.horizon_s <= 0.0) return 0;
+  const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
+  return static_cast<std::size_t>(
+      std::count_if(objects_.begin(), objects_.end(), [&](const TrackedObject& o) {
+        return o.mover && o.stalled_s + since_update_s <= config_.hold_s + 1e-9;
+      }));
+}
+
 std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolytope>& polytopes,
                                                   double horizon_scale, double now_s) const {
   std::vector<ConvexPolytope> out = polytopes;

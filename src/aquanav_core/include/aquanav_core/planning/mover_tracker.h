@@ -134,6 +134,12 @@ class MoverTracker {
   void reset();
 
   std::size_t moverCount() const;
+  /**
+   * @brief Movers that predict() at @p now_s still sweeps (held no longer than hold_s by then);
+   * 0 once every hold has expired, so a caller re-predicting between snapshots can stop.
+   * NaN: at the last update's time.
+   */
+  std::size_t sweptMoverCount(double now_s = std::numeric_limits<double>::quiet_NaN()) const;
   const MoverTrackerConfig& config() const { return config_; }
 
  private:
