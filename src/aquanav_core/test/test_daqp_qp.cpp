@@ -3,7 +3,10 @@
 // and a box update must re-solve from the previous working set.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <Eigen/Core>
+#include <Eigen/Dense>
 
 #include "../src/planning/daqp_qp.h"
 
@@ -80,6 +83,85 @@ TEST(DaqpQp, IndefiniteHessianIsRefusedNotSolved) {
   const bool ok = qp.setup(H, f, l, u, A, b, w, 1e6) && qp.solve();
   EXPECT_FALSE(ok) << "x = " << (qp.ready() ? qp.x()[0] : 0.0);
   EXPECT_LT(qp.exitflag(), 0);
+}
+
+// The optimiser's Hessians are banded (path length between consecutive waypoints); DaqpQp hands
+// DAQP a sparse Cholesky factor of them. The optimum must be the one of the unfactored problem:
+// KKT conditions of min 0.5 x^T H x + f^T x in a box (gradient zero inside, pointing out at a
+// bound), checked independently of DAQP.
+void expectBoxKkt(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eigen::VectorXd& l,
+                  const Eigen::VectorXd& u, const Eigen::VectorXd& x) {
+  const Eigen::VectorXd g = H * x + f;
+  for (int i = 0; i < x.size(); ++i) {
+    ASSERT_GE(x[i], l[i] - 1e-9);
+    ASSERT_LE(x[i], u[i] + 1e-9);
+    if (x[i] > l[i] + 1e-6 && x[i] < u[i] - 1e-6) {
+      EXPECT_NEAR(g[i], 0.0, 1e-6) << "free variable " << i;
+    } else if (x[i] >= u[i] - 1e-6) {
+      EXPECT_LE(g[i], 1e-6) << "variable " << i << " at its upper bound";
+    } else {
+      EXPECT_GE(g[i], -1e-6) << "variable " << i << " at its lower bound";
+    }
+  }
+}
+
+TEST(DaqpQp, BandedHessianGivesTheOptimumOfTheUnfactoredProblem) {
+  // 20 "waypoints" of 6 variables: position blocks coupled to the neighbours (path length with
+  // both ends fixed), rotation blocks with 3 x 3 couplings that change with the attitude.
+  const int k = 20, n = 6 * k;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < k; ++i) {
+    H.block<3, 3>(6 * i, 6 * i) += 400.0 * Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
+    J(0, 1) = 0.1 * std::sin(i);
+    J(2, 0) = -0.05 * i / k;
+    H.block<3, 3>(6 * i + 3, 6 * i + 3) += 2.0 * J.transpose() * J + 200.0 * Eigen::Matrix3d::Identity();
+    if (i + 1 < k) {
+      H.block<3, 3>(6 * i, 6 * (i + 1)) -= 200.0 * Eigen::Matrix3d::Identity();
+      H.block<3, 3>(6 * (i + 1), 6 * i) -= 200.0 * Eigen::Matrix3d::Identity();
+      H.block<3, 3>(6 * i + 3, 6 * (i + 1) + 3) -= 80.0 * J;
+      H.block<3, 3>(6 * (i + 1) + 3, 6 * i + 3) -= 80.0 * J.transpose();
+    }
+  }
+  Eigen::VectorXd f(n);
+  for (int i = 0; i < n; ++i) f[i] = 30.0 * std::cos(1.7 * i);
+  const Eigen::MatrixXd A(0, n);
+  const Eigen::VectorXd b(0), w(0);
+  // Loose box: the unconstrained optimum -H^-1 f.
+  Eigen::VectorXd l = Eigen::VectorXd::Constant(n, -100.0), u = Eigen::VectorXd::Constant(n, 100.0);
+  DaqpQp qp;
+  ASSERT_TRUE(qp.setup(H, f, l, u, A, b, w, 1e6));
+  ASSERT_TRUE(qp.solve());
+  const Eigen::VectorXd x_free = -H.ldlt().solve(f);
+  ASSERT_LT(x_free.cwiseAbs().maxCoeff(), 100.0);
+  EXPECT_LT((qp.x() - x_free).cwiseAbs().maxCoeff(), 1e-6);
+  // A tight box binds part of the variables.
+  l.setConstant(-0.05);
+  u.setConstant(0.05);
+  ASSERT_TRUE(qp.updateBox(l, u));
+  ASSERT_TRUE(qp.solve());
+  int bound = 0;
+  for (int i = 0; i < n; ++i) bound += std::abs(std::abs(qp.x()[i]) - 0.05) < 1e-9;
+  EXPECT_GT(bound, 0);
+  EXPECT_LT(bound, n);
+  expectBoxKkt(H, f, l, u, qp.x());
+}
+
+TEST(DaqpQp, SingularHessianIsSolvedUnfactored) {
+  // Variable 1 has no quadratic term (a Hessian the Cholesky refuses): DAQP regularises it, and
+  // its linear cost drives it to its bound.
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(3, 3), A(0, 3);
+  H(0, 0) = 2.0;
+  H(2, 2) = 1.0;
+  H(0, 2) = H(2, 0) = 0.5;
+  Eigen::VectorXd f(3), l = Eigen::VectorXd::Constant(3, -1.0), u = Eigen::VectorXd::Constant(3, 1.0);
+  f << -1.0, 2.0, 0.5;
+  const Eigen::VectorXd b(0), w(0);
+  DaqpQp qp;
+  ASSERT_TRUE(qp.setup(H, f, l, u, A, b, w, 1e6));
+  ASSERT_TRUE(qp.solve());
+  EXPECT_NEAR(qp.x()[1], -1.0, 1e-6);
+  expectBoxKkt(H, f, l, u, qp.x());
 }
 
 }  // namespace

@@ -6,6 +6,10 @@ extern "C" {
 #include <utils.h>
 }
 
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
+#include <cmath>
 #include <cstdlib>
 
 namespace aquanav {
@@ -46,9 +50,41 @@ bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eig
   const int m_rows = static_cast<int>(A.rows());
   const int m = n + m_rows;
   Impl& s = *impl_;
-  s.H.resize(static_cast<size_t>(n) * n);
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) s.H[static_cast<size_t>(r) * n + c] = H(r, c);
+  // The optimiser's Hessians are banded (consecutive waypoints only): factorising H = R^T R with
+  // a sparse Cholesky in natural order costs O(n b^2) instead of DAQP's dense O(n^3 / 6), and
+  // DAQP takes the factor as is (problem_type 2: R upper triangular, packed by rows). A
+  // singular or badly conditioned H goes to DAQP unfactored, which regularises it.
+  bool factored = false;
+  if (n > 0) {
+    Eigen::SparseMatrix<double> Hs = H.sparseView(0.0, 0.0);
+    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>>
+        llt(Hs);
+    if (llt.info() == Eigen::Success) {
+      const Eigen::SparseMatrix<double> L = llt.matrixL();  // H = L L^T (no permutation)
+      double dmin = INFINITY, dmax = 0.0;
+      for (int c = 0; c < n; ++c) {
+        const double d = L.coeff(c, c);
+        dmin = std::min(dmin, d);
+        dmax = std::max(dmax, d);
+      }
+      // Same acceptance as DAQP's own factorisation, with a margin: pivots d^2 > 1e-8 max.
+      if (std::isfinite(dmin) && std::isfinite(dmax) && dmin > 1e-4 * dmax) {
+        s.H.assign(static_cast<size_t>(n) * (n + 1) / 2, 0.0);
+        for (int c = 0; c < n; ++c) {  // column c of L = row c of R
+          const size_t row0 = static_cast<size_t>(DAQP_R_OFFSET(c, n));
+          for (Eigen::SparseMatrix<double>::InnerIterator it(L, c); it; ++it) {
+            s.H[row0 + static_cast<size_t>(it.row())] = it.value();
+          }
+        }
+        factored = true;
+      }
+    }
+  }
+  if (!factored) {
+    s.H.resize(static_cast<size_t>(n) * n);
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c < n; ++c) s.H[static_cast<size_t>(r) * n + c] = H(r, c);
+  }
   s.f.assign(f.data(), f.data() + n);
   s.A.resize(static_cast<size_t>(m_rows) * n);
   for (int r = 0; r < m_rows; ++r)
@@ -82,7 +118,7 @@ bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eig
   s.qp.sense = s.sense.data();
   s.qp.break_points = nullptr;
   s.qp.nh = 0;
-  s.qp.problem_type = 0;
+  s.qp.problem_type = factored ? 2 : 0;
 
   s.work = static_cast<DAQPWorkspace*>(std::calloc(1, sizeof(DAQPWorkspace)));
   if (!s.work) {
