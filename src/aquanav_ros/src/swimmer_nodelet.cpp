@@ -13,6 +13,8 @@
  *    a calibrated depth sensor, not a pressure),
  *  - std_msgs/Float64 `ground_truth/clearance`: signed distance body - obstacles [m] (scene,
  *    including the scene's movers at the current simulated time, aquanav::moverPositionAt),
+ *  - std_msgs/Float64 `ground_truth/mover_clearance`: the same against the scene's movers only
+ *    [m] (1e9 when the scene has none), so a run can tell a close diver from a close wall,
  *  - tf odom -> base_link from ground truth when publish_tf (the estimator publishes it otherwise),
  *  - static tf map -> odom (identity: no drift correction in simulation) and base_link -> camera
  *    (camera_xyz [m], camera_rpy [rad]: the front camera's optical frame, z forward, y down).
@@ -66,6 +68,7 @@ class SwimmerNodelet : public GuardedNodelet {
     imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu", 10);
     depth_pub_ = nh_.advertise<std_msgs::Float64>("depth", 10);
     clearance_pub_ = nh_.advertise<std_msgs::Float64>("ground_truth/clearance", 10);
+    mover_clearance_pub_ = nh_.advertise<std_msgs::Float64>("ground_truth/mover_clearance", 10);
     tf_broadcaster_ = std::make_unique<tf2_ros::TransformBroadcaster>();
     static_broadcaster_ = std::make_unique<tf2_ros::StaticTransformBroadcaster>();
     publishStaticTransforms();
@@ -207,17 +210,20 @@ class SwimmerNodelet : public GuardedNodelet {
     depth.data = s.T_map_body.translation().z();
     depth_pub_.publish(depth);
 
-    std_msgs::Float64 clearance;
+    std_msgs::Float64 clearance, mover_clearance;
     clearance.data = world_->numObstacles() > 0 ? world_->bodyDistance(s.T_map_body).distance_m
                                                 : 1e9;
+    mover_clearance.data = 1e9;
     for (std::size_t i = 0; i < movers_.size(); ++i) {
       Eigen::Isometry3d T_map_mover = movers_[i].shape.T_map_obstacle;
       T_map_mover.translation() = aquanav::moverPositionAt(movers_[i], sim_time_s_);
-      clearance.data = std::min(
-          clearance.data,
+      mover_clearance.data = std::min(
+          mover_clearance.data,
           mover_worlds_[i]->bodyDistance(T_map_mover.inverse() * s.T_map_body).distance_m);
     }
+    clearance.data = std::min(clearance.data, mover_clearance.data);
     clearance_pub_.publish(clearance);
+    mover_clearance_pub_.publish(mover_clearance);
 
     if (params_.publish_tf) {
       // map -> odom is the identity in simulation (static transform in the launch file).
@@ -231,7 +237,8 @@ class SwimmerNodelet : public GuardedNodelet {
 
   ros::NodeHandle nh_, pnh_;
   SwimmerNodeParams params_;
-  ros::Publisher clock_pub_, gt_pub_, odom_pub_, imu_pub_, depth_pub_, clearance_pub_;
+  ros::Publisher clock_pub_, gt_pub_, odom_pub_, imu_pub_, depth_pub_, clearance_pub_,
+      mover_clearance_pub_;
   ros::Subscriber command_sub_, dropout_sub_;
   ros::WallTimer timer_;
   std::unique_ptr<tf2_ros::TransformBroadcaster> tf_broadcaster_;

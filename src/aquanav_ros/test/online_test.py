@@ -114,8 +114,12 @@ class OnlineTest(unittest.TestCase):
         movers = int(float(self.planner_stats.get("online snapshots with movers", "-1")))
         if self.expect_movers == "yes":
             self.assertGreater(movers, 0, "the planner never tracked the mover")
+            # Ground truth against the mover alone (the diver avoided, not only the pool).
+            self.assertIsNotNone(r["min_mover_clearance_m"], "no ground truth for the mover")
+            self.assertGreater(r["min_mover_clearance_m"], 0.0, "the mover touched the vehicle")
         elif self.expect_movers == "no":
             self.assertEqual(movers, 0, "the planner took a static obstacle for a mover")
+            self.assertIsNone(r["min_mover_clearance_m"], "a mover clearance without movers")
 
     def case_planner_lost(self):
         m = self.monitor

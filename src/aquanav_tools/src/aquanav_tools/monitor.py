@@ -1,7 +1,8 @@
 """RunMonitor: watches one closed-loop run and measures it (used by scripts/sim and rostests).
 
 Ground truth comes from the simulator: ``ground_truth/odom`` (pose) and
-``ground_truth/clearance`` (signed body-obstacle distance from the scene's CollisionWorld).
+``ground_truth/clearance`` (signed body-obstacle distance from the scene's CollisionWorld) and
+``ground_truth/mover_clearance`` (the same against the scene's movers only).
 e_t (paper eq. 4) is the distance of the true position to the line between the previous and the
 current waypoint of the plan being followed (the controller's ``controller/status`` names it).
 """
@@ -49,6 +50,8 @@ class RunMonitor:
         self.map_cpu_ms = []  # map worker thread CPU time per update (map/update_cpu_ms) [ms]
         self.d_min = None
         self.min_clearance = math.inf
+        self.min_clearance_t = None  # sim time of min_clearance [s]
+        self.min_mover_clearance = math.inf  # against the scene's movers only [m]
         self.max_e = 0.0
         self.e_series = []  # (t, e_t)
         self.arrivals = []  # t of each waypoint arrival
@@ -65,6 +68,8 @@ class RunMonitor:
         self._subs = [
             rospy.Subscriber(ns + "ground_truth/odom", Odometry, self._on_odom, queue_size=50),
             rospy.Subscriber(ns + "ground_truth/clearance", Float64, self._on_clearance, queue_size=50),
+            rospy.Subscriber(ns + "ground_truth/mover_clearance", Float64, self._on_mover_clearance,
+                             queue_size=50),
             rospy.Subscriber(ns + "plan", Path, self._on_plan, queue_size=5),
             rospy.Subscriber(ns + "plan_status", PlanStatus, self._on_plan_status, queue_size=10),
             rospy.Subscriber(ns + "controller/status", ControllerStatus, self._on_status, queue_size=50),
@@ -97,7 +102,14 @@ class RunMonitor:
 
     def _on_clearance(self, msg):
         with self._lock:
-            self.min_clearance = min(self.min_clearance, msg.data)
+            if msg.data < self.min_clearance:
+                self.min_clearance = msg.data
+                self.min_clearance_t = rospy.get_time()
+
+    def _on_mover_clearance(self, msg):
+        with self._lock:
+            if msg.data < 1e8:  # 1e9: the scene has no movers
+                self.min_mover_clearance = min(self.min_mover_clearance, msg.data)
 
     def _on_plan(self, msg):
         with self._lock:
@@ -221,6 +233,13 @@ class RunMonitor:
                 "collided": bool(min_clear is not None and min_clear < 0.0),
                 "sim_time_s": round(sim_time, 3),
                 "min_clearance_m": None if min_clear is None else round(min_clear, 4),
+                # Extras: when the smallest clearance happened (sim time since the goal) and the
+                # smallest clearance to the scene's movers (None without movers).
+                "min_clearance_t_s": (None if self.min_clearance_t is None
+                                      or self.goal_sent_time is None
+                                      else round(self.min_clearance_t - self.goal_sent_time, 2)),
+                "min_mover_clearance_m": (round(self.min_mover_clearance, 4)
+                                          if math.isfinite(self.min_mover_clearance) else None),
                 "max_tracking_error_m": round(self.max_e, 4),
                 "replans": self.plans,
                 "replan_hz": (round(self.plans_moving / self.moving_s, 4)
