@@ -317,6 +317,56 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
   EXPECT_GT(touching, 10);
 }
 
+// Radius queries (the optimiser's sweptDistances, bodyDistances) start a mesh's BVH traversal
+// with the radius as the best distance so far: what lies within the radius must come out exactly
+// as without it (value and normal, as against the equivalent box), what lies beyond not at all.
+TEST(CollisionWorld, MeshRadiusQueriesMatchTheBoxWithinTheRadiusAndOmitTheRest) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  const double edge = 0.8, radius_m = 0.6;
+  CollisionWorld box_world(kBodySize_m), mesh_world(kBodySize_m);
+  box_world.addObstacle(box("b", Eigen::Vector3d::Constant(edge), Eigen::Vector3d::Zero()));
+  mesh_world.addObstacle(meshCube("m", edge, Eigen::Vector3d::Zero()));
+  int within = 0, beyond = 0, contact = 0;
+  for (int i = 0; i < 300; ++i) {
+    const Eigen::Isometry3d T = at(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng));
+    const Eigen::Isometry3d T1 =
+        at(T.translation() + Eigen::Vector3d(0.3, -0.2, 0.1), T.linear() * yawRotation(0.15));
+    const DistanceResult s_box = box_world.sweptDistance(T, T1);
+    const std::vector<DistanceResult> s_mesh = mesh_world.sweptDistances(T, T1, radius_m);
+    const std::vector<DistanceResult> b_mesh = mesh_world.bodyDistances(T, radius_m);
+    const double d_box = box_world.bodyDistance(T).distance_m;
+    if (s_box.distance_m > radius_m + 1e-3) {
+      EXPECT_TRUE(s_mesh.empty()) << "swept hull " << s_box.distance_m << " m away";
+      ++beyond;
+    } else if (s_box.distance_m > 1e-3 && s_box.distance_m < radius_m - 1e-3) {
+      ASSERT_EQ(s_mesh.size(), 1u);
+      EXPECT_NEAR(s_mesh[0].distance_m, s_box.distance_m, 1e-4);
+      EXPECT_GT(s_mesh[0].normal_map.dot(s_box.normal_map), 0.99);
+      ++within;
+    } else if (s_box.distance_m < -1e-3) {
+      ASSERT_EQ(s_mesh.size(), 1u) << "a swept hull through the mesh's surface";
+      EXPECT_LT(s_mesh[0].distance_m, 0.0);
+      ++contact;
+    }
+    if (d_box > radius_m + 1e-3) {
+      EXPECT_TRUE(b_mesh.empty());
+    } else if (d_box > 1e-3 && d_box < radius_m - 1e-3) {
+      ASSERT_EQ(b_mesh.size(), 1u);
+      EXPECT_NEAR(b_mesh[0].distance_m, d_box, 1e-4);
+    }
+  }
+  EXPECT_GT(within, 20);
+  EXPECT_GT(beyond, 20);
+  EXPECT_GT(contact, 5);
+  // Radius 0: contacts only (the traversal still finds a touching triangle).
+  const Eigen::Isometry3d T_touch = at(Eigen::Vector3d(0.55, 0.0, 0.0), Eigen::Matrix3d::Identity());
+  ASSERT_LT(box_world.bodyDistance(T_touch).distance_m, 0.0);
+  const std::vector<DistanceResult> touch = mesh_world.bodyDistances(T_touch, 0.0);
+  ASSERT_EQ(touch.size(), 1u);
+  EXPECT_LT(touch[0].distance_m, 0.0);
+}
+
 // The per-snapshot world and validator of online planning share the geometry of unchanged
 // polytopes (collision_world.h ConvexCacheStats): built once per distinct vertex list while in use.
 TEST(ConvexCache, SharesGeometryOfEqualPolytopesWhileAlive) {

@@ -124,11 +124,14 @@ struct CollisionWorld::Impl {
 
   /// Signed distance of one query shape to one obstacle, witnesses and normal filled (t and
   /// point_body_local are left for the caller).
-  DistanceResult pairDistance(const QueryShape& q, const ObstacleEntry& obs) const;
+  /// cutoff_m: only distances below it are wanted; a mesh farther than that is reported at
+  /// cutoff_m without witnesses (its BVH traversal prunes every node at least that far).
+  DistanceResult pairDistance(const QueryShape& q, const ObstacleEntry& obs,
+                              double cutoff_m = kInf) const;
   /// Signed distance only (used by the finite-difference normal fallback).
   double pairDistanceValue(const QueryShape& q, const ObstacleEntry& obs,
                            Eigen::Vector3d* p_body, Eigen::Vector3d* p_obs,
-                           Eigen::Vector3d* contact_normal) const;
+                           Eigen::Vector3d* contact_normal, double cutoff_m = kInf) const;
 
   /// Obstacles whose AABB overlaps the query's AABB inflated by radius_m (floor excluded).
   std::vector<const ObstacleEntry*> candidates(const QueryShape& q, double radius_m) const;
@@ -146,7 +149,8 @@ struct CollisionWorld::Impl {
 
 double CollisionWorld::Impl::pairDistanceValue(const QueryShape& q, const ObstacleEntry& obs,
                                                Eigen::Vector3d* p_body, Eigen::Vector3d* p_obs,
-                                               Eigen::Vector3d* contact_normal) const {
+                                               Eigen::Vector3d* contact_normal,
+                                               double cutoff_m) const {
   contact_normal->setZero();
   if (obs.kind == ObstacleEntry::Kind::Floor) {
     // Exact: a convex polytope's signed distance to a half-space is attained at a vertex.
@@ -170,10 +174,20 @@ double CollisionWorld::Impl::pairDistanceValue(const QueryShape& q, const Obstac
   fcl::DistanceResultd result;
   const bool is_mesh = obs.kind == ObstacleEntry::Kind::Mesh;
   if (is_mesh) {
+    // A cutoff starts FCL's BVH traversal with that distance as the best so far: nodes at least
+    // that far are pruned (exact below the cutoff; the result is not updated when nothing is
+    // nearer). At least 1 mm so that a contact (unsigned distance 0) is always found.
+    const bool cut = std::isfinite(cutoff_m);
+    if (cut) result.min_distance = std::max(cutoff_m, 1e-3);
     // Mesh first: FCL 0.7 returns the nearest points of a (shape, BVH) query in swapped order
     // (measured; test_collision_world checks the normal), those of (BVH, shape) correctly.
     fcl::distance(obs.geometry.get(), obs.T_map_obstacle, q.geometry.get(), q.T_map_shape,
                   request, result);
+    if (cut && result.o1 == nullptr && result.o2 == nullptr) {
+      p_body->setZero();
+      p_obs->setZero();
+      return result.min_distance;  // nothing nearer than the cutoff
+    }
     *p_obs = result.nearest_points[0];
     *p_body = result.nearest_points[1];
   } else {
@@ -222,13 +236,14 @@ double CollisionWorld::Impl::pairDistanceValue(const QueryShape& q, const Obstac
   return d;
 }
 
-DistanceResult CollisionWorld::Impl::pairDistance(const QueryShape& q,
-                                                  const ObstacleEntry& obs) const {
+DistanceResult CollisionWorld::Impl::pairDistance(const QueryShape& q, const ObstacleEntry& obs,
+                                                  double cutoff_m) const {
   DistanceResult r;
   r.obstacle_index = obs.index;
   Eigen::Vector3d contact_normal;
   r.distance_m = pairDistanceValue(q, obs, &r.point_body_map, &r.point_obstacle_map,
-                                   &contact_normal);
+                                   &contact_normal, cutoff_m);
+  if (r.distance_m >= cutoff_m) return r;  // not wanted (no witnesses for a pruned mesh)
   const Eigen::Vector3d diff = r.point_body_map - r.point_obstacle_map;
   if (contact_normal.squaredNorm() > 0.5) {
     r.normal_map = contact_normal.normalized();
@@ -347,7 +362,7 @@ std::vector<DistanceResult> CollisionWorld::Impl::within(const QueryShape& q,
                                                          double radius_m) const {
   std::vector<DistanceResult> out;
   for (const ObstacleEntry* e : candidates(q, radius_m)) {
-    DistanceResult r = pairDistance(q, *e);
+    DistanceResult r = pairDistance(q, *e, radius_m);
     if (r.distance_m < radius_m) out.push_back(r);
   }
   if (floor_index >= 0) {
