@@ -60,8 +60,11 @@ struct PlannerConfig {
   double trust_expand_ratio = 1.5;
   /// Converged when model improvement falls below this (absolute).
   double min_approx_improve = 1e-4;
-  /// Converged when model improvement falls below this fraction of the merit.
-  double min_approx_improve_frac = 1e-3;
+  /// Converged when model improvement falls below this fraction of the merit. (Trajopt leaves
+  /// it off; at 1e-3 the last iterations after a correction bought < 0.2 % of the path length:
+  /// window 5.0 -> 3.2 ms, wreck 26.6 -> 15.4 ms median at 1e-2, lengths +0.004 / +0.02 m,
+  /// `scripts/plan SCENE --runs 10 --param min_approx_improve_frac=V`, 2026-12-18.)
+  double min_approx_improve_frac = 1e-2;
   /// Constraint violation tolerance [m].
   double cnt_tolerance = 1e-3;
   /// Penalty (merit) coefficient increases allowed.
