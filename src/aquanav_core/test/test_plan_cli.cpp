@@ -233,4 +233,31 @@ TEST_F(PlanCli, MapBenchBadOptionsExitTwoNamingTheOption) {
   }
 }
 
+TEST_F(PlanCli, SimBadOptionsExitTwoNamingTheOptionBeforeStartingRos) {
+  // scripts/sim's runner (INTERFACES.md section 3) checks its options before any roscore:
+  // exit 2, one line naming the option. Run with the system Python, as scripts/sim does.
+  const fs::path runner =
+      fs::path(AQUANAV_SOURCE_DIR).parent_path() / "aquanav_tools" / "scripts" / "sim_runner";
+  ASSERT_TRUE(fs::exists(runner)) << runner;
+  const std::string scene =
+      (fs::path(AQUANAV_SOURCE_DIR).parent_path().parent_path() / "scenes" / "pool_a.yaml")
+          .string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--launch-arg bogus", "--launch-arg"},
+      {"--launch-arg scene:=/tmp/other.yaml", "scene is set by scripts/sim"},
+      {"--launch-arg 1x:=2", "--launch-arg"},
+      {"--launch-arg map_known_floor_scene:=", "empty value"},
+      {"--param d_min", "--param"},
+      {"--rate 0", "--rate"}};
+  for (const auto& [args, expected] : cases) {
+    SCOPED_TRACE(args);
+    const CliRun r = run("/usr/bin/python3 '" + runner.string() + "'", "'" + scene + "' " + args);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_TRUE(r.stdout_lines.empty());
+    const std::string first_line = r.stderr_text.substr(0, r.stderr_text.find('\n'));
+    EXPECT_NE(first_line.find(expected), std::string::npos) << r.stderr_text;
+    EXPECT_EQ(r.stderr_text.find("roslaunch on port"), std::string::npos) << "ROS was started";
+  }
+}
+
 }  // namespace
