@@ -50,8 +50,8 @@ class RunMonitor:
         self.map_cpu_ms = []  # map worker thread CPU time per update (map/update_cpu_ms) [ms]
         self.d_min = None
         self.min_clearance = math.inf
-        self.min_clearance_t = None  # sim time of min_clearance [s]
-        self.min_mover_clearance = math.inf  # against the scene's movers only [m]
+        self.min_clearance_time_s = None  # sim time of min_clearance [s]
+        self.min_mover_clearance_m = math.inf  # against the scene's movers only [m]
         self.max_e = 0.0
         self.e_series = []  # (t, e_t)
         self.arrivals = []  # t of each waypoint arrival
@@ -104,12 +104,12 @@ class RunMonitor:
         with self._lock:
             if msg.data < self.min_clearance:
                 self.min_clearance = msg.data
-                self.min_clearance_t = rospy.get_time()
+                self.min_clearance_time_s = rospy.get_time()
 
     def _on_mover_clearance(self, msg):
         with self._lock:
             if msg.data < 1e8:  # 1e9: the scene has no movers
-                self.min_mover_clearance = min(self.min_mover_clearance, msg.data)
+                self.min_mover_clearance_m = min(self.min_mover_clearance_m, msg.data)
 
     def _on_plan(self, msg):
         with self._lock:
@@ -235,11 +235,11 @@ class RunMonitor:
                 "min_clearance_m": None if min_clear is None else round(min_clear, 4),
                 # Extras: when the smallest clearance happened (sim time since the goal) and the
                 # smallest clearance to the scene's movers (None without movers).
-                "min_clearance_t_s": (None if self.min_clearance_t is None
+                "min_clearance_t_s": (None if self.min_clearance_time_s is None
                                       or self.goal_sent_time is None
-                                      else round(self.min_clearance_t - self.goal_sent_time, 2)),
-                "min_mover_clearance_m": (round(self.min_mover_clearance, 4)
-                                          if math.isfinite(self.min_mover_clearance) else None),
+                                      else round(self.min_clearance_time_s - self.goal_sent_time, 2)),
+                "min_mover_clearance_m": (round(self.min_mover_clearance_m, 4)
+                                          if math.isfinite(self.min_mover_clearance_m) else None),
                 "max_tracking_error_m": round(self.max_e, 4),
                 "replans": self.plans,
                 "replan_hz": (round(self.plans_moving / self.moving_s, 4)
