@@ -14,7 +14,7 @@
  *  - std_msgs/Float64 `ground_truth/clearance`: signed distance body - obstacles [m] (scene,
  *    including the scene's movers at the current simulated time, aquanav::moverPositionAt),
  *  - std_msgs/Float64 `ground_truth/mover_clearance`: the same against the scene's movers only
- *    [m] (1e9 when the scene has none), so a run can tell a close diver from a close wall,
+ *    [m] (only when the scene has movers), so a run can tell a close diver from a close wall,
  *  - tf odom -> base_link from ground truth when publish_tf (the estimator publishes it otherwise),
  *  - static tf map -> odom (identity: no drift correction in simulation) and base_link -> camera
  *    (camera_xyz [m], camera_rpy [rad]: the front camera's optical frame, z forward, y down).
@@ -32,6 +32,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <algorithm>
+#include <limits>
 #include <memory>
 #include <vector>
 #include <mutex>
@@ -213,7 +214,7 @@ class SwimmerNodelet : public GuardedNodelet {
     std_msgs::Float64 clearance, mover_clearance;
     clearance.data = world_->numObstacles() > 0 ? world_->bodyDistance(s.T_map_body).distance_m
                                                 : 1e9;
-    mover_clearance.data = 1e9;
+    mover_clearance.data = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < movers_.size(); ++i) {
       Eigen::Isometry3d T_map_mover = movers_[i].shape.T_map_obstacle;
       T_map_mover.translation() = aquanav::moverPositionAt(movers_[i], sim_time_s_);
@@ -223,7 +224,7 @@ class SwimmerNodelet : public GuardedNodelet {
     }
     clearance.data = std::min(clearance.data, mover_clearance.data);
     clearance_pub_.publish(clearance);
-    mover_clearance_pub_.publish(mover_clearance);
+    if (!movers_.empty()) mover_clearance_pub_.publish(mover_clearance);
 
     if (params_.publish_tf) {
       // map -> odom is the identity in simulation (static transform in the launch file).

@@ -2,7 +2,8 @@
 
 Ground truth comes from the simulator: ``ground_truth/odom`` (pose) and
 ``ground_truth/clearance`` (signed body-obstacle distance from the scene's CollisionWorld) and
-``ground_truth/mover_clearance`` (the same against the scene's movers only).
+``ground_truth/mover_clearance`` (the same against the scene's movers only; published only
+when the scene has movers).
 e_t (paper eq. 4) is the distance of the true position to the line between the previous and the
 current waypoint of the plan being followed (the controller's ``controller/status`` names it).
 """
@@ -108,8 +109,7 @@ class RunMonitor:
 
     def _on_mover_clearance(self, msg):
         with self._lock:
-            if msg.data < 1e8:  # 1e9: the scene has no movers
-                self.min_mover_clearance_m = min(self.min_mover_clearance_m, msg.data)
+            self.min_mover_clearance_m = min(self.min_mover_clearance_m, msg.data)
 
     def _on_plan(self, msg):
         with self._lock:
