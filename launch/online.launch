@@ -22,7 +22,7 @@
   <arg name="map_covered_deferral" default="5" doc="updates a block whose new voxels its hulls cover may wait (ConvexHullMapConfig rebuild_covered_max_deferred_updates; 0 = off)"/>
 
   <node if="$(arg camera)" pkg="nodelet" type="nodelet" name="camera" output="screen"
-        args="load aquanav_ros/CameraNodelet $(arg manager)">
+        args="load aquanav_ros/CameraNodelet $(arg manager) --no-bond">
     <param name="scene_file" value="$(arg scene)"/>
     <param name="rate_hz" value="$(arg camera_rate_hz)"/>
     <param name="cols" value="$(arg cols)"/>
@@ -34,7 +34,7 @@
   </node>
 
   <node pkg="nodelet" type="nodelet" name="map" output="screen"
-        args="load aquanav_ros/MapNodelet $(arg manager)">
+        args="load aquanav_ros/MapNodelet $(arg manager) --no-bond">
     <param name="max_points_per_cloud" value="$(arg max_points_per_cloud)"/>
     <param name="max_range_m" value="$(arg range_max_m)"/>
     <param name="scene_file" value="$(arg map_known_floor_scene)"/>

@@ -24,7 +24,7 @@
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"/>
 
   <node pkg="nodelet" type="nodelet" name="swimmer" output="screen"
-        args="load aquanav_ros/SwimmerNodelet $(arg manager)">
+        args="load aquanav_ros/SwimmerNodelet $(arg manager) --no-bond">
     <param name="scene_file" value="$(arg scene)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="publish_tf" value="$(eval arg('odom_source') == 'ground_truth')"/>

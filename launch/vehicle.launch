@@ -20,8 +20,13 @@
   <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager"
         output="screen" required="true"/>
 
+  <!-- Every nodelet is loaded with no bond (here, online.launch, sim.launch): with bonds, the
+       nodelet manager of Debian 12's nodelet aborted on every shutdown of the goal_in_obstacle
+       rostest (boost::lock_error in ~Loader flushing a bond callback into a Loader being
+       destroyed, cf. ros/nodelet_core#99). Without one, killing a single loader process does not
+       unload its nodelet: restart the whole launch, or call ~unload_nodelet on the manager. -->
   <node pkg="nodelet" type="nodelet" name="planner" output="screen"
-        args="load aquanav_ros/PlannerNodelet $(arg manager)">
+        args="load aquanav_ros/PlannerNodelet $(arg manager) --no-bond">
     <param name="scene_file" value="$(arg scene)"/>
     <param name="planner" value="$(arg planner)"/>
     <param name="plan_on_start" value="$(arg plan_on_start)"/>
@@ -30,14 +35,14 @@
   </node>
 
   <node pkg="nodelet" type="nodelet" name="controller" output="screen"
-        args="load aquanav_ros/ControllerNodelet $(arg manager)">
+        args="load aquanav_ros/ControllerNodelet $(arg manager) --no-bond">
     <param name="odom_topic" value="$(arg odom_topic)"/>
     <param name="rate_hz" value="15.0"/>
     <param name="max_path_age_s" value="$(arg max_path_age_s)"/>
   </node>
 
   <node if="$(arg estimator)" pkg="nodelet" type="nodelet" name="estimator" output="screen"
-        args="load aquanav_ros/EstimatorNodelet $(arg manager)">
+        args="load aquanav_ros/EstimatorNodelet $(arg manager) --no-bond">
     <param name="scene_file" value="$(arg scene)"/>
     <param name="publish_tf" value="$(arg estimator_tf)"/>
   </node>
