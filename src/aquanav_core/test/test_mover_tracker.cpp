@@ -122,7 +122,9 @@ TEST(MoverTracker, BodyWithATrailIsAMoverAtItsFrontsSpeed) {
 TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   // The diver's front advances for 2 s, then the map shows no change for a while (deferred
   // blocks, the front out of view): it stays a mover with its last velocity for hold_s (4 s).
-  MoverTracker tracker;
+  MoverTrackerConfig four;
+  four.hold_s = 4.0;
+  MoverTracker tracker(four);
   double t = 0.0;
   for (int k = 0; k <= 10; ++k, t = 0.2 * k) tracker.update(t, {diver(-3.0 + 0.3 * t)});
   ASSERT_TRUE(tracker.objects()[0].mover);
@@ -140,13 +142,16 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   // now_s, the sweep starts where the diver would be by then; beyond hold_s, not swept.
   EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 0.5, 4.8)[0], 1),
               maxCoordinate(stalled, 1) + 0.3 * (2.8 + 1.5), 1e-6);
-  EXPECT_EQ(tracker.predict({stalled}, 1.0, 6.5)[0].vertices_map, stalled.vertices_map);
+  // The hold counts from the last time the front was seen moving at all: the window's slope
+  // (1.2 s) still shows the front moving at >= 0.1 m/s at 2.6 s, so it ends at 6.6 s.
+  EXPECT_NEAR(tracker.objects()[0].unseen_s, 3.8 - 2.6, 1e-6);
+  EXPECT_EQ(tracker.predict({stalled}, 1.0, 6.7)[0].vertices_map, stalled.vertices_map);
   // The re-prediction between snapshots can stop once nothing is swept any more.
   EXPECT_EQ(tracker.sweptMoverCount(), 1u);
-  EXPECT_EQ(tracker.sweptMoverCount(5.9), 1u);
-  EXPECT_EQ(tracker.sweptMoverCount(6.5), 0u);
+  EXPECT_EQ(tracker.sweptMoverCount(6.5), 1u);
+  EXPECT_EQ(tracker.sweptMoverCount(6.7), 0u);
   EXPECT_EQ(tracker.moverCount(), 1u);  // still classified a mover until the next snapshot
-  for (double s = 4.0; s <= 6.2 + 1e-9; s += 0.2) tracker.update(s, {stalled});
+  for (double s = 4.0; s <= 6.8 + 1e-9; s += 0.2) tracker.update(s, {stalled});
   EXPECT_FALSE(tracker.objects()[0].mover);  // more than hold_s since it last moved
   // No hold at all with hold_s 0.
   MoverTrackerConfig config;
@@ -156,6 +161,94 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   ASSERT_TRUE(strict.objects()[0].mover);
   for (int k = 11; k <= 20; ++k) strict.update(0.2 * k, {stalled});
   EXPECT_FALSE(strict.objects()[0].mover);
+}
+
+TEST(MoverTracker, TheHoldCountsFromTheLastMotionNotFromThePeak) {
+  // 0.5 m/s for 1.2 s (the peak), then 0.3 m/s until t = 4 s, then stalled: held until
+  // 4 + hold_s = 8 s with the peak velocity, not until 1.2 + 4 s.
+  MoverTrackerConfig four;
+  four.hold_s = 4.0;
+  MoverTracker tracker(four);
+  double front_y = -2.0;
+  for (int k = 0; k <= 20; ++k) {
+    const double t = 0.2 * k;
+    if (k > 0) front_y += (t <= 1.2 + 1e-9 ? 0.5 : 0.3) * 0.2;
+    tracker.update(t, {box({1.7, -4.0, -2.3}, {2.3, front_y, -1.7}, "diver_and_trail")});
+  }
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  for (double t = 4.2; t <= 7.8 + 1e-9; t += 0.2) {
+    tracker.update(t, {box({1.7, -4.0, -2.3}, {2.3, front_y, -1.7}, "diver_and_trail")});
+    ASSERT_TRUE(tracker.objects()[0].mover) << "t " << t;
+  }
+  EXPECT_GT(tracker.objects()[0].velocity_map_mps.y(), 0.3);
+  EXPECT_EQ(tracker.sweptMoverCount(), 1u);
+  for (double t = 8.2; t <= 9.0 + 1e-9; t += 0.2) {
+    tracker.update(t, {box({1.7, -4.0, -2.3}, {2.3, front_y, -1.7}, "diver_and_trail")});
+  }
+  EXPECT_FALSE(tracker.objects()[0].mover);
+}
+
+TEST(MoverTracker, WhenAMoversTrailSplitsOffTheFrontKeepsTheTrack) {
+  // The diver with a 6 m trail for 3 s (a mover), then the camera clears the middle of the
+  // trail: the front (1.8 m, still advancing) and the old trail (4.4 m, the larger piece, which
+  // overlap alone would match) are separate objects.
+  MoverTracker tracker;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    tracker.update(t, {box({1.7, -8.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")});
+  }
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  const unsigned long id = tracker.objects()[0].track_id;
+  for (int k = 16; k <= 20; ++k) {
+    const double t = 0.2 * k;
+    const double front_y = -2.2 + 0.3 * t;
+    const auto& objects = tracker.update(
+        t, {box({1.7, -8.0, -2.3}, {2.3, -3.6, -1.7}, "trail"),
+            box({1.7, front_y - 1.8, -2.3}, {2.3, front_y, -1.7}, "front")});
+    ASSERT_EQ(objects.size(), 2u);
+    const TrackedObject& trail = objects[0].polytope_indices[0] == 0 ? objects[0] : objects[1];
+    const TrackedObject& front = objects[0].polytope_indices[0] == 1 ? objects[0] : objects[1];
+    EXPECT_EQ(front.track_id, id) << "t " << t;
+    EXPECT_TRUE(front.mover) << "t " << t;
+    EXPECT_NEAR(front.velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
+    EXPECT_NE(trail.track_id, id);
+    EXPECT_FALSE(trail.mover);
+  }
+  // A static object overlapping the mover's gate but not its box (the pillar it passes) does not
+  // take the track: the pillar 0.5 m ahead of the front, the diver split as before.
+  MoverTracker passing;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    passing.update(t, {box({1.7, -5.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail"),
+                       box({1.8, -1.2 + 0.5, -4.0}, {2.2, -1.2 + 0.9, 0.0}, "pillar")});
+  }
+  const auto& objects = passing.objects();
+  ASSERT_EQ(objects.size(), 2u);
+  for (const auto& o : objects) EXPECT_EQ(o.mover, o.polytope_indices[0] == 0);
+}
+
+TEST(MoverTracker, TheFrontSeenAgainAfterAGapInTheSnapshotsKeepsTheTrack) {
+  // The diver (with its trail) is a mover; then no snapshot for 3 s (at the edge of the camera's
+  // view), and the next one shows the old trail and, 0.9 m beyond its end, the front where the
+  // diver has got to: the front keeps the track (and stays a mover), the trail does not.
+  MoverTracker tracker;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    tracker.update(t, {box({1.7, -8.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")});
+  }
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  const unsigned long id = tracker.objects()[0].track_id;
+  const double t = 6.0, front_y = -2.2 + 0.3 * t;  // 0.4 m; the trail ended at -1.3 m
+  const auto& objects = tracker.update(
+      t, {box({1.7, -8.0, -2.3}, {2.3, -1.3, -1.7}, "trail"),
+          box({1.7, front_y - 0.6, -2.3}, {2.3, front_y, -1.7}, "front")});
+  ASSERT_EQ(objects.size(), 2u);
+  const TrackedObject& front = objects[0].polytope_indices[0] == 1 ? objects[0] : objects[1];
+  const TrackedObject& trail = objects[0].polytope_indices[0] == 0 ? objects[0] : objects[1];
+  EXPECT_EQ(front.track_id, id);
+  EXPECT_TRUE(front.mover);
+  EXPECT_NEAR(front.velocity_map_mps.y(), 0.3, 1e-6);
+  EXPECT_NE(trail.track_id, id);
 }
 
 TEST(MoverTracker, PillarRevealedVerticallyAndSmallObjectRevealedAreNotMovers) {

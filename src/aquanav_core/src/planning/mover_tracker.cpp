@@ -180,6 +180,44 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
   });
   std::vector<int> track_of_object(objects.size(), -1);
   std::vector<bool> track_taken(tracks_.size(), false);
+  // 2a. A (recent) mover's object that splits - the camera clears the middle of its trail, the
+  // front and the rest of the trail become separate objects - continues as the piece at its
+  // front: the piece reaching furthest along its velocity among those inside its last box.
+  // Matched by overlap alone, the trail (the larger piece) kept the track and the front started
+  // a new one without history, not a mover for ~2 s (measured in pool_diver: the diver swam
+  // into the vehicle, which had planned past its front as if it were static).
+  for (std::size_t t = 0; t < tracks_.size(); ++t) {
+    const Track& track = tracks_[t];
+    const Eigen::Vector3d v = track.last_velocity_mps;
+    if (!(t_s - track.last_mover_t_s <= config_.hold_s) || !(v.norm() > 0.0)) continue;
+    // Its last box swept on along v since it was last seen moving (at most max_sweep_m): where
+    // it can be by now (the map may publish nothing for seconds while a diver is at the edge
+    // of the camera's view).
+    const Sample& last = track.history.back();
+    Eigen::Vector3d d = v * std::max(0.0, t_s - track.last_mover_t_s);
+    if (d.norm() > config_.max_sweep_m) d *= config_.max_sweep_m / d.norm();
+    const Eigen::Vector3d reach_min = last.min_map.cwiseMin(last.min_map + d);
+    const Eigen::Vector3d reach_max = last.max_map.cwiseMax(last.max_map + d);
+    int best = -1;
+    double best_reach = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      if (track_of_object[k] >= 0 ||
+          !overlap(objects[k].min_map, objects[k].max_map, reach_min, reach_max, 0.0)) {
+        continue;
+      }
+      double reach = 0.0;  // support of the object's box along v
+      for (int i = 0; i < 3; ++i) {
+        reach += v[i] * (v[i] >= 0.0 ? objects[k].max_map[i] : objects[k].min_map[i]);
+      }
+      if (reach > best_reach) {
+        best_reach = reach;
+        best = static_cast<int>(k);
+      }
+    }
+    if (best < 0) continue;
+    track_of_object[static_cast<std::size_t>(best)] = static_cast<int>(t);
+    track_taken[t] = true;
+  }
   for (const Pair& p : pairs) {
     if (track_of_object[p.object] >= 0 || track_taken[p.track]) continue;
     track_of_object[p.object] = static_cast<int>(p.track);
@@ -215,6 +253,7 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   object.history_s = now_s - track.start_t_s;
   object.velocity_map_mps.setZero();
   object.stalled_s = 0.0;
+  object.unseen_s = 0.0;
   object.mover = false;
   // Least-squares slopes of the box's min and max corners over the window.
   double st = 0.0, stt = 0.0;
@@ -240,7 +279,8 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
       return;
     }
     object.velocity_map_mps = v;
-    object.stalled_s = now_s - track.last_mover_t_s;
+    object.stalled_s = now_s - track.peak_t_s;
+    object.unseen_s = now_s - track.last_mover_t_s;
     object.mover = true;
   };
   if (count < 3) return hold();
@@ -276,13 +316,16 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   // Peak hold: a slower front within hold_s of a faster one is a stall being averaged in (the
   // window mixes moving and stalled samples), not a slower body; the faster velocity is kept
   // until hold_s has passed.
-  if (now_s - track.last_mover_t_s > config_.hold_s ||
-      speed >= track.last_velocity_mps.norm()) {
-    track.last_mover_t_s = now_s;
+  // The hold (above) counts from the last time the front was seen moving at any mover speed;
+  // before, it counted from the peak, and a diver seen moving 3.4 s before its object split was
+  // dropped 4 s after its (earlier) peak (measured in pool_diver: contact -0.11 m).
+  track.last_mover_t_s = now_s;
+  if (now_s - track.peak_t_s > config_.hold_s || speed >= track.last_velocity_mps.norm()) {
+    track.peak_t_s = now_s;
     track.last_velocity_mps = front;
   } else {
     object.velocity_map_mps = track.last_velocity_mps;
-    object.stalled_s = now_s - track.last_mover_t_s;
+    object.stalled_s = now_s - track.peak_t_s;
   }
 }
 
@@ -291,7 +334,7 @@ std::size_t MoverTracker::sweptMoverCount(double now_s) const {
   const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
   return static_cast<std::size_t>(
       std::count_if(objects_.begin(), objects_.end(), [&](const TrackedObject& o) {
-        return o.mover && o.stalled_s + since_update_s <= config_.hold_s + 1e-9;
+        return o.mover && o.unseen_s + since_update_s <= config_.hold_s + 1e-9;
       }));
 }
 
@@ -302,8 +345,8 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
   const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
   for (const TrackedObject& o : objects_) {
     if (!o.mover) continue;
+    if (o.unseen_s + since_update_s > config_.hold_s + 1e-9) continue;  // too long: as seen
     const double stalled_s = o.stalled_s + since_update_s;
-    if (stalled_s > config_.hold_s + 1e-9) continue;  // not seen for too long: as seen
     Eigen::Vector3d d = o.velocity_map_mps * (config_.horizon_s * horizon_scale + stalled_s);
     const double len = d.norm();
     if (len > config_.max_sweep_m) d *= config_.max_sweep_m / len;

@@ -23,7 +23,11 @@
  *  1. Objects: the snapshot's polytopes grouped by proximity (axis-aligned boxes grown by
  *     cluster_gap_m overlap: one connected component = one object).
  *  2. Tracks: each object continues the track of the previous snapshot whose box, grown by
- *     gate_m, overlaps it most (one track per object; unmatched objects start new tracks).
+ *     gate_m, overlaps it most (one track per object; unmatched objects start new tracks). A
+ *     track that was a mover within hold_s goes first to the object reaching furthest along its
+ *     velocity among those overlapping its last box swept on by that velocity since it was last
+ *     seen moving: when the camera clears the middle of a diver's trail, its object splits and
+ *     the front, not the larger trail, keeps the track, also after a gap in the snapshots.
  *  3. Front velocity: least-squares slopes of the box's min and max faces over the last
  *     window_s; per axis the face moving outwards faster is the front (a trail or a shrinking
  *     side is ignored). A track is a mover when the front's speed lies in [min_speed_mps,
@@ -32,8 +36,9 @@
  *     max_cross_section_m across the motion (floors, walls and hulls are larger), the front has
  *     advanced at least min_travel_m since the track started (a small object being revealed
  *     stops growing at its size) and the track is at least min_history_s old; once a mover, a
- *     track whose front stalls stays one with its last velocity for hold_s, and a slower front
- *     within hold_s of a faster one keeps the faster velocity (peak hold). Known false
+ *     track whose front stalls stays one with its last velocity for hold_s after it was last
+ *     seen moving, and a slower front within hold_s of a faster one keeps the faster velocity
+ *     (peak hold). Known false
  *     positive: a long thin horizontal body (a pipe) revealed along its axis; its prediction
  *     extends it along its axis into water not seen yet.
  *  4. Prediction: each polytope of a mover is swept along the front velocity over horizon_s plus
@@ -81,8 +86,11 @@ struct MoverTrackerConfig {
   /// mover with its last velocity for this long, as long as its shape still qualifies; its
   /// prediction then starts where it would be by now (measured in pool_diver: the diver's front
   /// unseen for 1.2-5 s while the vehicle crossed its path; with no hold the prediction dropped
-  /// and the diver swam into the vehicle) [s].
-  double hold_s = 4.0;
+  /// and the diver swam into the vehicle; on 2026-12-18, with the diver at the vehicle's depth
+  /// in the top 5 deg of the down-tilted camera's image, the map published no snapshot for
+  /// 2.5-3.8 s while it crossed in front of the vehicle and a 4 s hold expired just before it
+  /// was seen again: contacts -0.11 / -0.16 m) [s].
+  double hold_s = 6.0;
   /// Prediction horizon of the sweep [s]; 0 = track but do not sweep.
   double horizon_s = 3.0;
   /// Longest predicted displacement [m].
@@ -96,8 +104,12 @@ struct TrackedObject {
   std::vector<std::size_t> polytope_indices;          ///< into the snapshot's polytope list
   Eigen::Vector3d velocity_map_mps = Eigen::Vector3d::Zero();  ///< front velocity [m/s]
   double history_s = 0.0;                             ///< track age [s]
-  /// Time since the front was last seen advancing at velocity_map_mps (held movers) [s].
+  /// Time since the front was last seen advancing at velocity_map_mps (held movers): the sweep
+  /// starts where it would be by now [s].
   double stalled_s = 0.0;
+  /// Time since the front was last seen moving at all at a mover's speed: held no longer than
+  /// hold_s [s].
+  double unseen_s = 0.0;
   bool mover = false;                                 ///< the classification of step 3
   unsigned long track_id = 0;
 };
@@ -152,7 +164,8 @@ class MoverTracker {
     unsigned long id = 0;
     double start_t_s = 0.0;       ///< time of the track's first sample [s]
     Sample first{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< that sample
-    double last_mover_t_s = -1e300;  ///< time of the held (peak) mover velocity [s]
+    double last_mover_t_s = -1e300;  ///< last time its own front moved like a mover's [s]
+    double peak_t_s = -1e300;        ///< time of the held (peak) mover velocity [s]
     Eigen::Vector3d last_velocity_mps = Eigen::Vector3d::Zero();  ///< that velocity [m/s]
     std::deque<Sample> history;   ///< the samples within window_s [s]
   };
