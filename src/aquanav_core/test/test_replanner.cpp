@@ -5,6 +5,7 @@
  */
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "aquanav_core/collision/collision_world.h"
@@ -307,6 +308,84 @@ TEST(VerticalEscape, OffWithAZeroHeave) {
   ReplannerConfig c;
   c.escape_heave_m = 0.0;
   EXPECT_TRUE(verticalEscape(world, validator, test::at(0, 0, -4.5), c, 0.01).empty());
+}
+
+// ------------------------------------------------------------------ give-way to movers
+
+/// A diver-like mover's predicted volume (0.6 m across, 4 m along its motion, 0.6 m high) beside
+/// a level body at (0, 0, -4.5): its near face 0.4 m in front of the body's nose (D_min 0.6).
+Scene diverBeside() {
+  return escapeScene({test::box("diver_swept", {0.6, 4.0, 0.6}, {0.325 + 0.4 + 0.3, 0, -4.5})});
+}
+
+TEST(GiveWay, HeavesDeepEnoughToPassUnderAMoverAlongside) {
+  const Scene scene = diverBeside();
+  const CollisionWorld world(scene);  // the movers alone (the map has nothing else here)
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double low_z = -4.5 - 0.3;
+  const GiveWay g = giveWayToMovers(world, low_z, T, scene.vehicle_size_m, 0.6, ReplannerConfig());
+  ASSERT_TRUE(g.needed);
+  EXPECT_NEAR(g.mover_clearance_m, 0.4, 1e-6);
+  // The body's top (-4.435) D_min + margin below the mover's bottom (-4.8).
+  EXPECT_NEAR(g.heave_m, -4.435 - (low_z - 0.6) + ReplannerConfig().give_way_margin_m, 1e-9);
+  ReplannerConfig deep;
+  deep.escape_heave_m = g.heave_m;
+  double end_m = 0.0;
+  const auto path = verticalEscape(world, validator, T, deep, 0.01, &end_m);
+  ASSERT_EQ(path.size(), 2u);
+  EXPECT_NEAR(path[1].translation().z(), -4.5 - g.heave_m, 1e-9);
+  EXPECT_GE(end_m, 0.6);  // out of the mover's way: D_min from its predicted volume
+  // The plain heave escape (escape_heave_m 0.6, then 0.3) ends still beside the mover, 0.46 m
+  // from it: less than escape_min_gain_m gained, refused (the caller would swim instead).
+  EXPECT_TRUE(verticalEscape(world, validator, T, ReplannerConfig(), 0.01).empty());
+}
+
+TEST(GiveWay, OnlyNearAMoverAndTheHeaveIsBounded) {
+  const Scene scene = diverBeside();
+  const CollisionWorld world(scene);
+  const ReplannerConfig c;
+  // 1.5 m behind the first pose: 1.9 m from the mover, nothing to give way to.
+  const GiveWay far = giveWayToMovers(world, -4.8, test::at(-1.5, 0, -4.5),
+                                      scene.vehicle_size_m, 0.6, c);
+  EXPECT_FALSE(far.needed);
+  EXPECT_NEAR(far.mover_clearance_m, 1.9, 1e-6);
+  EXPECT_EQ(far.heave_m, 0.0);
+  // A mover reaching far down: the heave stops at give_way_max_heave_m.
+  const GiveWay deep = giveWayToMovers(world, -9.0, test::at(0, 0, -4.5), scene.vehicle_size_m,
+                                       0.6, c);
+  EXPECT_TRUE(deep.needed);
+  EXPECT_DOUBLE_EQ(deep.heave_m, c.give_way_max_heave_m);
+  // A mover whose lowest point is above the body: at least the plain escape_heave_m.
+  const GiveWay high = giveWayToMovers(world, -3.0, test::at(0, 0, -4.5), scene.vehicle_size_m,
+                                       0.6, c);
+  EXPECT_DOUBLE_EQ(high.heave_m, c.escape_heave_m);
+  // No movers: never needed.
+  const Scene empty = escapeScene({});
+  EXPECT_FALSE(giveWayToMovers(CollisionWorld(empty), -4.8, test::at(0, 0, -4.5),
+                               scene.vehicle_size_m, 0.6, c).needed);
+  // A pitched body: its raised nose counts, the heave is deeper than for the level body.
+  Eigen::Isometry3d pitched = test::at(0, 0, -4.5);
+  pitched.linear() = Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const GiveWay level = giveWayToMovers(world, -4.8, test::at(0, 0, -4.5), scene.vehicle_size_m,
+                                        0.6, c);
+  const GiveWay nose_up = giveWayToMovers(world, -4.8, pitched, scene.vehicle_size_m, 0.6, c);
+  ASSERT_TRUE(nose_up.needed);
+  EXPECT_GT(nose_up.heave_m, level.heave_m + 0.05);
+}
+
+TEST(GiveWay, BadConfigNamesTheField) {
+  ReplannerConfig c;
+  c.give_way_max_heave_m = -1.0;
+  try {
+    Replanner r(c);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("give_way_max_heave_m"), std::string::npos);
+  }
+  c = ReplannerConfig();
+  c.give_way_margin_m = std::nan("");
+  EXPECT_THROW(Replanner r(c), std::invalid_argument);
 }
 
 // ------------------------------------------------------------------ observed space

@@ -91,6 +91,9 @@ aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh) {
   get(nh, "escape_min_gain_m", c.escape_min_gain_m);
   get(nh, "escape_swim_m", c.escape_swim_m);
   get(nh, "escape_max_corrections", c.escape_max_corrections);
+  get(nh, "give_way_to_movers", c.give_way_to_movers);
+  get(nh, "give_way_margin_m", c.give_way_margin_m);
+  get(nh, "give_way_max_heave_m", c.give_way_max_heave_m);
   return c;
 }
 

@@ -23,7 +23,10 @@
  * every plan from a start closer than D_min to the map is refused (a late-seen obstacle's or a
  * mover's hull on the body), a heave escape (aquanav::verticalEscape, ~escape_heave_m) or, with
  * down blocked, a swim escape (aquanav::swimEscape, ~escape_swim_m) is published instead of
- * holding; its end is not the goal.
+ * holding; its end is not the goal. Optionally (~give_way_to_movers, off: measured worse with
+ * the down-tilted camera, see replanner.h) the body near a mover (closer than D_min to its
+ * predicted volume, aquanav::giveWayToMovers) gives way first, before any plan: a heave down deep
+ * enough to pass under it (~give_way_max_heave_m), else a swim escape, finished first.
  * Optional (off by default): waypoints pitched along the path's slope (~max_look_pitch_deg) so
  * the down-tilted camera sees more of a climb; hulls enclosing the body left out
  * (~leave_out_enclosing_hulls).
@@ -620,6 +623,8 @@ class PlannerNodelet : public GuardedNodelet {
     movers_now_ = movers;
     movers_swept_ = mover_tracker_.sweptMoverCount(now_s);
     mover_boxes_map_.clear();
+    movers_world_.reset();
+    movers_low_z_m_ = std::numeric_limits<double>::infinity();
     static const bool debug = std::getenv("AQUANAV_MOVER_DEBUG") != nullptr;
     if (debug && !advance_only) {
       for (const auto& o : objects) {
@@ -669,15 +674,36 @@ class PlannerNodelet : public GuardedNodelet {
       }
       if (scale == 0.25) ++mover_shortened_;  // in the way even at 1/4 of the horizon: as seen
     }
-    // The predicted volumes' boxes, for plan_markers (namespace "predicted_movers").
+    // The predicted volumes' boxes, for plan_markers (namespace "predicted_movers"), and the
+    // movers alone as planned around, for the give-way check of process().
+    std::vector<aquanav::ConvexPolytope> mover_polytopes;
     for (const auto& o : objects) {
       if (!o.mover) continue;
       Eigen::AlignedBox3d box;
       for (std::size_t i : o.polytope_indices) {
         for (const auto& v : polytopes[i].vertices_map) box.extend(v);
+        mover_polytopes.push_back(polytopes[i]);
       }
-      if (!box.isEmpty()) mover_boxes_map_.push_back(box);
+      if (!box.isEmpty()) {
+        mover_boxes_map_.push_back(box);
+        movers_low_z_m_ = std::min(movers_low_z_m_, box.min().z());
+      }
     }
+    if (!mover_polytopes.empty()) {
+      aquanav::Scene movers_only = *online_scene_;  // no obstacles (online); no floor either
+      movers_only.floor_z.reset();
+      movers_world_ = std::make_shared<aquanav::CollisionWorld>(movers_only);
+      movers_world_->addPolytopes(mover_polytopes);
+    }
+  }
+
+  /**
+   * Online: the body's clearance from the movers' volumes as last planned around (the predicted
+   * sweeps of MoverTracker) [m]; +inf without movers.
+   */
+  double moverClearance(const Eigen::Isometry3d& T_map_base) const {
+    if (!movers_world_) return std::numeric_limits<double>::infinity();
+    return movers_world_->bodyDistance(T_map_base).distance_m;
   }
 
   /**
@@ -737,18 +763,13 @@ class PlannerNodelet : public GuardedNodelet {
    * @return true if an escape was published.
    */
   bool heaveEscape(const Eigen::Isometry3d& T_map_base, const aquanav::PlannerConfig& config,
-                   const Request& request, unsigned long generation, const std::string& why) {
+                   const Request& request, unsigned long generation, const std::string& why,
+                   double heave_m = 0.0) {
     if (!online_ || !(online_start_clearance_m_ < config.d_min)) return false;
-    {
-      // An escape under way and still valid on the latest map is finished first: a new escape
-      // every replanning period turned the body back and forth on the spot (measured in
-      // cluttered_online: 55 swim escapes in 5.6 s, true clearance down to 0.03 m).
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (escape_path_stamp_ && active_path_stamp_ && *escape_path_stamp_ == *active_path_stamp_ &&
-          !escape_finished_ && !replanner_.mustHold()) {
-        return false;
-      }
-    }
+    // An escape under way and still valid on the latest map is finished first: a new escape
+    // every replanning period turned the body back and forth on the spot (measured in
+    // cluttered_online: 55 swim escapes in 5.6 s, true clearance down to 0.03 m).
+    if (escapeUnderWay()) return false;
     const auto t0 = std::chrono::steady_clock::now();
     double end_clearance_m = 0.0;
     aquanav::ReplannerConfig replanner_config;
@@ -757,6 +778,7 @@ class PlannerNodelet : public GuardedNodelet {
       if (generation != generation_) return false;
       replanner_config = replanner_.config();
     }
+    if (heave_m > 0.0) replanner_config.escape_heave_m = heave_m;
     aquanav::PlanResult result;
     result.waypoints_map =
         aquanav::verticalEscape(*context_.world, *context_.validator, T_map_base,
@@ -787,7 +809,7 @@ class PlannerNodelet : public GuardedNodelet {
     }
     publishStatus(result, config, kind);
     NODELET_WARN_THROTTLE(2.0,
-                          "online: no plan from a start %.2f m from the map (%s): %s of %.2f m "
+                          "online: start %.2f m from the map (%s): %s of %.2f m "
                           "to %.2f m clearance",
                           online_start_clearance_m_, why.c_str(), kind, result.path_length_m,
                           end_clearance_m);
@@ -795,6 +817,57 @@ class PlannerNodelet : public GuardedNodelet {
     std::lock_guard<std::mutex> lock(mutex_);
     escape_path_stamp_ = active_path_stamp_;
     escape_finished_ = false;
+    return true;
+  }
+
+  /// An escape (heave, swim, give-way) is being followed, not finished, and still valid.
+  bool escapeUnderWay() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return escape_path_stamp_ && active_path_stamp_ && *escape_path_stamp_ == *active_path_stamp_ &&
+           !escape_finished_ && !replanner_.mustHold();
+  }
+
+  /**
+   * Online give-way to a mover (aquanav::giveWayToMovers, issue 5): the body is closer than
+   * D_min to a mover's predicted volume. Instead of an escape plan with the clearance relaxed to
+   * what the start keeps (the mover keeps coming, so each replan started closer), the body first
+   * heaves down out of the mover's way (or, if that is not clear, swims: heaveEscape) and
+   * finishes that before anything else is planned. Only when no escape is clear is the goal
+   * planned from where the body is (the escape rules as before).
+   * @return true if process() has nothing more to do (an escape published or under way).
+   */
+  bool giveWayToMover(const Eigen::Isometry3d& T_map_base, const aquanav::PlannerConfig& config,
+                      const Request& request, unsigned long generation) {
+    if (!movers_world_ || !online_scene_) return false;
+    aquanav::ReplannerConfig replanner_config;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      replanner_config = replanner_.config();
+    }
+    if (!replanner_config.give_way_to_movers) return false;
+    const aquanav::GiveWay give_way =
+        aquanav::giveWayToMovers(*movers_world_, movers_low_z_m_, T_map_base,
+                                 online_scene_->vehicle_size_m, config.d_min, replanner_config);
+    if (!give_way.needed) return false;
+    if (escapeUnderWay()) {
+      // Keep following it; the schedule advances as after a failed attempt (the path is kept),
+      // and the status tells the controller the path is still meant (max_path_age_s).
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        replanner_.notePlanned(online_decision_s_, false, {});
+      }
+      aquanav::PlanResult kept;
+      kept.reason = "giving way to a mover: escape under way";
+      kept.min_clearance_m = give_way.mover_clearance_m;
+      publishStatus(kept, config, "give_way");
+      return true;
+    }
+    char why[128];
+    std::snprintf(why, sizeof(why),
+                  "giving way: %.2f m from a mover's predicted volume, heave down %.2f m tried",
+                  give_way.mover_clearance_m, give_way.heave_m);
+    if (!heaveEscape(T_map_base, config, request, generation, why, give_way.heave_m)) return false;
+    ++mover_give_ways_;
     return true;
   }
 
@@ -969,6 +1042,7 @@ class PlannerNodelet : public GuardedNodelet {
     query.start.orientation_map = Eigen::Quaterniond(T_map_base.rotation());
     query.goal.position_map = goal_map;
     query.goal.orientation_map = request.orientation_map;
+    if (online_ && replan && giveWayToMover(T_map_base, config, request, generation)) return;
     const std::string query_error = aquanav::checkQuery(query, *context_.world);
     if (!query_error.empty()) {
       if (replan && heaveEscape(T_map_base, config, request, generation, query_error)) return;
@@ -1343,6 +1417,7 @@ class PlannerNodelet : public GuardedNodelet {
       stat.add("online movers", movers_now_.load());
       stat.add("online snapshots with movers", mover_snapshots_.load());
       stat.add("online mover predictions shortened", mover_shortened_.load());
+      stat.add("online give-ways to movers", mover_give_ways_.load());
       const aquanav::ConvexCacheStats cache = aquanav::convexCacheStats();
       stat.add("hull geometries reused / built", std::to_string(cache.hits) + " / " +
                                                      std::to_string(cache.misses));
@@ -1422,11 +1497,16 @@ class PlannerNodelet : public GuardedNodelet {
   /// With movers tracked, the last snapshot is re-predicted at least this often [s].
   static constexpr double kMoverRepredictPeriod_s = 0.2;
   std::vector<Eigen::AlignedBox3d> mover_boxes_map_;  ///< predicted movers' boxes; worker only
+  /// The movers' polytopes as last planned around (swept), alone; null without movers. Worker.
+  std::shared_ptr<aquanav::CollisionWorld> movers_world_;
+  /// Lowest point of those polytopes [m] (map z); +inf without movers. Worker only.
+  double movers_low_z_m_ = std::numeric_limits<double>::infinity();
   std::atomic<std::size_t> movers_now_{0};         ///< movers in the last snapshot
   /// Movers the last prediction swept (held no longer than hold_s): re-predict while > 0.
   std::atomic<std::size_t> movers_swept_{0};
   std::atomic<unsigned long> mover_snapshots_{0};  ///< snapshots with a mover swept
   std::atomic<unsigned long> mover_shortened_{0};  ///< predictions shortened or dropped
+  std::atomic<unsigned long> mover_give_ways_{0};  ///< escapes published to give way to a mover
   std::deque<std::pair<std::string, ros::Time>> views_;  ///< camera views to add; mutex_
   unsigned long hulls_extruded_ = 0;  ///< in the latest snapshot
   std::shared_ptr<const aquanav::Scene> online_scene_;  ///< scene without obstacles

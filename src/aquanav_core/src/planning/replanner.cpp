@@ -86,6 +86,36 @@ Replanner::Replanner(const ReplannerConfig& config) : config_(config) {
   if (config.escape_max_corrections < 0) {
     throw std::invalid_argument("ReplannerConfig.escape_max_corrections: must be >= 0");
   }
+  if (!(config.give_way_margin_m >= 0.0) || !std::isfinite(config.give_way_margin_m)) {
+    throw std::invalid_argument("ReplannerConfig.give_way_margin_m: must be >= 0 and finite");
+  }
+  if (!(config.give_way_max_heave_m >= 0.0) || !std::isfinite(config.give_way_max_heave_m)) {
+    throw std::invalid_argument("ReplannerConfig.give_way_max_heave_m: must be >= 0 and finite");
+  }
+}
+
+GiveWay giveWayToMovers(const CollisionWorld& movers_world, double movers_low_z_m,
+                        const Eigen::Isometry3d& T_map_body, const Eigen::Vector3d& body_size_m,
+                        double d_min_m, const ReplannerConfig& config) {
+  GiveWay g;
+  if (movers_world.numObstacles() == 0 || !T_map_body.matrix().allFinite()) return g;
+  g.mover_clearance_m = movers_world.bodyDistance(T_map_body).distance_m;
+  g.needed = g.mover_clearance_m < d_min_m;  // false for NaN
+  if (!g.needed) return g;
+  // The body's highest corner (any attitude), so that a pitched or rolled body clears too.
+  double top_z = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * body_size_m.x(),
+                                 ((i & 2) ? 0.5 : -0.5) * body_size_m.y(),
+                                 ((i & 4) ? 0.5 : -0.5) * body_size_m.z());
+    top_z = std::max(top_z, (T_map_body * corner).z());
+  }
+  const double needed_m = top_z - (movers_low_z_m - d_min_m) + config.give_way_margin_m;
+  g.heave_m = std::isfinite(needed_m)
+                  ? std::clamp(needed_m, config.escape_heave_m,
+                               std::max(config.escape_heave_m, config.give_way_max_heave_m))
+                  : config.escape_heave_m;
+  return g;
 }
 
 void Replanner::setGoal(const Eigen::Vector3d& goal_position_map) {

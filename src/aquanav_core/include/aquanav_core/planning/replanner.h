@@ -26,6 +26,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <unordered_set>
 #include <vector>
@@ -60,6 +61,16 @@ struct ReplannerConfig {
   /// rounds (PlannerConfig::max_corrections): from such a start no path keeps D_min everywhere, so
   /// the loop always ran all of them (measured in cluttered_online: 65-270 ms per replan, 4 Hz).
   int escape_max_corrections = 1;
+  /// Give-way to movers (giveWayToMovers()) before any plan; off by default: with the
+  /// down-tilted camera the heave under a diver takes it out of view, its prediction expires
+  /// and the vehicle climbed back into it (measured in pool_diver on 2026-12-18: 4 contacts in
+  /// 17 runs with it, against 1 in 42 without).
+  bool give_way_to_movers = false;
+  /// Give-way to a mover (giveWayToMovers()): the heave down puts the body's top this much
+  /// further below the mover's lowest predicted point than D_min [m].
+  double give_way_margin_m = 0.05;
+  /// Give-way: longest heave down; shorter needs use escape_heave_m [m].
+  double give_way_max_heave_m = 1.5;
 };
 
 class CollisionWorld;
@@ -154,6 +165,31 @@ std::vector<Eigen::Isometry3d> verticalEscape(const CollisionWorld& world,
                                               const Eigen::Isometry3d& T_map_body,
                                               const ReplannerConfig& config, double tolerance_m,
                                               double* end_clearance_m = nullptr);
+
+/// What giveWayToMovers() decided.
+struct GiveWay {
+  bool needed = false;        ///< the body is closer than D_min to a mover's predicted volume
+  double mover_clearance_m = std::numeric_limits<double>::infinity();  ///< that distance [m]
+  double heave_m = 0.0;       ///< heave down to try first (verticalEscape's escape_heave_m) [m]
+};
+
+/**
+ * @brief Give-way to movers (issue 5; the diver of paper section IV-B). A body closer than D_min
+ * to the map normally escapes by planning with the clearance relaxed to what its start keeps
+ * (Replanner::requiredClearance): right for a wall seen late, which stays where it is. A mover
+ * keeps coming: every replan then starts a little closer (measured in pool_diver: 0.47 -> 0.11 m
+ * in 2 s of accepted escape plans passing in front of the diver; one contact in 42 runs). So
+ * near a mover the body first gets out of its way, with the heave escape (verticalEscape, down
+ * only) deep enough to put its top D_min + give_way_margin_m below the mover's lowest predicted
+ * point, at least escape_heave_m and at most give_way_max_heave_m (the caller falls back to the
+ * swim escape when the heave is not clear).
+ * @param movers_world the movers' predicted (swept) volumes alone: no floor, no static hulls.
+ * @param movers_low_z_m lowest point of those volumes [m] (map z, up positive).
+ * @param body_size_m the body's box [m]; its top is at z + body_size_m.z() / 2 for a level body.
+ */
+GiveWay giveWayToMovers(const CollisionWorld& movers_world, double movers_low_z_m,
+                        const Eigen::Isometry3d& T_map_body, const Eigen::Vector3d& body_size_m,
+                        double d_min_m, const ReplannerConfig& config);
 
 /// Parameters of ObservedSpace (defaults: the simulated front camera of the issue, 120 x 90 deg).
 struct ObservedSpaceConfig {
