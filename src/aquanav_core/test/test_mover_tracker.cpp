@@ -139,20 +139,27 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 0.5)[0], 1),
               maxCoordinate(stalled, 1) + 0.3 * (1.8 + 1.5), 1e-6);
   // No snapshot for 1 more second (a map that does not change publishes none): predicted at
-  // now_s, the sweep starts where the diver would be by then; beyond hold_s, not swept.
+  // now_s, the sweep starts where the diver would be by then.
   EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 0.5, 4.8)[0], 1),
               maxCoordinate(stalled, 1) + 0.3 * (2.8 + 1.5), 1e-6);
   // The hold counts from the last time the front was seen moving at all: the window's slope
-  // (1.2 s) still shows the front moving at >= 0.1 m/s at 2.6 s, so it ends at 6.6 s.
+  // (1.2 s) still shows the front moving at >= 0.1 m/s at 2.6 s, so it ends at 6.6 s - judged
+  // at snapshots only: with none since 3.8 s the mover is still swept at 7 and 8 s (up to
+  // max_sweep_m), and the re-prediction goes on.
   EXPECT_NEAR(tracker.objects()[0].unseen_s, 3.8 - 2.6, 1e-6);
-  EXPECT_EQ(tracker.predict({stalled}, 1.0, 6.7)[0].vertices_map, stalled.vertices_map);
-  // The re-prediction between snapshots can stop once nothing is swept any more.
-  EXPECT_EQ(tracker.sweptMoverCount(), 1u);
-  EXPECT_EQ(tracker.sweptMoverCount(6.5), 1u);
-  EXPECT_EQ(tracker.sweptMoverCount(6.7), 0u);
-  EXPECT_EQ(tracker.moverCount(), 1u);  // still classified a mover until the next snapshot
-  for (double s = 4.0; s <= 6.8 + 1e-9; s += 0.2) tracker.update(s, {stalled});
+  EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 1.0, 7.0)[0], 1),
+              maxCoordinate(stalled, 1) + 0.3 * (3.0 + 1.8 + 3.2), 1e-6);  // < max_sweep_m
+  EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 1.0, 8.0)[0], 1),
+              maxCoordinate(stalled, 1) + four.max_sweep_m, 1e-6);
+  EXPECT_EQ(tracker.sweptMoverCount(7.0), 1u);
+  EXPECT_EQ(tracker.moverCount(), 1u);
+  // Snapshots still showing it stalled: expired by the first one after 6.6 s.
+  for (double s = 4.0; s <= 6.4 + 1e-9; s += 0.2) tracker.update(s, {stalled});
+  EXPECT_TRUE(tracker.objects()[0].mover);
+  tracker.update(6.8, {stalled});
   EXPECT_FALSE(tracker.objects()[0].mover);  // more than hold_s since it last moved
+  EXPECT_EQ(tracker.predict({stalled}, 1.0, 7.0)[0].vertices_map, stalled.vertices_map);
+  EXPECT_EQ(tracker.sweptMoverCount(7.0), 0u);
   // No hold at all with hold_s 0.
   MoverTrackerConfig config;
   config.hold_s = 0.0;

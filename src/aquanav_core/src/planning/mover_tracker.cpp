@@ -331,10 +331,12 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
 
 std::size_t MoverTracker::sweptMoverCount(double now_s) const {
   if (config_.horizon_s <= 0.0) return 0;
-  const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
+  // The hold is judged at snapshots only (see predict()): between them every held mover is
+  // still swept, whatever now_s.
+  (void)now_s;
   return static_cast<std::size_t>(
       std::count_if(objects_.begin(), objects_.end(), [&](const TrackedObject& o) {
-        return o.mover && o.unseen_s + since_update_s <= config_.hold_s + 1e-9;
+        return o.mover && o.unseen_s <= config_.hold_s + 1e-9;
       }));
 }
 
@@ -345,7 +347,12 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
   const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
   for (const TrackedObject& o : objects_) {
     if (!o.mover) continue;
-    if (o.unseen_s + since_update_s > config_.hold_s + 1e-9) continue;  // too long: as seen
+    // Expired only by a snapshot taken more than hold_s after the mover was last seen moving:
+    // a map that does not change publishes no snapshot, and with no new observation the mover
+    // is taken to go on (measured in pool_diver: the vehicle, routing round the diver's front,
+    // turned nearly parallel to it and lost it from view; no snapshot for 6-7 s, and a hold
+    // expiring between snapshots let the plans cut through where it had gone: contacts).
+    if (o.unseen_s > config_.hold_s + 1e-9) continue;  // too long: as seen
     const double stalled_s = o.stalled_s + since_update_s;
     Eigen::Vector3d d = o.velocity_map_mps * (config_.horizon_s * horizon_scale + stalled_s);
     const double len = d.norm();

@@ -135,8 +135,10 @@ class MoverTracker {
    * the list last passed to update().
    * @param horizon_scale multiplies horizon_s (e.g. 0.5 to shorten the prediction) [-].
    * @param now_s current time [s]: the time since the last update() counts as stalled (a map
-   *        that does not change publishes no snapshot, but the mover keeps moving); movers
-   *        stalled longer than hold_s are not swept. NaN: at the last update's time.
+   *        that does not change publishes no snapshot, but the mover keeps moving: its sweep
+   *        goes on, up to max_sweep_m). A mover is not swept once an update() more than hold_s
+   *        after it was last seen moving has found it still unseen; between updates, never
+   *        expired. NaN: at the last update's time.
    */
   std::vector<ConvexPolytope> predict(const std::vector<ConvexPolytope>& polytopes,
                                       double horizon_scale = 1.0,
@@ -147,9 +149,9 @@ class MoverTracker {
 
   std::size_t moverCount() const;
   /**
-   * @brief Movers that predict() at @p now_s still sweeps (held no longer than hold_s by then);
-   * 0 once every hold has expired, so a caller re-predicting between snapshots can stop.
-   * NaN: at the last update's time.
+   * @brief Movers that predict() still sweeps (held no longer than hold_s at the last update:
+   * holds expire at updates only, so @p now_s does not change it); 0 once every hold has
+   * expired, so a caller re-predicting between snapshots can stop.
    */
   std::size_t sweptMoverCount(double now_s = std::numeric_limits<double>::quiet_NaN()) const;
   const MoverTrackerConfig& config() const { return config_; }
