@@ -195,15 +195,21 @@ TEST(MoverTracker, TheHoldCountsFromTheLastMotionNotFromThePeak) {
   EXPECT_FALSE(tracker.objects()[0].mover);
 }
 
+/// 3 s of snapshots at 5 Hz of the diver with a trail from y = -8 m, its front advancing at
+/// 0.3 m/s along +y from -2.2 m (a mover by the end).
+void feedDiverWithATrail(MoverTracker& tracker) {
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    tracker.update(t, {box({1.7, -8.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")});
+  }
+}
+
 TEST(MoverTracker, WhenAMoversTrailSplitsOffTheFrontKeepsTheTrack) {
   // The diver with a 6 m trail for 3 s (a mover), then the camera clears the middle of the
   // trail: the front (1.8 m, still advancing) and the old trail (4.4 m, the larger piece, which
   // overlap alone would match) are separate objects.
   MoverTracker tracker;
-  for (int k = 0; k <= 15; ++k) {
-    const double t = 0.2 * k;
-    tracker.update(t, {box({1.7, -8.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")});
-  }
+  feedDiverWithATrail(tracker);
   ASSERT_TRUE(tracker.objects()[0].mover);
   const unsigned long id = tracker.objects()[0].track_id;
   for (int k = 16; k <= 20; ++k) {
@@ -239,10 +245,7 @@ TEST(MoverTracker, TheFrontSeenAgainAfterAGapInTheSnapshotsKeepsTheTrack) {
   // view), and the next one shows the old trail and, 0.9 m beyond its end, the front where the
   // diver has got to: the front keeps the track (and stays a mover), the trail does not.
   MoverTracker tracker;
-  for (int k = 0; k <= 15; ++k) {
-    const double t = 0.2 * k;
-    tracker.update(t, {box({1.7, -8.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")});
-  }
+  feedDiverWithATrail(tracker);
   ASSERT_TRUE(tracker.objects()[0].mover);
   const unsigned long id = tracker.objects()[0].track_id;
   const double t = 6.0, front_y = -2.2 + 0.3 * t;  // 0.4 m; the trail ended at -1.3 m
