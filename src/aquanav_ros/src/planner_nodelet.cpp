@@ -674,8 +674,8 @@ class PlannerNodelet : public GuardedNodelet {
       }
       if (scale == 0.25) ++mover_shortened_;  // in the way even at 1/4 of the horizon: as seen
     }
-    // The predicted volumes' boxes, for plan_markers (namespace "predicted_movers"), and the
-    // movers alone as planned around, for the give-way check of process().
+    // The predicted volumes' boxes, for plan_markers (namespace "predicted_movers"), and (with
+    // ~give_way_to_movers) the movers alone as planned around, for giveWayToMover().
     std::vector<aquanav::ConvexPolytope> mover_polytopes;
     for (const auto& o : objects) {
       if (!o.mover) continue;
@@ -689,21 +689,17 @@ class PlannerNodelet : public GuardedNodelet {
         movers_low_z_m_ = std::min(movers_low_z_m_, box.min().z());
       }
     }
-    if (!mover_polytopes.empty()) {
+    bool give_way = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      give_way = replanner_.config().give_way_to_movers;
+    }
+    if (give_way && !mover_polytopes.empty()) {
       aquanav::Scene movers_only = *online_scene_;  // no obstacles (online); no floor either
       movers_only.floor_z.reset();
       movers_world_ = std::make_shared<aquanav::CollisionWorld>(movers_only);
       movers_world_->addPolytopes(mover_polytopes);
     }
-  }
-
-  /**
-   * Online: the body's clearance from the movers' volumes as last planned around (the predicted
-   * sweeps of MoverTracker) [m]; +inf without movers.
-   */
-  double moverClearance(const Eigen::Isometry3d& T_map_base) const {
-    if (!movers_world_) return std::numeric_limits<double>::infinity();
-    return movers_world_->bodyDistance(T_map_base).distance_m;
   }
 
   /**
