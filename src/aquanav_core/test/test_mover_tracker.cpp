@@ -151,7 +151,7 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
               maxCoordinate(stalled, 1) + 0.3 * (3.0 + 1.8 + 3.2), 1e-6);  // < max_sweep_m
   EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 1.0, 8.0)[0], 1),
               maxCoordinate(stalled, 1) + four.max_sweep_m, 1e-6);
-  EXPECT_EQ(tracker.sweptMoverCount(7.0), 1u);
+  EXPECT_EQ(tracker.sweptMoverCount(), 1u);
   EXPECT_EQ(tracker.moverCount(), 1u);
   // Snapshots still showing it stalled: expired by the first one after 6.6 s.
   for (double s = 4.0; s <= 6.4 + 1e-9; s += 0.2) tracker.update(s, {stalled});
@@ -159,7 +159,7 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   tracker.update(6.8, {stalled});
   EXPECT_FALSE(tracker.objects()[0].mover);  // more than hold_s since it last moved
   EXPECT_EQ(tracker.predict({stalled}, 1.0, 7.0)[0].vertices_map, stalled.vertices_map);
-  EXPECT_EQ(tracker.sweptMoverCount(7.0), 0u);
+  EXPECT_EQ(tracker.sweptMoverCount(), 0u);
   // No hold at all with hold_s 0.
   MoverTrackerConfig config;
   config.hold_s = 0.0;
@@ -195,6 +195,18 @@ TEST(MoverTracker, TheHoldCountsFromTheLastMotionNotFromThePeak) {
   EXPECT_FALSE(tracker.objects()[0].mover);
 }
 
+/// The object holding the snapshot's polytope @p polytope (a test failure if none does).
+const TrackedObject& objectWith(const std::vector<TrackedObject>& objects, std::size_t polytope) {
+  for (const auto& o : objects) {
+    if (std::find(o.polytope_indices.begin(), o.polytope_indices.end(), polytope) !=
+        o.polytope_indices.end()) {
+      return o;
+    }
+  }
+  ADD_FAILURE() << "no object holds polytope " << polytope;
+  return objects.front();
+}
+
 /// 3 s of snapshots at 5 Hz of the diver with a trail from y = -8 m, its front advancing at
 /// 0.3 m/s along +y from -2.2 m (a mover by the end).
 void feedDiverWithATrail(MoverTracker& tracker) {
@@ -219,8 +231,8 @@ TEST(MoverTracker, WhenAMoversTrailSplitsOffTheFrontKeepsTheTrack) {
         t, {box({1.7, -8.0, -2.3}, {2.3, -3.6, -1.7}, "trail"),
             box({1.7, front_y - 1.8, -2.3}, {2.3, front_y, -1.7}, "front")});
     ASSERT_EQ(objects.size(), 2u);
-    const TrackedObject& trail = objects[0].polytope_indices[0] == 0 ? objects[0] : objects[1];
-    const TrackedObject& front = objects[0].polytope_indices[0] == 1 ? objects[0] : objects[1];
+    const TrackedObject& trail = objectWith(objects, 0);
+    const TrackedObject& front = objectWith(objects, 1);
     EXPECT_EQ(front.track_id, id) << "t " << t;
     EXPECT_TRUE(front.mover) << "t " << t;
     EXPECT_NEAR(front.velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
@@ -253,8 +265,8 @@ TEST(MoverTracker, TheFrontSeenAgainAfterAGapInTheSnapshotsKeepsTheTrack) {
       t, {box({1.7, -8.0, -2.3}, {2.3, -1.3, -1.7}, "trail"),
           box({1.7, front_y - 0.6, -2.3}, {2.3, front_y, -1.7}, "front")});
   ASSERT_EQ(objects.size(), 2u);
-  const TrackedObject& front = objects[0].polytope_indices[0] == 1 ? objects[0] : objects[1];
-  const TrackedObject& trail = objects[0].polytope_indices[0] == 0 ? objects[0] : objects[1];
+  const TrackedObject& front = objectWith(objects, 1);
+  const TrackedObject& trail = objectWith(objects, 0);
   EXPECT_EQ(front.track_id, id);
   EXPECT_TRUE(front.mover);
   EXPECT_NEAR(front.velocity_map_mps.y(), 0.3, 1e-6);

@@ -621,7 +621,7 @@ class PlannerNodelet : public GuardedNodelet {
                               : mover_tracker_.update(snapshot.header.stamp.toSec(), polytopes);
     const std::size_t movers = mover_tracker_.moverCount();
     movers_now_ = movers;
-    movers_swept_ = mover_tracker_.sweptMoverCount(now_s);
+    movers_swept_ = mover_tracker_.sweptMoverCount();
     mover_boxes_map_.clear();
     movers_world_.reset();
     movers_low_z_m_ = std::numeric_limits<double>::infinity();
@@ -834,13 +834,12 @@ class PlannerNodelet : public GuardedNodelet {
    */
   bool giveWayToMover(const Eigen::Isometry3d& T_map_base, const aquanav::PlannerConfig& config,
                       const Request& request, unsigned long generation) {
-    if (!movers_world_ || !online_scene_) return false;
+    if (!movers_world_ || !online_scene_) return false;  // null unless ~give_way_to_movers
     aquanav::ReplannerConfig replanner_config;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       replanner_config = replanner_.config();
     }
-    if (!replanner_config.give_way_to_movers) return false;
     const aquanav::GiveWay give_way =
         aquanav::giveWayToMovers(*movers_world_, movers_low_z_m_, T_map_base,
                                  online_scene_->vehicle_size_m, config.d_min, replanner_config);
@@ -1493,7 +1492,8 @@ class PlannerNodelet : public GuardedNodelet {
   /// With movers tracked, the last snapshot is re-predicted at least this often [s].
   static constexpr double kMoverRepredictPeriod_s = 0.2;
   std::vector<Eigen::AlignedBox3d> mover_boxes_map_;  ///< predicted movers' boxes; worker only
-  /// The movers' polytopes as last planned around (swept), alone; null without movers. Worker.
+  /// The movers' polytopes as last planned around (swept), alone; null without movers or
+  /// without ~give_way_to_movers. Worker only.
   std::shared_ptr<aquanav::CollisionWorld> movers_world_;
   /// Lowest point of those polytopes [m] (map z); +inf without movers. Worker only.
   double movers_low_z_m_ = std::numeric_limits<double>::infinity();

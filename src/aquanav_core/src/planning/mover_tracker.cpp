@@ -329,11 +329,10 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   }
 }
 
-std::size_t MoverTracker::sweptMoverCount(double now_s) const {
+std::size_t MoverTracker::sweptMoverCount() const {
   if (config_.horizon_s <= 0.0) return 0;
   // The hold is judged at snapshots only (see predict()): between them every held mover is
-  // still swept, whatever now_s.
-  (void)now_s;
+  // still swept.
   return static_cast<std::size_t>(
       std::count_if(objects_.begin(), objects_.end(), [&](const TrackedObject& o) {
         return o.mover && o.unseen_s <= config_.hold_s + 1e-9;

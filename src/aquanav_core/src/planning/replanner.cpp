@@ -102,14 +102,10 @@ GiveWay giveWayToMovers(const CollisionWorld& movers_world, double movers_low_z_
   g.mover_clearance_m = movers_world.bodyDistance(T_map_body).distance_m;
   g.needed = g.mover_clearance_m < d_min_m;  // false for NaN
   if (!g.needed) return g;
-  // The body's highest corner (any attitude), so that a pitched or rolled body clears too.
-  double top_z = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d corner(((i & 1) ? 0.5 : -0.5) * body_size_m.x(),
-                                 ((i & 2) ? 0.5 : -0.5) * body_size_m.y(),
-                                 ((i & 4) ? 0.5 : -0.5) * body_size_m.z());
-    top_z = std::max(top_z, (T_map_body * corner).z());
-  }
+  // The body's highest corner (any attitude, so that a pitched or rolled body clears too): the
+  // box's support along map z.
+  const double top_z = T_map_body.translation().z() +
+                       0.5 * T_map_body.linear().row(2).cwiseAbs().dot(body_size_m.transpose());
   const double needed_m = top_z - (movers_low_z_m - d_min_m) + config.give_way_margin_m;
   g.heave_m = std::isfinite(needed_m)
                   ? std::clamp(needed_m, config.escape_heave_m,

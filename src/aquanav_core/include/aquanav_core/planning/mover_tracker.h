@@ -150,10 +150,10 @@ class MoverTracker {
   std::size_t moverCount() const;
   /**
    * @brief Movers that predict() still sweeps (held no longer than hold_s at the last update:
-   * holds expire at updates only, so @p now_s does not change it); 0 once every hold has
-   * expired, so a caller re-predicting between snapshots can stop.
+   * holds expire at updates only, whatever the time since); 0 once every hold has expired, so
+   * a caller re-predicting between snapshots can stop.
    */
-  std::size_t sweptMoverCount(double now_s = std::numeric_limits<double>::quiet_NaN()) const;
+  std::size_t sweptMoverCount() const;
   const MoverTrackerConfig& config() const { return config_; }
 
  private:
