@@ -32,6 +32,12 @@ double maxCoordinate(const ConvexPolytope& p, int axis) {
   return m;
 }
 
+/// @p p through the origin (its minimum coordinates are minus the mirror's maxima).
+ConvexPolytope mirrored(ConvexPolytope p) {
+  for (auto& v : p.vertices_map) v = -v;
+  return p;
+}
+
 /// The diver of pool_diver, as the map shows it: a 0.6 x 1.8 x 0.6 m box, centre (2, y, -2).
 ConvexPolytope diver(double y_m) {
   return box({1.7, y_m - 0.9, -2.3}, {2.3, y_m + 0.9, -1.7}, "diver");
@@ -96,6 +102,7 @@ TEST(MoverTracker, MaxSweepCapsThePrediction) {
     last = {diver(0.3 * 0.2 * k)};
     tracker.update(0.2 * k, last);
   }
+  // Seen moving at the last snapshot: nothing unseen to add to the capped sweep.
   EXPECT_NEAR(maxCoordinate(tracker.predict(last)[0], 1), maxCoordinate(last[0], 1) + 0.5, 1e-6);
 }
 
@@ -144,13 +151,13 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
               maxCoordinate(stalled, 1) + 0.3 * (2.8 + 1.5), 1e-6);
   // The hold counts from the last time the front was seen moving at all: the window's slope
   // (1.2 s) still shows the front moving at >= 0.1 m/s at 2.6 s, so it ends at 6.6 s - judged
-  // at snapshots only: with none since 3.8 s the mover is still swept at 7 and 8 s (up to
-  // max_sweep_m), and the re-prediction goes on.
+  // at snapshots only: with none since 3.8 s the mover is still swept at 7 and 8 s (at most
+  // hold_s of travel, then the horizon), and the re-prediction goes on.
   EXPECT_NEAR(tracker.objects()[0].unseen_s, 3.8 - 2.6, 1e-6);
-  EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 1.0, 7.0)[0], 1),
-              maxCoordinate(stalled, 1) + 0.3 * (3.0 + 1.8 + 3.2), 1e-6);  // < max_sweep_m
+  EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 1.0, 6.0)[0], 1),
+              maxCoordinate(stalled, 1) + 0.3 * (1.8 + 2.2 + 3.0), 1e-6);
   EXPECT_NEAR(maxCoordinate(tracker.predict({stalled}, 1.0, 8.0)[0], 1),
-              maxCoordinate(stalled, 1) + four.max_sweep_m, 1e-6);
+              maxCoordinate(stalled, 1) + 0.3 * (four.hold_s + 3.0 + (2.6 - 2.0)), 1e-6);
   EXPECT_EQ(tracker.sweptMoverCount(), 1u);
   EXPECT_EQ(tracker.moverCount(), 1u);
   // Snapshots still showing it stalled: expired by the first one after 6.6 s.
@@ -170,11 +177,114 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   EXPECT_FALSE(strict.objects()[0].mover);
 }
 
+TEST(MoverTracker, AHeldMoverIsExtrapolatedBeyondMaxSweepAndItsBandCanBeDropped) {
+  // The diver seen for 2 s, then beside the vehicle out of view for 8 s with no snapshot (the
+  // map does not change): by then it is 2.4 m on, beyond max_sweep_m (2.5 m) from where it
+  // was seen once the 0.9 m horizon is added (measured in pool_diver: capped at 2.5 m from
+  // where it was seen, the prediction no longer covered it and it swam into the vehicle).
+  MoverTracker tracker;  // hold_s 15, horizon_s 3, max_sweep_m 2.5
+  for (int k = 0; k <= 10; ++k) tracker.update(0.2 * k, {diver(-3.0 + 0.06 * k)});
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  const auto seen = diver(-3.0 + 0.6);
+  const double now_s = 2.0 + 8.0;
+  // (peak_lag_s: 0, or one snapshot where rounding made the same speed look slower)
+  const double peak_lag_s = tracker.objects()[0].stalled_s - tracker.objects()[0].unseen_s;
+  ASSERT_LE(peak_lag_s, 0.2 + 1e-9);
+  const auto band = tracker.predict({seen}, 1.0, now_s)[0];
+  EXPECT_NEAR(maxCoordinate(band, 1), maxCoordinate(seen, 1) + 0.3 * (8.0 + 3.0 + peak_lag_s),
+              1e-6);
+  EXPECT_NEAR(-maxCoordinate(mirrored(band), 1), -3.0 + 0.6 - 0.9, 1e-6);  // from where seen
+  // kAhead: from where it would be by now (8 s at 0.3 m/s on) to the end of the horizon.
+  const auto ahead = tracker.predict({seen}, 1.0, now_s, MoverVolume::kAhead)[0];
+  EXPECT_NEAR(-maxCoordinate(mirrored(ahead), 1), -3.0 + 0.6 - 0.9 + 0.3 * 8.0, 1e-6);
+  EXPECT_NEAR(maxCoordinate(ahead, 1), maxCoordinate(band, 1), 1e-6);
+  // The travel is at most hold_s of it, however long no snapshot comes.
+  EXPECT_NEAR(maxCoordinate(tracker.predict({seen}, 1.0, 2.0 + 60.0)[0], 1),
+              maxCoordinate(seen, 1) + 0.3 * (tracker.config().hold_s + 3.0 + peak_lag_s), 1e-6);
+  // Seen again 2.7 m on after the gap (beyond max_sweep_m): the front continues the track and
+  // is a mover at once.
+  tracker.update(now_s - 1.0, {diver(-3.0 + 0.6 + 2.7)});
+  EXPECT_TRUE(tracker.objects()[0].mover);
+  EXPECT_EQ(tracker.objects()[0].track_id, 1u);
+}
+
+TEST(MoverTracker, AFasterRevealInAnotherDirectionIsNotHeldAgainstTheSwimmingFront) {
+  // The camera reveals the diver's body backwards (-y) at 0.5 m/s for 1.2 s; then the reveal is
+  // complete and the front swims on at 0.3 m/s along +y (the back stays: its trail). The -y
+  // velocity is faster, but it points elsewhere: the +y front replaces it at once (measured in
+  // pool_diver: a reveal velocity held for 14 s swept the diver the wrong way; contact).
+  MoverTracker tracker;  // peak_hold_s 2.5
+  double front_y = -2.0, back_y = -3.0;
+  bool was_backwards = false;
+  for (int k = 0; k <= 25; ++k) {
+    const double t = 0.2 * k;
+    if (k > 0 && t <= 1.2 + 1e-9) back_y -= 0.5 * 0.2;
+    if (t > 1.2 + 1e-9) front_y += 0.3 * 0.2;
+    tracker.update(t, {box({1.7, back_y, -2.3}, {2.3, front_y, -1.7}, "revealed_diver")});
+    const TrackedObject& o = tracker.objects()[0];
+    if (o.mover && o.velocity_map_mps.y() < -0.4) was_backwards = true;
+  }
+  EXPECT_TRUE(was_backwards);  // the reveal itself looks like a mover (known, short-lived)
+  const TrackedObject& o = tracker.objects()[0];
+  ASSERT_TRUE(o.mover);
+  EXPECT_NEAR(o.velocity_map_mps.y(), 0.3, 0.02);  // old rule: -0.5 held for hold_s (10 s)
+  // A faster front in the same direction is held for peak_hold_s only.
+  MoverTracker same;
+  front_y = -2.0;
+  for (int k = 0; k <= 35; ++k) {
+    const double t = 0.2 * k;
+    if (k > 0) front_y += (t <= 1.2 + 1e-9 ? 0.6 : 0.3) * 0.2;
+    same.update(t, {box({1.7, -4.0, -2.3}, {2.3, front_y, -1.7}, "diver_and_trail")});
+    if (t > 2.4 && t < 1.2 + 2.5 - 0.2) {
+      EXPECT_GT(same.objects()[0].velocity_map_mps.y(), 0.5) << "t " << t;
+    }
+  }
+  EXPECT_NEAR(same.objects()[0].velocity_map_mps.y(), 0.3, 0.02);
+}
+
+TEST(MoverTracker, AFrontSeenAgainAfterAGapKeepsTheHeldVelocityAgainstItsReveal) {
+  // The diver swims at 0.3 m/s along +y for 3 s, then is out of view for 9 s (no snapshot);
+  // its front is seen again 2.7 m on, revealed at first in odd directions (measured: (-0.40,
+  // -1.06, 0.32) m/s, and 0.14 m/s): for peak_hold_s the track keeps 0.3 m/s along +y.
+  MoverTracker tracker;
+  for (int k = 0; k <= 15; ++k) tracker.update(0.2 * k, {diver(-3.0 + 0.06 * k)});
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  const double y0 = -3.0 + 0.9 + 2.7;  // centre where it is seen again
+  // Revealed backwards (-y, and up) and too fast for a body (1.7 m/s), then slowly.
+  const double t0 = 3.0 + 9.0;
+  const std::vector<double> back = {0.0, 0.34, 0.68, 0.80, 0.85, 0.90};
+  for (std::size_t k = 0; k < back.size(); ++k) {
+    const double t = t0 + 0.2 * k;
+    tracker.update(t, {box({1.7, y0 + 0.9 - 0.2 - back[k], -2.3 + 0.2 - 0.04 * k},
+                           {2.3, y0 + 0.9, -1.7}, "front_again")});
+    const TrackedObject& o = tracker.objects()[0];
+    EXPECT_EQ(o.track_id, 1u) << "t " << t;
+    EXPECT_TRUE(o.mover) << "t " << t;
+    EXPECT_NEAR(o.velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
+    EXPECT_NEAR(o.velocity_map_mps.x(), 0.0, 1e-6) << "t " << t;
+  }
+  // Seen again after 9 s, its front revealed along +y at 0.14 m/s only: 0.3 m/s is kept for
+  // peak_hold_s (2.5 s), then the new slope counts.
+  MoverTracker slow;
+  for (int k = 0; k <= 15; ++k) slow.update(0.2 * k, {diver(-3.0 + 0.06 * k)});
+  double front_y = -3.0 + 0.9 + 0.9 + 2.7;
+  for (int k = 0; k <= 20; ++k) {
+    const double t = t0 + 0.2 * k;
+    if (k > 0) front_y += 0.14 * 0.2;
+    slow.update(t, {box({1.7, -4.0, -2.3}, {2.3, front_y, -1.7}, "front_and_trail")});
+    const TrackedObject& o = slow.objects()[0];
+    EXPECT_TRUE(o.mover) << "t " << t;
+    if (t < t0 + 0.4 + 2.5 - 1e-9) EXPECT_NEAR(o.velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
+  }
+  EXPECT_NEAR(slow.objects()[0].velocity_map_mps.y(), 0.14, 1e-6);
+}
+
 TEST(MoverTracker, TheHoldCountsFromTheLastMotionNotFromThePeak) {
   // 0.5 m/s for 1.2 s (the peak), then 0.3 m/s until t = 4 s, then stalled: held until
   // 4 + hold_s = 8 s with the peak velocity, not until 1.2 + 4 s.
   MoverTrackerConfig four;
   four.hold_s = 4.0;
+  four.peak_hold_s = 4.0;
   MoverTracker tracker(four);
   double front_y = -2.0;
   for (int k = 0; k <= 20; ++k) {

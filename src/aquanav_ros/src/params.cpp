@@ -110,6 +110,7 @@ aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh) {
   get(nh, "mover_max_vertical_fraction", c.max_vertical_fraction);
   get(nh, "mover_horizon_s", c.horizon_s);
   get(nh, "mover_hold_s", c.hold_s);
+  get(nh, "mover_peak_hold_s", c.peak_hold_s);
   get(nh, "mover_max_sweep_m", c.max_sweep_m);
   return c;
 }

@@ -608,8 +608,10 @@ class PlannerNodelet : public GuardedNodelet {
    * every mover's polytopes by the volume they sweep over ~mover_horizon_s along the estimated
    * velocity, so that plans and the clearance check keep D_min from where a diver is about to
    * be, not only from where it was seen. Where the body is already inside that volume (the
-   * mover heads for it) the prediction is shortened (1/2, then 1/4 of the horizon, then none)
-   * until the body is outside, so that the planner still has a start to move away from.
+   * mover heads for it) the prediction is shortened (1/2, then 1/4 of the horizon), then held
+   * movers lose the water they have swum through since last seen (MoverVolume::kAhead, the
+   * same three horizons), then none, until the body is outside, so that the planner still has
+   * a start to move away from.
    */
   void predictMovers(const aquanav_msgs::ConvexHullMap& snapshot, bool have_pose,
                      const Eigen::Isometry3d& T_map_base,
@@ -650,10 +652,24 @@ class PlannerNodelet : public GuardedNodelet {
                             o.velocity_map_mps.y(), o.velocity_map_mps.z(),
                             mover_tracker_.config().horizon_s);
     }
-    for (const double scale : {1.0, 0.5, 0.25}) {
+    // Held movers (front not seen moving) first as the band from where they were last seen,
+    // then only ahead of where they would be by now (a body in the band behind one).
+    struct Try {
+      aquanav::MoverVolume volume;
+      double scale;
+    };
+    static const Try kTries[] = {{aquanav::MoverVolume::kBand, 1.0},
+                                 {aquanav::MoverVolume::kBand, 0.5},
+                                 {aquanav::MoverVolume::kBand, 0.25},
+                                 {aquanav::MoverVolume::kAhead, 1.0},
+                                 {aquanav::MoverVolume::kAhead, 0.5},
+                                 {aquanav::MoverVolume::kAhead, 0.25}};
+    for (const Try& attempt : kTries) {
+      const double scale = attempt.scale;
+      const bool last = &attempt == &kTries[sizeof(kTries) / sizeof(kTries[0]) - 1];
       // polytopes stays as seen until a prediction is taken (swap, then break).
       std::vector<aquanav::ConvexPolytope> predicted =
-          mover_tracker_.predict(polytopes, scale, now_s);
+          mover_tracker_.predict(polytopes, scale, now_s, attempt.volume);
       bool body_inside = false;
       if (have_pose) {
         std::vector<aquanav::ConvexPolytope> swept;
@@ -668,11 +684,11 @@ class PlannerNodelet : public GuardedNodelet {
         }
       }
       if (!body_inside) {
-        if (scale < 1.0) ++mover_shortened_;
+        if (scale < 1.0 || attempt.volume != aquanav::MoverVolume::kBand) ++mover_shortened_;
         polytopes.swap(predicted);
         break;
       }
-      if (scale == 0.25) ++mover_shortened_;  // in the way even at 1/4 of the horizon: as seen
+      if (last) ++mover_shortened_;  // in the way even at 1/4 of the horizon: as seen
     }
     // The predicted volumes' boxes, for plan_markers (namespace "predicted_movers"), and (with
     // ~give_way_to_movers) the movers alone as planned around, for giveWayToMover().

@@ -64,6 +64,11 @@ bool narrowAcrossMotion(const Eigen::Vector3d& extent_m, const Eigen::Vector3d& 
   return true;
 }
 
+/// The peak velocity is held only against a front within this cosine of its direction [-].
+constexpr double kPeakMinCosine = 0.7;
+/// A front at least this fraction of the held peak speed refreshes the peak (rounding) [-].
+constexpr double kPeakRefresh = 0.95;
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> sweptVertices(const std::vector<Eigen::Vector3d>& vertices_map,
@@ -92,6 +97,7 @@ MoverTracker::MoverTracker(const MoverTrackerConfig& config) : config_(config) {
   }
   requireNonNegative(config.horizon_s, "horizon_s");
   requireNonNegative(config.hold_s, "hold_s");
+  requireNonNegative(config.peak_hold_s, "peak_hold_s");
   requireNonNegative(config.max_sweep_m, "max_sweep_m");
 }
 
@@ -190,12 +196,12 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
     const Track& track = tracks_[t];
     const Eigen::Vector3d v = track.last_velocity_mps;
     if (!(t_s - track.last_mover_t_s <= config_.hold_s) || !(v.norm() > 0.0)) continue;
-    // Its last box swept on along v since it was last seen moving (at most max_sweep_m): where
-    // it can be by now (the map may publish nothing for seconds while a diver is at the edge
-    // of the camera's view).
+    // Its last box swept on along v since it was last seen moving (at most hold_s of travel,
+    // not capped by max_sweep_m): where it can be by now (the map may publish nothing for
+    // seconds while a diver is out of the camera's view: 9-12 s measured in pool_diver, the
+    // front then 2.7-3.6 m on, and seen again it must still continue the track).
     const Sample& last = track.history.back();
-    Eigen::Vector3d d = v * std::max(0.0, t_s - track.last_mover_t_s);
-    if (d.norm() > config_.max_sweep_m) d *= config_.max_sweep_m / d.norm();
+    const Eigen::Vector3d d = v * std::min(std::max(0.0, t_s - track.last_mover_t_s), config_.hold_s);
     const Eigen::Vector3d reach_min = last.min_map.cwiseMin(last.min_map + d);
     const Eigen::Vector3d reach_max = last.max_map.cwiseMax(last.max_map + d);
     int best = -1;
@@ -298,8 +304,11 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   const double speed = front.norm();
   if (object.history_s < config_.min_history_s) return;
   if (!(speed >= config_.min_speed_mps)) return hold();  // stalled front
-  if (speed > config_.max_speed_mps) return;
-  if (std::abs(front.z()) > config_.max_vertical_fraction * speed) return;
+  // Too fast or too steep: a merge or a reveal, not a new body; a recent mover is held (its
+  // front, seen again after a gap, is revealed at up to 1.6 m/s in odd directions: measured in
+  // pool_diver).
+  if (speed > config_.max_speed_mps) return hold();
+  if (std::abs(front.z()) > config_.max_vertical_fraction * speed) return hold();
   // Cross-section: the extent along the axes other than the main axis of the motion.
   if (!narrowAcrossMotion(object.max_map - object.min_map, front, config_.max_cross_section_m)) {
     return;
@@ -312,15 +321,32 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
                             ? object.max_map[main_axis] - first.max_map[main_axis]
                             : first.min_map[main_axis] - object.min_map[main_axis];
   object.mover = travel >= config_.min_travel_m;
-  if (!object.mover) return;
-  // Peak hold: a slower front within hold_s of a faster one is a stall being averaged in (the
-  // window mixes moving and stalled samples), not a slower body; the faster velocity is kept
-  // until hold_s has passed.
+  if (!object.mover) return hold();  // (a recent mover's front revealed backwards: held)
+  // Peak hold: a slower front within peak_hold_s of a faster one is a stall being averaged in
+  // (the window mixes moving and stalled samples), not a slower body; the faster velocity is
+  // kept until peak_hold_s has passed.
   // The hold (above) counts from the last time the front was seen moving at any mover speed;
   // before, it counted from the peak, and a diver seen moving 3.4 s before its object split was
   // dropped 4 s after its (earlier) peak (measured in pool_diver: contact -0.11 m).
+  // The peak is held for peak_hold_s only and only while the front keeps its direction: the
+  // first seconds of a reveal grow the box sideways and backwards faster than the body swims,
+  // and a faster velocity in another direction held for hold_s swept the diver the wrong way
+  // (measured in pool_diver: (0.43, -0.50) m/s held for 14 s while it swam at (0, 0.3) m/s,
+  // and the vehicle crossed in front of it: contact -0.35 m).
+  // Re-acquired (not seen moving for longer than window_s, still held): the new front's slope
+  // is its reveal (measured in pool_diver after 9 s out of view: 0.14 m/s for a diver swimming
+  // at 0.3 m/s); the held velocity, seen over seconds before, restarts its peak hold. (Reveals
+  // backwards, too fast or too steep are held above.)
+  const double held_speed = track.last_velocity_mps.norm();
+  if (held_speed > 0.0 && now_s - track.last_mover_t_s > config_.window_s &&
+      now_s - track.last_mover_t_s <= config_.hold_s) {
+    track.peak_t_s = now_s;
+  }
   track.last_mover_t_s = now_s;
-  if (now_s - track.peak_t_s > config_.hold_s || speed >= track.last_velocity_mps.norm()) {
+  const bool same_direction =
+      front.dot(track.last_velocity_mps) >= kPeakMinCosine * speed * held_speed;
+  if (now_s - track.peak_t_s > config_.peak_hold_s || speed >= kPeakRefresh * held_speed ||
+      !same_direction) {
     track.peak_t_s = now_s;
     track.last_velocity_mps = front;
   } else {
@@ -340,7 +366,8 @@ std::size_t MoverTracker::sweptMoverCount() const {
 }
 
 std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolytope>& polytopes,
-                                                  double horizon_scale, double now_s) const {
+                                                  double horizon_scale, double now_s,
+                                                  MoverVolume volume) const {
   std::vector<ConvexPolytope> out = polytopes;
   if (!(horizon_scale > 0.0) || config_.horizon_s <= 0.0) return out;
   const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
@@ -352,12 +379,29 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
     // turned nearly parallel to it and lost it from view; no snapshot for 6-7 s, and a hold
     // expiring between snapshots let the plans cut through where it had gone: contacts).
     if (o.unseen_s > config_.hold_s + 1e-9) continue;  // too long: as seen
-    const double stalled_s = o.stalled_s + since_update_s;
-    Eigen::Vector3d d = o.velocity_map_mps * (config_.horizon_s * horizon_scale + stalled_s);
-    const double len = d.norm();
-    if (len > config_.max_sweep_m) d *= config_.max_sweep_m / len;
+    const Eigen::Vector3d& v = o.velocity_map_mps;
+    // Where it would be by now and then over the horizon: its travel since its front was last
+    // seen moving at all (unseen, at most hold_s of it), then, capped at max_sweep_m, the
+    // horizon and the time since the held (peak) velocity was seen before that. Before,
+    // max_sweep_m capped the sum, so a diver unseen for more than ~5 s swam out of its own
+    // prediction (measured in pool_diver: unseen 6-10 s beside the vehicle, then contact).
+    // A front that is seen growing (unseen 0: also a pipe revealed along its axis, the known
+    // false positive, measured in cluttered_online at up to 1.27 m/s) keeps the capped sweep.
+    const double unseen_s = std::min(o.unseen_s + since_update_s, config_.hold_s);
+    const Eigen::Vector3d travel = v * unseen_s;
+    Eigen::Vector3d ahead =
+        v * (config_.horizon_s * horizon_scale + std::max(0.0, o.stalled_s - o.unseen_s));
+    if (ahead.norm() > config_.max_sweep_m) ahead *= config_.max_sweep_m / ahead.norm();
+    // kAhead: the sweep starts where it would be by now (the water it has swum through since
+    // it was last seen moving is dropped).
+    const Eigen::Vector3d from =
+        volume == MoverVolume::kAhead ? travel : Eigen::Vector3d::Zero().eval();
+    const Eigen::Vector3d to = travel + ahead;
     for (std::size_t i : o.polytope_indices) {
-      if (i < out.size()) out[i].vertices_map = sweptVertices(out[i].vertices_map, d);
+      if (i >= out.size()) continue;
+      std::vector<Eigen::Vector3d> start = out[i].vertices_map;
+      for (auto& p : start) p += from;
+      out[i].vertices_map = sweptVertices(start, to - from);
     }
   }
   return out;

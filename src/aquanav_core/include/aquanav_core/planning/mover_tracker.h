@@ -37,14 +37,16 @@
  *     advanced at least min_travel_m since the track started (a small object being revealed
  *     stops growing at its size) and the track is at least min_history_s old; once a mover, a
  *     track whose front stalls stays one with its last velocity for hold_s after it was last
- *     seen moving, and a slower front within hold_s of a faster one keeps the faster velocity
- *     (peak hold). Known false
+ *     seen moving, and a slower front in the same direction within peak_hold_s of a faster one
+ *     keeps the faster velocity (peak hold). Known false
  *     positive: a long thin horizontal body (a pipe) revealed along its axis; its prediction
  *     extends it along its axis into water not seen yet.
- *  4. Prediction: each polytope of a mover is swept along the front velocity over horizon_s plus
- *     the time its front has been stalled (held movers: where it would be by now and then
- *     horizon_s on; at most max_sweep_m): the convex hull of the polytope and of its copy translated by the
- *     predicted displacement, which is the exact volume it covers while translating (convex).
+ *  4. Prediction: each polytope of a mover is swept along the front velocity over the time its
+ *     front has been stalled (held movers: where it would be by now; at most hold_s of travel)
+ *     plus horizon_s (at most max_sweep_m): the convex hull of the polytope and of its copy
+ *     translated by the predicted displacement, which is the exact volume it covers while
+ *     translating (convex). MoverVolume::kAhead drops the water a held mover has swum through
+ *     since it was last seen moving: the sweep starts where it would be by now.
  *
  * Thread safety: none (the planner's worker thread owns one).
  */
@@ -89,12 +91,31 @@ struct MoverTrackerConfig {
   /// and the diver swam into the vehicle; on 2026-12-18, with the diver at the vehicle's depth
   /// in the top 5 deg of the down-tilted camera's image, the map published no snapshot for
   /// 2.5-3.8 s while it crossed in front of the vehicle and a 4 s hold expired just before it
-  /// was seen again: contacts -0.11 / -0.16 m) [s].
-  double hold_s = 6.0;
+  /// was seen again: contacts -0.11 / -0.16 m; later the vehicle, routing round the diver's
+  /// front, turned nearly parallel to it and had it beside, out of view, for 6-10 s: 6 s
+  /// expired; then, waiting beside its predicted volume, the vehicle saw nothing new for 9-12 s
+  /// and a 10 s hold expired as the diver came back into view beside it: contacts -0.03 /
+  /// -0.05 m. Held movers are extrapolated at their velocity, see predict()) [s].
+  double hold_s = 15.0;
+  /// A slower front in the same direction (within ~45 deg) within this time of a faster one
+  /// keeps the faster velocity (a stall being averaged into the window_s slope, plus the map's
+  /// deferral); a front in another direction replaces it at once [s].
+  double peak_hold_s = 2.5;
   /// Prediction horizon of the sweep [s]; 0 = track but do not sweep.
   double horizon_s = 3.0;
-  /// Longest predicted displacement [m].
+  /// Longest predicted displacement over the horizon [m] (a held mover's travel since it was
+  /// last seen comes on top, at most hold_s of it).
   double max_sweep_m = 2.5;
+};
+
+/// Which volume MoverTracker::predict() gives a held mover (one whose front is not seen moving).
+enum class MoverVolume {
+  /// From where it was last seen to where it would be by the end of the horizon: it may have
+  /// stopped unseen.
+  kBand,
+  /// From where it would be by now to the end of the horizon: for a body inside the band
+  /// behind a held mover (the band alone would leave it no start to move away from).
+  kAhead,
 };
 
 /// One object of the latest snapshot.
@@ -136,13 +157,15 @@ class MoverTracker {
    * @param horizon_scale multiplies horizon_s (e.g. 0.5 to shorten the prediction) [-].
    * @param now_s current time [s]: the time since the last update() counts as stalled (a map
    *        that does not change publishes no snapshot, but the mover keeps moving: its sweep
-   *        goes on, up to max_sweep_m). A mover is not swept once an update() more than hold_s
-   *        after it was last seen moving has found it still unseen; between updates, never
-   *        expired. NaN: at the last update's time.
+   *        goes on, at most hold_s of travel). A mover is not swept once an update() more than
+   *        hold_s after it was last seen moving has found it still unseen; between updates,
+   *        never expired. NaN: at the last update's time.
+   * @param volume for held movers: the whole band since last seen, or only ahead of now.
    */
   std::vector<ConvexPolytope> predict(const std::vector<ConvexPolytope>& polytopes,
                                       double horizon_scale = 1.0,
-                                      double now_s = std::numeric_limits<double>::quiet_NaN()) const;
+                                      double now_s = std::numeric_limits<double>::quiet_NaN(),
+                                      MoverVolume volume = MoverVolume::kBand) const;
 
   /// Drops every track (a new goal, a map reset).
   void reset();
