@@ -131,6 +131,7 @@ TEST(MoverTracker, AMoverWhoseFrontStallsKeepsItsVelocityForHoldS) {
   // blocks, the front out of view): it stays a mover with its last velocity for hold_s (4 s).
   MoverTrackerConfig four;
   four.hold_s = 4.0;
+  four.unseen_spread = 0.0;  // the growth out of view: AHeldMoverIsExtrapolated...
   MoverTracker tracker(four);
   double t = 0.0;
   for (int k = 0; k <= 10; ++k, t = 0.2 * k) tracker.update(t, {diver(-3.0 + 0.3 * t)});
@@ -190,17 +191,28 @@ TEST(MoverTracker, AHeldMoverIsExtrapolatedBeyondMaxSweepAndItsBandCanBeDropped)
   // (peak_lag_s: 0, or one snapshot where rounding made the same speed look slower)
   const double peak_lag_s = tracker.objects()[0].stalled_s - tracker.objects()[0].unseen_s;
   ASSERT_LE(peak_lag_s, 0.2 + 1e-9);
+  // Out of view it may drift off its line: grown on every side by unseen_spread (0.1) of the
+  // 2.4 m travelled unseen.
+  const double margin_m = 0.1 * 0.3 * 8.0;
   const auto band = tracker.predict({seen}, 1.0, now_s)[0];
-  EXPECT_NEAR(maxCoordinate(band, 1), maxCoordinate(seen, 1) + 0.3 * (8.0 + 3.0 + peak_lag_s),
-              1e-6);
-  EXPECT_NEAR(-maxCoordinate(mirrored(band), 1), -3.0 + 0.6 - 0.9, 1e-6);  // from where seen
+  EXPECT_NEAR(maxCoordinate(band, 1),
+              maxCoordinate(seen, 1) + 0.3 * (8.0 + 3.0 + peak_lag_s) + margin_m, 1e-6);
+  EXPECT_NEAR(-maxCoordinate(mirrored(band), 1), -3.0 + 0.6 - 0.9 - margin_m, 1e-6);
+  EXPECT_NEAR(maxCoordinate(band, 0), maxCoordinate(seen, 0) + margin_m, 1e-6);
+  EXPECT_NEAR(maxCoordinate(band, 2), maxCoordinate(seen, 2) + margin_m, 1e-6);
   // kAhead: from where it would be by now (8 s at 0.3 m/s on) to the end of the horizon.
-  const auto ahead = tracker.predict({seen}, 1.0, now_s, MoverVolume::kAhead)[0];
-  EXPECT_NEAR(-maxCoordinate(mirrored(ahead), 1), -3.0 + 0.6 - 0.9 + 0.3 * 8.0, 1e-6);
+  const auto ahead_list = tracker.predict({seen}, 1.0, now_s, MoverVolume::kAhead);
+  ASSERT_EQ(ahead_list.size(), 2u);  // the volume ahead, then the mover as seen
+  const auto& ahead = ahead_list[0];
+  EXPECT_NEAR(-maxCoordinate(mirrored(ahead), 1), -3.0 + 0.6 - 0.9 + 0.3 * 8.0 - margin_m, 1e-6);
+  EXPECT_EQ(ahead_list[1].vertices_map, seen.vertices_map);
+  EXPECT_EQ(ahead_list[1].name, "diver (as seen)");
   EXPECT_NEAR(maxCoordinate(ahead, 1), maxCoordinate(band, 1), 1e-6);
-  // The travel is at most hold_s of it, however long no snapshot comes.
+  // The travel is at most hold_s of it, however long no snapshot comes, and the growth at most
+  // max_unseen_margin_m (0.5 m).
   EXPECT_NEAR(maxCoordinate(tracker.predict({seen}, 1.0, 2.0 + 60.0)[0], 1),
-              maxCoordinate(seen, 1) + 0.3 * (tracker.config().hold_s + 3.0 + peak_lag_s), 1e-6);
+              maxCoordinate(seen, 1) + 0.3 * (tracker.config().hold_s + 3.0 + peak_lag_s) + 0.5,
+              1e-6);
   // Seen again 2.7 m on after the gap (beyond max_sweep_m): the front continues the track and
   // is a mover at once.
   tracker.update(now_s - 1.0, {diver(-3.0 + 0.6 + 2.7)});
@@ -277,6 +289,24 @@ TEST(MoverTracker, AFrontSeenAgainAfterAGapKeepsTheHeldVelocityAgainstItsReveal)
     if (t < t0 + 0.4 + 2.5 - 1e-9) EXPECT_NEAR(o.velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
   }
   EXPECT_NEAR(slow.objects()[0].velocity_map_mps.y(), 0.14, 1e-6);
+}
+
+TEST(MoverTracker, AFrontSeenAgainOnBeyondAGapRestartsTheHold) {
+  // Out of view for 18.6 s (hold_s 20), then its front is seen again 5.6 m on, revealed
+  // backwards for 2 s (a slope the tracker holds rather than trusts): the mover is still there,
+  // so the hold restarts; counted from before the gap it would end 1.4 s after the front is
+  // seen again (measured in pool_diver).
+  MoverTracker tracker;
+  for (int k = 0; k <= 15; ++k) tracker.update(0.2 * k, {diver(-3.0 + 0.06 * k)});
+  ASSERT_TRUE(tracker.objects()[0].mover);
+  const double t0 = 3.0 + 18.6, y_front = -3.0 + 0.9 + 0.9 + 0.3 * 18.6;
+  for (int k = 0; k <= 10; ++k) {
+    const double t = t0 + 0.2 * k;
+    tracker.update(t, {box({1.7, y_front - 0.2 - 0.1 * k, -2.3}, {2.3, y_front, -1.7}, "front")});
+    EXPECT_TRUE(tracker.objects()[0].mover) << "t " << t;
+    EXPECT_EQ(tracker.objects()[0].track_id, 1u) << "t " << t;
+    EXPECT_NEAR(tracker.objects()[0].velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
+  }
 }
 
 TEST(MoverTracker, TheHoldCountsFromTheLastMotionNotFromThePeak) {

@@ -112,6 +112,8 @@ aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh) {
   get(nh, "mover_hold_s", c.hold_s);
   get(nh, "mover_peak_hold_s", c.peak_hold_s);
   get(nh, "mover_max_sweep_m", c.max_sweep_m);
+  get(nh, "mover_unseen_spread", c.unseen_spread);
+  get(nh, "mover_max_unseen_margin_m", c.max_unseen_margin_m);
   return c;
 }
 

@@ -63,6 +63,7 @@
 
 #include <boost/any.hpp>
 
+#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <chrono>
@@ -653,20 +654,21 @@ class PlannerNodelet : public GuardedNodelet {
                             mover_tracker_.config().horizon_s);
     }
     // Held movers (front not seen moving) first as the band from where they were last seen,
-    // then only ahead of where they would be by now (a body in the band behind one).
+    // then only ahead of where they would be by now, plus as seen (a body in the band behind
+    // one).
     struct Try {
       aquanav::MoverVolume volume;
       double scale;
     };
-    static const Try kTries[] = {{aquanav::MoverVolume::kBand, 1.0},
-                                 {aquanav::MoverVolume::kBand, 0.5},
-                                 {aquanav::MoverVolume::kBand, 0.25},
-                                 {aquanav::MoverVolume::kAhead, 1.0},
-                                 {aquanav::MoverVolume::kAhead, 0.5},
-                                 {aquanav::MoverVolume::kAhead, 0.25}};
-    for (const Try& attempt : kTries) {
+    static const std::array<Try, 6> kTries = {{{aquanav::MoverVolume::kBand, 1.0},
+                                               {aquanav::MoverVolume::kBand, 0.5},
+                                               {aquanav::MoverVolume::kBand, 0.25},
+                                               {aquanav::MoverVolume::kAhead, 1.0},
+                                               {aquanav::MoverVolume::kAhead, 0.5},
+                                               {aquanav::MoverVolume::kAhead, 0.25}}};
+    for (std::size_t k = 0; k < kTries.size(); ++k) {
+      const Try& attempt = kTries[k];
       const double scale = attempt.scale;
-      const bool last = &attempt == &kTries[sizeof(kTries) / sizeof(kTries[0]) - 1];
       // polytopes stays as seen until a prediction is taken (swap, then break).
       std::vector<aquanav::ConvexPolytope> predicted =
           mover_tracker_.predict(polytopes, scale, now_s, attempt.volume);
@@ -688,7 +690,8 @@ class PlannerNodelet : public GuardedNodelet {
         polytopes.swap(predicted);
         break;
       }
-      if (last) ++mover_shortened_;  // in the way even at 1/4 of the horizon: as seen
+      // In the way even ahead of it at 1/4 of the horizon: as seen.
+      if (k + 1 == kTries.size()) ++mover_shortened_;
     }
     // The predicted volumes' boxes, for plan_markers (namespace "predicted_movers"), and (with
     // ~give_way_to_movers) the movers alone as planned around, for giveWayToMover().

@@ -64,6 +64,13 @@ bool narrowAcrossMotion(const Eigen::Vector3d& extent_m, const Eigen::Vector3d& 
   return true;
 }
 
+/// Support of the box [lo, hi] along v: max over the box of v . x [m^2/s].
+double supportAlong(const Eigen::Vector3d& v, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  double support = 0.0;
+  for (int i = 0; i < 3; ++i) support += v[i] * (v[i] >= 0.0 ? hi[i] : lo[i]);
+  return support;
+}
+
 /// The peak velocity is held only against a front within this cosine of its direction [-].
 constexpr double kPeakMinCosine = 0.7;
 /// A front at least this fraction of the held peak speed refreshes the peak (rounding) [-].
@@ -77,6 +84,21 @@ std::vector<Eigen::Vector3d> sweptVertices(const std::vector<Eigen::Vector3d>& v
   if (!displacement_m.allFinite() || displacement_m.norm() < 1e-9) return out;
   out.reserve(2 * vertices_map.size());
   for (const auto& v : vertices_map) out.push_back(v + displacement_m);
+  return out;
+}
+
+std::vector<Eigen::Vector3d> grownVertices(const std::vector<Eigen::Vector3d>& vertices_map,
+                                           double margin_m) {
+  if (!(margin_m > 0.0)) return vertices_map;
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(8 * vertices_map.size());
+  for (const auto& v : vertices_map) {
+    for (int c = 0; c < 8; ++c) {
+      out.emplace_back(v.x() + ((c & 1) ? margin_m : -margin_m),
+                       v.y() + ((c & 2) ? margin_m : -margin_m),
+                       v.z() + ((c & 4) ? margin_m : -margin_m));
+    }
+  }
   return out;
 }
 
@@ -99,6 +121,8 @@ MoverTracker::MoverTracker(const MoverTrackerConfig& config) : config_(config) {
   requireNonNegative(config.hold_s, "hold_s");
   requireNonNegative(config.peak_hold_s, "peak_hold_s");
   requireNonNegative(config.max_sweep_m, "max_sweep_m");
+  requireNonNegative(config.unseen_spread, "unseen_spread");
+  requireNonNegative(config.max_unseen_margin_m, "max_unseen_margin_m");
 }
 
 void MoverTracker::reset() {
@@ -211,10 +235,7 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
           !overlap(objects[k].min_map, objects[k].max_map, reach_min, reach_max, 0.0)) {
         continue;
       }
-      double reach = 0.0;  // support of the object's box along v
-      for (int i = 0; i < 3; ++i) {
-        reach += v[i] * (v[i] >= 0.0 ? objects[k].max_map[i] : objects[k].min_map[i]);
-      }
+      const double reach = supportAlong(v, objects[k].min_map, objects[k].max_map);
       if (reach > best_reach) {
         best_reach = reach;
         best = static_cast<int>(k);
@@ -223,6 +244,15 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
     if (best < 0) continue;
     track_of_object[static_cast<std::size_t>(best)] = static_cast<int>(t);
     track_taken[t] = true;
+    // Its front seen again at least min_travel_m beyond where it was last seen, along v: the
+    // mover is still there and swimming on, whatever the slope of the first samples (its reveal,
+    // which classify() holds): the hold restarts (measured in pool_diver: a front seen again
+    // after 18.6 s out of view was dropped 1.6 s later, its hold counted from before the gap).
+    if (best_reach - supportAlong(v, last.min_map, last.max_map) >=
+        config_.min_travel_m * v.norm()) {
+      tracks_[t].last_mover_t_s = t_s;
+      tracks_[t].reacquired_t_s = t_s;
+    }
   }
   for (const Pair& p : pairs) {
     if (track_of_object[p.object] >= 0 || track_taken[p.track]) continue;
@@ -338,8 +368,9 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   // at 0.3 m/s); the held velocity, seen over seconds before, restarts its peak hold. (Reveals
   // backwards, too fast or too steep are held above.)
   const double held_speed = track.last_velocity_mps.norm();
-  if (held_speed > 0.0 && now_s - track.last_mover_t_s > config_.window_s &&
-      now_s - track.last_mover_t_s <= config_.hold_s) {
+  if (held_speed > 0.0 && ((now_s - track.last_mover_t_s > config_.window_s &&
+                            now_s - track.last_mover_t_s <= config_.hold_s) ||
+                           now_s - track.reacquired_t_s <= config_.window_s)) {
     track.peak_t_s = now_s;
   }
   track.last_mover_t_s = now_s;
@@ -371,6 +402,7 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
   std::vector<ConvexPolytope> out = polytopes;
   if (!(horizon_scale > 0.0) || config_.horizon_s <= 0.0) return out;
   const double since_update_s = std::isfinite(now_s) ? std::max(0.0, now_s - last_t_s_) : 0.0;
+  std::vector<ConvexPolytope> seen;  // kAhead: the movers' polytopes as seen, appended
   for (const TrackedObject& o : objects_) {
     if (!o.mover) continue;
     // Expired only by a snapshot taken more than hold_s after the mover was last seen moving:
@@ -393,17 +425,29 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
         v * (config_.horizon_s * horizon_scale + std::max(0.0, o.stalled_s - o.unseen_s));
     if (ahead.norm() > config_.max_sweep_m) ahead *= config_.max_sweep_m / ahead.norm();
     // kAhead: the sweep starts where it would be by now (the water it has swum through since
-    // it was last seen moving is dropped).
+    // it was last seen moving is dropped); what the map shows of it stays, appended as seen (a
+    // false mover, e.g. a pipe revealed along its axis, is a real obstacle there).
     const Eigen::Vector3d from =
         volume == MoverVolume::kAhead ? travel : Eigen::Vector3d::Zero().eval();
     const Eigen::Vector3d to = travel + ahead;
+    // Out of view it may drift off its line: the volume grows by unseen_spread of the distance
+    // travelled unseen on every side (at most max_unseen_margin_m; measured in pool_diver: its
+    // front came back 0.25 m from the body waiting 0.5 m beside the volume after 13 s unseen).
+    const double margin_m =
+        std::min(config_.max_unseen_margin_m, config_.unseen_spread * travel.norm());
     for (std::size_t i : o.polytope_indices) {
-      if (i >= out.size()) continue;
-      std::vector<Eigen::Vector3d> start = out[i].vertices_map;
+      if (i >= polytopes.size()) continue;
+      std::vector<Eigen::Vector3d> start = polytopes[i].vertices_map;
       for (auto& p : start) p += from;
       out[i].vertices_map = sweptVertices(start, to - from);
+      if (margin_m > 0.0) out[i].vertices_map = grownVertices(out[i].vertices_map, margin_m);
+      if (from.norm() > 1e-9) {
+        seen.push_back(polytopes[i]);
+        seen.back().name += " (as seen)";
+      }
     }
   }
+  out.insert(out.end(), seen.begin(), seen.end());
   return out;
 }
 

@@ -27,7 +27,8 @@
  *     track that was a mover within hold_s goes first to the object reaching furthest along its
  *     velocity among those overlapping its last box swept on by that velocity since it was last
  *     seen moving: when the camera clears the middle of a diver's trail, its object splits and
- *     the front, not the larger trail, keeps the track, also after a gap in the snapshots.
+ *     the front, not the larger trail, keeps the track, also after a gap in the snapshots; a
+ *     front seen again at least min_travel_m beyond where it was last seen restarts the hold.
  *  3. Front velocity: least-squares slopes of the box's min and max faces over the last
  *     window_s; per axis the face moving outwards faster is the front (a trail or a shrinking
  *     side is ignored). A track is a mover when the front's speed lies in [min_speed_mps,
@@ -46,7 +47,8 @@
  *     plus horizon_s (at most max_sweep_m): the convex hull of the polytope and of its copy
  *     translated by the predicted displacement, which is the exact volume it covers while
  *     translating (convex). MoverVolume::kAhead drops the water a held mover has swum through
- *     since it was last seen moving: the sweep starts where it would be by now.
+ *     since it was last seen moving: the sweep starts where it would be by now (its polytopes
+ *     as seen are kept, appended).
  *
  * Thread safety: none (the planner's worker thread owns one).
  */
@@ -95,8 +97,9 @@ struct MoverTrackerConfig {
   /// front, turned nearly parallel to it and had it beside, out of view, for 6-10 s: 6 s
   /// expired; then, waiting beside its predicted volume, the vehicle saw nothing new for 9-12 s
   /// and a 10 s hold expired as the diver came back into view beside it: contacts -0.03 /
-  /// -0.05 m. Held movers are extrapolated at their velocity, see predict()) [s].
-  double hold_s = 15.0;
+  /// -0.05 m; gaps of 12-13 s in 2 of 57 runs with 15 s. Held movers are extrapolated at their
+  /// velocity, see predict()) [s].
+  double hold_s = 20.0;
   /// A slower front in the same direction (within ~45 deg) within this time of a faster one
   /// keeps the faster velocity (a stall being averaged into the window_s slope, plus the map's
   /// deferral); a front in another direction replaces it at once [s].
@@ -106,6 +109,11 @@ struct MoverTrackerConfig {
   /// Longest predicted displacement over the horizon [m] (a held mover's travel since it was
   /// last seen comes on top, at most hold_s of it).
   double max_sweep_m = 2.5;
+  /// A held mover's predicted volume grows on every side by this fraction of the distance it
+  /// has travelled unseen (it may drift off its line out of view) [-].
+  double unseen_spread = 0.1;
+  /// ... by at most this much [m].
+  double max_unseen_margin_m = 0.5;
 };
 
 /// Which volume MoverTracker::predict() gives a held mover (one whose front is not seen moving).
@@ -113,8 +121,9 @@ enum class MoverVolume {
   /// From where it was last seen to where it would be by the end of the horizon: it may have
   /// stopped unseen.
   kBand,
-  /// From where it would be by now to the end of the horizon: for a body inside the band
-  /// behind a held mover (the band alone would leave it no start to move away from).
+  /// From where it would be by now to the end of the horizon, plus its polytopes as seen
+  /// (appended): for a body inside the band behind a held mover (the band alone would leave it
+  /// no start to move away from).
   kAhead,
 };
 
@@ -153,7 +162,8 @@ class MoverTracker {
   /**
    * @brief The snapshot's polytopes with every mover's polytopes swept over horizon_s along its
    * velocity (step 4); the others unchanged. Same order and names as @p polytopes, which must be
-   * the list last passed to update().
+   * the list last passed to update(); with MoverVolume::kAhead, the held movers' polytopes as
+   * seen follow (names suffixed " (as seen)").
    * @param horizon_scale multiplies horizon_s (e.g. 0.5 to shorten the prediction) [-].
    * @param now_s current time [s]: the time since the last update() counts as stalled (a map
    *        that does not change publishes no snapshot, but the mover keeps moving: its sweep
@@ -191,6 +201,7 @@ class MoverTracker {
     Sample first{0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  ///< that sample
     double last_mover_t_s = -1e300;  ///< last time its own front moved like a mover's [s]
     double peak_t_s = -1e300;        ///< time of the held (peak) mover velocity [s]
+    double reacquired_t_s = -1e300;  ///< last time its front was seen again on beyond a gap [s]
     Eigen::Vector3d last_velocity_mps = Eigen::Vector3d::Zero();  ///< that velocity [m/s]
     std::deque<Sample> history;   ///< the samples within window_s [s]
   };
@@ -202,6 +213,11 @@ class MoverTracker {
   unsigned long next_id_ = 1;
   double last_t_s_ = -1e300;
 };
+
+/// The vertices of a polytope grown by margin_m [m] on every side (Minkowski sum with a cube of
+/// half-size margin_m: 8 copies of each vertex; the convex hull is taken by the caller).
+std::vector<Eigen::Vector3d> grownVertices(const std::vector<Eigen::Vector3d>& vertices_map,
+                                           double margin_m);
 
 /// The convex volume a polytope covers while translating by displacement_m [m]: its vertices
 /// and the same vertices translated (the convex hull is taken by CollisionWorld::addPolytopes).
