@@ -52,6 +52,7 @@ class RunMonitor:
         self.d_min = None
         self.min_clearance = math.inf
         self.min_clearance_time_s = None  # sim time of min_clearance [s]
+        self.min_clearance_position_map = None  # ground-truth position at min_clearance [m]
         self.min_mover_clearance_m = math.inf  # against the scene's movers only [m]
         self.max_e = 0.0
         self.e_series = []  # (t, e_t)
@@ -106,6 +107,7 @@ class RunMonitor:
             if msg.data < self.min_clearance:
                 self.min_clearance = msg.data
                 self.min_clearance_time_s = rospy.get_time()
+                self.min_clearance_position_map = self.position
 
     def _on_mover_clearance(self, msg):
         with self._lock:
@@ -238,6 +240,10 @@ class RunMonitor:
                 "min_clearance_t_s": (None if self.min_clearance_time_s is None
                                       or self.goal_sent_time is None
                                       else round(self.min_clearance_time_s - self.goal_sent_time, 2)),
+                # Where the body was (map frame, ground truth) at the smallest clearance.
+                "min_clearance_position_m": (None if self.min_clearance_position_map is None else
+                                             [round(float(c), 2)
+                                              for c in self.min_clearance_position_map]),
                 "min_mover_clearance_m": (round(self.min_mover_clearance_m, 4)
                                           if math.isfinite(self.min_mover_clearance_m) else None),
                 "max_tracking_error_m": round(self.max_e, 4),
