@@ -236,6 +236,55 @@ Scene escapeScene(const std::vector<Obstacle>& obstacles) {
   return s;
 }
 
+// ------------------------------------------------------------------ escape acceptance
+
+/// A square pillar (0.3 m, tall) beside a straight swim along +x at z = -4.5: the body's left
+/// side passes 0.3 m from it, closest at x = 0.612 m; from the start at the origin the corner
+/// distance is 0.33 m (front 0.137 m short of the pillar's near face).
+Scene pillarBesideSwim() {
+  return escapeScene({test::box("pillar", {0.3, 0.3, 8.0}, {0.612, 0.225 + 0.3 + 0.15, -4.5})});
+}
+
+TEST(CheckEscapePath, NoCreepingPastAPillarAfterTheDip) {
+  // Measured in cluttered_online: each plan from a start inside D_min passed pillar_1 a little
+  // closer than the start (the margin for a turning body applied to the whole first segment),
+  // and the vehicle, replanning every 4 cm of swim, crept 0.45 -> 0.24 m from it in 0.9 s.
+  const Scene scene = pillarBesideSwim();
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, std::hypot(0.137, 0.3), 1e-3);
+  const std::vector<Eigen::Isometry3d> past{T, test::at(1.224, 0, -4.5), test::at(3.0, 0, -4.5)};
+  ASSERT_NEAR(validator.validate(past, 0.0).min_clearance_m, 0.3, 2e-3);
+  ReplannerConfig config;
+  const double first_m = Replanner(config).requiredClearance(0.6, start_m);  // start - 0.05
+  ASSERT_LT(first_m, 0.3);
+  // The 0.03 m dip lies beyond the first 0.25 m: refused, on the segment of the dip.
+  const auto refused = checkEscapePath(validator, past, 0.6, first_m, start_m, config, 0.01);
+  EXPECT_FALSE(refused.valid);
+  EXPECT_EQ(refused.worst_segment, 0);
+  EXPECT_NEAR(refused.min_clearance_m, 0.3, 2e-3);
+  // The old rule (the whole first segment has the margin) is a dip as long as that segment.
+  config.escape_dip_length_m = 1.3;
+  EXPECT_TRUE(checkEscapePath(validator, past, 0.6, first_m, start_m, config, 0.01).valid);
+  // Turning away (a turn on the spot is no length) and swimming away from the pillar: accepted.
+  config = ReplannerConfig();
+  Eigen::Isometry3d turned = T;
+  turned.linear() = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Isometry3d away = turned;
+  away.translation() += turned.linear() * Eigen::Vector3d(1.5, 0, 0);
+  const auto accepted =
+      checkEscapePath(validator, {T, turned, away}, 0.6, first_m, start_m, config, 0.01);
+  EXPECT_TRUE(accepted.valid) << accepted.reason;
+  EXPECT_GE(accepted.min_clearance_m, first_m - 0.01);
+  // Not an escape (first_m = D_min): the plain check, D_min everywhere.
+  EXPECT_FALSE(checkEscapePath(validator, {T, turned, away}, 0.6, 0.6, start_m, config, 0.01).valid);
+  // Bad config: named.
+  config.escape_dip_length_m = -1.0;
+  EXPECT_THROW(Replanner r(config), std::invalid_argument);
+}
+
 TEST(VerticalEscape, HeavesDownAwayFromAHullJustAbove) {
   // A slab 0.2 m above the body's top face (D_min 0.6 violated), open water below.
   const Scene scene = escapeScene({test::box("slab", {4, 4, 0.5}, {0, 0, -4.5 + 0.065 + 0.2 + 0.25})});

@@ -86,6 +86,7 @@ aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh) {
   c.replan_period_s = 1.0 / rate_hz;
   get(nh, "goal_hold_distance_m", c.goal_hold_distance_m);
   get(nh, "escape_margin_m", c.escape_margin_m);
+  get(nh, "escape_dip_length_m", c.escape_dip_length_m);
   get(nh, "min_escape_clearance_m", c.min_escape_clearance_m);
   get(nh, "escape_heave_m", c.escape_heave_m);
   get(nh, "escape_min_gain_m", c.escape_min_gain_m);

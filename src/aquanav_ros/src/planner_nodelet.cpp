@@ -562,7 +562,8 @@ class PlannerNodelet : public GuardedNodelet {
         {
           std::lock_guard<std::mutex> lock(mutex_);
           const double required_m = replanner_.requiredClearance(config.d_min, start_clearance_m);
-          const auto check = checkOnlinePath(rest, config.d_min, required_m, start_clearance_m);
+          const auto check = checkOnlinePath(rest, config.d_min, required_m, start_clearance_m,
+                                             replanner_.config());
           const bool was_valid = !replanner_.mustHold();
           // Valid -> clearance reported as D_min (passes); invalid -> what it keeps (fails).
           replanner_.noteSnapshotCheck(check.valid ? config.d_min : check.min_clearance_m,
@@ -722,27 +723,49 @@ class PlannerNodelet : public GuardedNodelet {
   }
 
   /**
-   * Online acceptance of a path from the current pose: the first segment must keep
-   * first_segment_m (D_min, or less when the start is already closer: escape) and the rest D_min,
-   * or in an escape what the start keeps now (both with the validator tolerance), inside bounds
-   * and below the surface.
+   * Online acceptance of a path from the current pose (aquanav::checkEscapePath): D_min, or from
+   * a start already closer (escape) first_m over the first escape_dip_length_m and never closer
+   * than the start after it, with the validator tolerance, inside bounds and below the surface.
    */
   aquanav::ValidationResult checkOnlinePath(const std::vector<Eigen::Isometry3d>& wps,
-                                            double d_min_m, double first_segment_m,
-                                            double start_clearance_m) const {
-    const double tol = params_.validator_tolerance_m;
-    if (wps.size() < 2 || !(first_segment_m < d_min_m)) {
-      return context_.validator->validate(wps, d_min_m, tol);
+                                            double d_min_m, double first_m,
+                                            double start_clearance_m,
+                                            const aquanav::ReplannerConfig& replanner_config) const {
+    return aquanav::checkEscapePath(*context_.validator, wps, d_min_m, first_m, start_clearance_m,
+                                    replanner_config, params_.validator_tolerance_m);
+  }
+
+  /**
+   * Online, periodic replan: if the remaining current path (online_warm_start_, from the pose
+   * of the decision) ends at goal_map and still passes checkOnlinePath with the clearance this replan demanded, it
+   * replaces result's path (published again as the plan, corrections 0; counted in "online
+   * corrected plans not taken").
+   */
+  void keepCurrentPath(const aquanav::PlannerConfig& config,
+                       const aquanav::ReplannerConfig& replanner_config,
+                       const Eigen::Vector3d& goal_map, aquanav::PlanResult& result) {
+    // Only a path to this goal (not an escape's short swim: its end is not the goal).
+    if (online_warm_start_.size() < 2 ||
+        (online_warm_start_.back().translation() - goal_map).norm() > 1e-3) {
+      return;
     }
-    // Escape: after the first segment, never closer than the start is now (no creeping).
-    d_min_m = std::min(d_min_m, std::max(first_segment_m, start_clearance_m));
-    aquanav::ValidationResult first =
-        context_.validator->validate({wps[0], wps[1]}, first_segment_m, tol);
-    if (!first.valid || wps.size() < 3) return first;
-    const std::vector<Eigen::Isometry3d> tail(wps.begin() + 1, wps.end());
-    aquanav::ValidationResult rest = context_.validator->validate(tail, d_min_m, tol);
-    rest.min_clearance_m = std::min(rest.min_clearance_m, first.min_clearance_m);
-    return rest;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (holding_ || replanner_.mustHold()) return;
+    }
+    const auto check = checkOnlinePath(online_warm_start_, config.d_min,
+                                       online_required_clearance_m_, online_start_clearance_m_,
+                                       replanner_config);
+    if (!check.valid) return;
+    NODELET_INFO_THROTTLE(2.0, "online: the current path is still valid: kept (the new plan "
+                               "needed %d corrections)", result.corrections);
+    result.waypoints_map = online_warm_start_;
+    result.min_clearance_m = check.min_clearance_m;
+    result.path_length_m = aquanav::pathLength(result.waypoints_map);
+    result.corrections = 0;
+    result.virtual_obstacles_map.clear();
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++corrected_plans_not_taken_;
   }
 
   /// Waypoints with roll 0, the same yaw and the pitch of the path's slope (clamped to
@@ -1012,6 +1035,11 @@ class PlannerNodelet : public GuardedNodelet {
     // Online: a start closer than D_min (new obstacle, mover) relaxes D_min on the first segment
     // only (escape, see checkOnlinePath); the planner still aims at D_min everywhere.
     const bool escape = online_ && online_required_clearance_m_ < config.d_min;
+    aquanav::ReplannerConfig replanner_config;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      replanner_config = replanner_.config();
+    }
     if (escape) {
       std::lock_guard<std::mutex> lock(mutex_);
       config.max_corrections =
@@ -1109,10 +1137,11 @@ class PlannerNodelet : public GuardedNodelet {
     // Never publish a plan the independent validator rejects.
     if (escape && result.waypoints_map.size() >= 2) {
       // The planner's own check (D_min everywhere) cannot pass from a start closer than D_min;
-      // its best path is accepted if it keeps D_min after the first segment and does not get
-      // closer than the start on it.
-      const auto check = checkOnlinePath(result.waypoints_map, config.d_min,
-                                         online_required_clearance_m_, online_start_clearance_m_);
+      // its best path is accepted if, after a short dip (escape_dip_length_m), it never gets
+      // closer than the start.
+      const auto check =
+          checkOnlinePath(result.waypoints_map, config.d_min, online_required_clearance_m_,
+                          online_start_clearance_m_, replanner_config);
       result.success = check.valid;
       result.min_clearance_m = check.min_clearance_m;
       result.reason = check.valid ? "" : "escape rejected: " + check.reason;
@@ -1132,6 +1161,14 @@ class PlannerNodelet : public GuardedNodelet {
     if (!result.success && replan &&
         heaveEscape(T_map_base, config, request, generation, result.reason)) {
       return;
+    }
+    if (online_ && replan && result.success && result.corrections > 0 &&
+        online_reason_ == aquanav::ReplanReason::Periodic) {
+      // A periodic replan that needed a correction (BiT-RRT from a new seed: any way round)
+      // does not replace a current path that is still valid from here: the plans flipped
+      // between left, right and over pillar_1 every 0.1 s while the vehicle, turning back and
+      // forth, crept 0.53 -> 0.23 m towards it (cluttered_online, bag of 2026-12-18).
+      keepCurrentPath(config, replanner_config, goal_map, result);
     }
     publishStatus(result, config);
     if (!result.success) {
@@ -1422,6 +1459,7 @@ class PlannerNodelet : public GuardedNodelet {
       stat.add("online map version", map_version_);
       stat.add("online snapshots used", snapshots_used_);
       stat.add("online clearance losses", clearance_losses_);
+      stat.add("online corrected plans not taken", corrected_plans_not_taken_);
       stat.add("online failed replans", online_failures_);
       stat.add("online hulls left out (vehicle inside)", hulls_left_out_);
       stat.add("online heave escapes", heave_escapes_);
@@ -1533,6 +1571,7 @@ class PlannerNodelet : public GuardedNodelet {
   std::uint64_t map_version_ = 0;
   unsigned long snapshots_used_ = 0;
   unsigned long clearance_losses_ = 0;
+  unsigned long corrected_plans_not_taken_ = 0;  ///< keepCurrentPath() kept the current path
   unsigned long online_failures_ = 0;
   unsigned long hulls_left_out_ = 0;
   unsigned long heave_escapes_ = 0;                     ///< heave escapes published; mutex_

@@ -83,6 +83,9 @@ Replanner::Replanner(const ReplannerConfig& config) : config_(config) {
   if (!(config.escape_swim_m >= 0.0) || !std::isfinite(config.escape_swim_m)) {
     throw std::invalid_argument("ReplannerConfig.escape_swim_m: must be >= 0 and finite");
   }
+  if (!(config.escape_dip_length_m >= 0.0) || !std::isfinite(config.escape_dip_length_m)) {
+    throw std::invalid_argument("ReplannerConfig.escape_dip_length_m: must be >= 0 and finite");
+  }
   if (config.escape_max_corrections < 0) {
     throw std::invalid_argument("ReplannerConfig.escape_max_corrections: must be >= 0");
   }
@@ -179,6 +182,59 @@ double Replanner::requiredClearance(double d_min_m, double start_clearance_m) co
   // Never demand more than the start keeps (the plan could not start), nor more than needed.
   const double floor_m = std::min(config_.min_escape_clearance_m, 0.5 * start_clearance_m);
   return std::max({floor_m, start_clearance_m - config_.escape_margin_m, 0.0});
+}
+
+ValidationResult checkEscapePath(const PathValidator& validator,
+                                 const std::vector<Eigen::Isometry3d>& waypoints_map,
+                                 double d_min_m, double first_m, double start_clearance_m,
+                                 const ReplannerConfig& config, double tolerance_m) {
+  const auto& wps = waypoints_map;
+  if (wps.size() < 2 || !(first_m < d_min_m)) return validator.validate(wps, d_min_m, tolerance_m);
+  // After the dip: never closer than the start is now.
+  const double after_m = std::min(d_min_m, std::max(first_m, start_clearance_m));
+  // Split at escape_dip_length_m of arc length: head = wps[0 .. i-1] + split pose, tail = split
+  // pose + wps[i ..].
+  std::vector<Eigen::Isometry3d> head{wps[0]};
+  std::vector<Eigen::Isometry3d> tail;
+  std::size_t tail_first = wps.size();  // index in wps of the tail's second pose
+  double s_m = 0.0;
+  for (std::size_t i = 1; i < wps.size(); ++i) {
+    const double len_m = (wps[i].translation() - wps[i - 1].translation()).norm();
+    if (len_m > 0.0 && s_m + len_m > config.escape_dip_length_m) {
+      const double f = std::clamp((config.escape_dip_length_m - s_m) / len_m, 0.0, 1.0);
+      const Eigen::Isometry3d T_split = interpolatePose(wps[i - 1], wps[i], f);
+      head.push_back(T_split);
+      tail.push_back(T_split);
+      tail_first = i;
+      break;
+    }
+    head.push_back(wps[i]);
+    s_m += len_m;
+  }
+  if (head.size() < 2) head.push_back(wps[0]);  // a zero dip: the start pose only
+  ValidationResult first = validator.validate(head, first_m, tolerance_m);
+  if (tail_first >= wps.size()) return first;  // the whole path is within the dip
+  // Head segment k is wps segment k, except its last one (up to the split pose), which is part
+  // of wps segment tail_first - 1.
+  if (first.worst_segment >= 0) {
+    first.worst_segment = std::min(first.worst_segment, static_cast<int>(tail_first) - 1);
+  }
+  if (!first.valid) return first;
+  tail.insert(tail.end(), wps.begin() + static_cast<std::ptrdiff_t>(tail_first), wps.end());
+  ValidationResult rest = validator.validate(tail, after_m, tolerance_m);
+  if (rest.worst_segment >= 0) rest.worst_segment += static_cast<int>(tail_first) - 1;
+  if (first.min_clearance_m < rest.min_clearance_m) {
+    const bool valid = rest.valid;
+    const std::string reason = rest.reason;
+    const double max_z = std::max(rest.max_body_z, first.max_body_z);
+    rest = first;
+    rest.valid = valid;
+    rest.reason = reason;
+    rest.max_body_z = max_z;
+  } else {
+    rest.max_body_z = std::max(rest.max_body_z, first.max_body_z);
+  }
+  return rest;
 }
 
 std::vector<Eigen::Isometry3d> verticalEscape(const CollisionWorld& world,

@@ -24,6 +24,8 @@
 
 #include <Eigen/Geometry>
 
+#include "aquanav_core/collision/path_validator.h"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -44,6 +46,13 @@ struct ReplannerConfig {
   /// Escape: demanded clearance = start clearance minus this when the start keeps less than
   /// D_min [m].
   double escape_margin_m = 0.05;
+  /// Escape: the start's clearance minus escape_margin_m (room for the corners of a turning
+  /// body) is accepted over the first this much of the path only (arc length, turns on the spot
+  /// included); after it the path must keep what the start keeps (checkEscapePath()). Before,
+  /// the whole first segment (up to 1.5 m) had the margin, and the vehicle, which swims only the
+  /// first ~4 cm of each plan before the next, crept 0.02-0.04 m closer per replan (measured in
+  /// cluttered_online: map clearance 0.45 -> 0.24 m in 0.9 s beside pillar_1) [m].
+  double escape_dip_length_m = 0.25;
   /// Escape: never demand less than this [m] (the body must not get closer to touching), or
   /// than half the start clearance when the start keeps less than twice this.
   double min_escape_clearance_m = 0.05;
@@ -165,6 +174,20 @@ std::vector<Eigen::Isometry3d> verticalEscape(const CollisionWorld& world,
                                               const Eigen::Isometry3d& T_map_body,
                                               const ReplannerConfig& config, double tolerance_m,
                                               double* end_clearance_m = nullptr);
+
+/**
+ * @brief Online acceptance of a path from the current pose (escape rule of
+ * Replanner::requiredClearance). With first_m >= d_min_m: the validator's check with d_min_m.
+ * Otherwise (the start keeps start_clearance_m < D_min): the first config.escape_dip_length_m of
+ * the path (arc length of the positions; turns on the spot count as zero) must keep first_m and
+ * the rest min(D_min, max(first_m, start_clearance_m)), i.e. never closer than the start after
+ * the dip (no creeping), all with tolerance_m, inside bounds and below the surface.
+ * min_clearance_m is the smaller of the two parts'; worst_segment indexes the input path.
+ */
+ValidationResult checkEscapePath(const PathValidator& validator,
+                                 const std::vector<Eigen::Isometry3d>& waypoints_map,
+                                 double d_min_m, double first_m, double start_clearance_m,
+                                 const ReplannerConfig& config, double tolerance_m);
 
 /// What giveWayToMovers() decided.
 struct GiveWay {
