@@ -70,6 +70,32 @@ TEST(WaypointController, YawFacesCurrentWaypoint) {
   EXPECT_NEAR(out.command.forward_speed_mps, controller.config().min_speed_mps, 1e-12);
 }
 
+TEST(WaypointController, SlowsDownWhileTurningSoThatTheBodyStaysNearItsLine) {
+  // Target bearing 21.8 deg off the nose: at v cos(e) (0.37 m/s) the body, which cannot sway,
+  // would leave the line to the target at 0.14 m/s; capped at max_sideslip_mps.
+  WaypointController controller;
+  controller.setPath({at(0, 0, -2), at(5, 2, -2)});
+  const double e = std::atan2(2.0, 5.0);
+  const ControlOutput out = controller.update(stateAt(at(0, 0, -2, 0.0), 0.0), 0.0);
+  const double cap = controller.config().max_sideslip_mps;
+  ASSERT_GT(cap, 0.0);
+  EXPECT_NEAR(out.command.forward_speed_mps, cap / std::sin(e), 1e-9);
+  EXPECT_LT(out.command.forward_speed_mps, 0.5 * controller.config().cruise_speed_mps * std::cos(e));
+  // Nearly on course (3 deg): cruise times cos(e), the cap does not bind.
+  WaypointController on_course;
+  on_course.setPath({at(0, 0, -2), at(5, 5 * std::tan(3.0 * M_PI / 180.0), -2)});
+  const ControlOutput straight = on_course.update(stateAt(at(0, 0, -2, 0.0), 0.0), 0.0);
+  EXPECT_NEAR(straight.command.forward_speed_mps,
+              on_course.config().cruise_speed_mps * std::cos(3.0 * M_PI / 180.0), 1e-9);
+  // Off: v cos(e).
+  WaypointControllerConfig off;
+  off.max_sideslip_mps = 0.0;
+  WaypointController uncapped(off);
+  uncapped.setPath({at(0, 0, -2), at(5, 2, -2)});
+  EXPECT_NEAR(uncapped.update(stateAt(at(0, 0, -2, 0.0), 0.0), 0.0).command.forward_speed_mps,
+              off.cruise_speed_mps * std::cos(e), 1e-9);
+}
+
 TEST(WaypointController, AdvancesWhenPassingTheNormalPlane) {
   WaypointController controller;
   controller.setPath({at(0, 0, -2), at(5, 0, -2), at(10, 0, -2)});

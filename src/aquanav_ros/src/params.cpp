@@ -199,6 +199,7 @@ aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh
   get(nh, "reverse_speed_mps", c.reverse_speed_mps);
   get(nh, "slow_down_radius_m", c.slow_down_radius_m);
   get(nh, "turn_in_place_rad", c.turn_in_place_rad);
+  get(nh, "max_sideslip_mps", c.max_sideslip_mps);
   get(nh, "d_reached_m", c.d_reached_m);
   get(nh, "shrink_epsilon_m", c.shrink_epsilon_m);
   get(nh, "goal_tolerance_m", c.goal_tolerance_m);

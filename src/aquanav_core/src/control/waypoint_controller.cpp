@@ -229,6 +229,13 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     speed = heading_error > config_.turn_in_place_rad
                 ? config_.min_speed_mps
                 : speed * std::max(0.0, std::cos(heading_error));
+    // Turning towards the target, the body swims along its nose, off the segment the planner
+    // checked (the validator interpolates the position along it): the drift speed v sin(e) is
+    // capped.
+    const double sin_error = std::sin(std::min(heading_error, 0.5 * M_PI));
+    if (config_.max_sideslip_mps > 0.0 && sin_error * speed > config_.max_sideslip_mps) {
+      speed = config_.max_sideslip_mps / sin_error;
+    }
     speed = std::max(speed, config_.min_speed_mps);
   } else {
     // No bearing: what is left is (nearly) straight above or below. Forward motion would only

@@ -69,6 +69,11 @@ struct WaypointControllerConfig {
   double slow_down_radius_m = 1.0;
   /// Heading error above which the vehicle turns in place (speed min_speed_mps) [rad].
   double turn_in_place_rad = 1.2;
+  /// Largest speed at which the body may leave the line to its target while it turns towards
+  /// it [m/s]: it cannot sway, so with a heading error e its forward speed v carries it off that
+  /// line at v sin(e), while the planner checked the straight segment. The forward speed is
+  /// capped at this / sin(e) (not below min_speed_mps); 0 = off (speed v cos(e) only).
+  double max_sideslip_mps = 0.05;
   /// Waypoint reached radius: distance below this AND no longer shrinking [m].
   double d_reached_m = 0.4;
   /// A decrease of the distance smaller than this counts as "stopped shrinking" [m].
