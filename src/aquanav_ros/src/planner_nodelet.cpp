@@ -737,9 +737,9 @@ class PlannerNodelet : public GuardedNodelet {
 
   /**
    * Online, periodic replan: if the remaining current path (online_warm_start_, from the pose
-   * of the decision) ends at goal_map and still passes checkOnlinePath with the clearance this replan demanded, it
-   * replaces result's path (published again as the plan, corrections 0; counted in "online
-   * corrected plans not taken").
+   * of the decision) ends at goal_map and still passes checkOnlinePath with the clearance this
+   * replan demanded, it replaces result's path (published again as the plan, corrections 0;
+   * counted in "online corrected plans not taken").
    */
   void keepCurrentPath(const aquanav::PlannerConfig& config,
                        const aquanav::ReplannerConfig& replanner_config,
@@ -1032,8 +1032,9 @@ class PlannerNodelet : public GuardedNodelet {
       config = config_;
       scene_error = scene_error_;
     }
-    // Online: a start closer than D_min (new obstacle, mover) relaxes D_min on the first segment
-    // only (escape, see checkOnlinePath); the planner still aims at D_min everywhere.
+    // Online: a start closer than D_min (new obstacle, mover) relaxes D_min over the first
+    // escape_dip_length_m only (escape, see checkOnlinePath); the planner still aims at D_min
+    // everywhere.
     const bool escape = online_ && online_required_clearance_m_ < config.d_min;
     aquanav::ReplannerConfig replanner_config;
     {
@@ -1041,9 +1042,8 @@ class PlannerNodelet : public GuardedNodelet {
       replanner_config = replanner_.config();
     }
     if (escape) {
-      std::lock_guard<std::mutex> lock(mutex_);
       config.max_corrections =
-          std::min(config.max_corrections, replanner_.config().escape_max_corrections);
+          std::min(config.max_corrections, replanner_config.escape_max_corrections);
     }
     if (!scene) {
       finish(request, generation, false, scene_error.empty() ? "scene not loaded" : scene_error);
