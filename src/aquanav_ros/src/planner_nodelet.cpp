@@ -669,10 +669,9 @@ class PlannerNodelet : public GuardedNodelet {
                                                {aquanav::MoverVolume::kAhead, 0.25}}};
     for (std::size_t k = 0; k < kTries.size(); ++k) {
       const Try& attempt = kTries[k];
-      const double scale = attempt.scale;
       // polytopes stays as seen until a prediction is taken (swap, then break).
       std::vector<aquanav::ConvexPolytope> predicted =
-          mover_tracker_.predict(polytopes, scale, now_s, attempt.volume);
+          mover_tracker_.predict(polytopes, attempt.scale, now_s, attempt.volume);
       bool body_inside = false;
       if (have_pose) {
         std::vector<aquanav::ConvexPolytope> swept;
@@ -687,7 +686,7 @@ class PlannerNodelet : public GuardedNodelet {
         }
       }
       if (!body_inside) {
-        if (scale < 1.0 || attempt.volume != aquanav::MoverVolume::kBand) ++mover_shortened_;
+        if (k > 0) ++mover_shortened_;  // anything but the full band
         polytopes.swap(predicted);
         break;
       }

@@ -223,18 +223,13 @@ ValidationResult checkEscapePath(const PathValidator& validator,
   tail.insert(tail.end(), wps.begin() + static_cast<std::ptrdiff_t>(tail_first), wps.end());
   ValidationResult rest = validator.validate(tail, after_m, tolerance_m);
   if (rest.worst_segment >= 0) rest.worst_segment += static_cast<int>(tail_first) - 1;
-  if (first.min_clearance_m < rest.min_clearance_m) {
-    const bool valid = rest.valid;
-    const std::string reason = rest.reason;
-    const double max_z = std::max(rest.max_body_z, first.max_body_z);
-    rest = first;
-    rest.valid = valid;
-    rest.reason = reason;
-    rest.max_body_z = max_z;
-  } else {
-    rest.max_body_z = std::max(rest.max_body_z, first.max_body_z);
-  }
-  return rest;
+  // The worst point's fields (clearance, segment, position, obstacle) from the part that has
+  // it; validity and reason from the tail (the head passed), the highest body point of both.
+  ValidationResult out = first.min_clearance_m < rest.min_clearance_m ? first : rest;
+  out.valid = rest.valid;
+  out.reason = rest.reason;
+  out.max_body_z = std::max(rest.max_body_z, first.max_body_z);
+  return out;
 }
 
 std::vector<Eigen::Isometry3d> verticalEscape(const CollisionWorld& world,
