@@ -565,6 +565,47 @@ TEST(CollisionWorld, BodyClearAgreesWithBodyDistanceAndBodyDistancesCulls) {
   EXPECT_GT(blocked, 100);
 }
 
+TEST(CollisionWorld, GrownBodyClearLiesBetweenClearanceAndSqrt3TimesIt) {
+  // grownBodyClear(T, c): the body box grown by c on every side touches nothing. Every point of
+  // that box is within sqrt(3) c of the body, and it holds every point within c of it, so
+  // d >= sqrt(3) c => grown clear => d >= c, with d the exact body distance.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0), uc(0.05, 0.6);
+  Scene scene;
+  scene.floor_z = -1.5;
+  scene.obstacles = {box("wall", {2.0, 0.2, 1.5}, {0, 1.0, 0}, randomRotation(rng, 0.3)),
+                     sphere("ball", 0.4, {1.2, -0.8, 0.3}),
+                     cylinder("pillar", 0.15, 3.0, {-1.0, -0.5, 0}),
+                     meshCube("crate", 0.6, {-1.2, 1.0, -0.8})};
+  CollisionWorld world(scene);
+  int grown_clear = 0, grown_blocked_but_clear = 0, blocked = 0;
+  for (int i = 0; i < 600; ++i) {
+    const Eigen::Isometry3d T =
+        at(Eigen::Vector3d(u(rng), u(rng), 0.5 * u(rng)), randomRotation(rng));
+    const double c = uc(rng);
+    const double d = world.bodyDistance(T).distance_m;
+    const bool grown = world.grownBodyClear(T, c);
+    if (grown) {
+      EXPECT_GE(d, c - 1e-6) << "grown box clear although the body is " << d << " m < " << c;
+      ++grown_clear;
+    } else if (d > std::sqrt(3.0) * c + 1e-6) {
+      ADD_FAILURE() << "grown box blocked although the body is " << d << " m > sqrt(3) x " << c;
+    } else if (d >= c) {
+      ++grown_blocked_but_clear;  // the box metric asks for more towards edges and corners
+    } else {
+      ++blocked;
+    }
+  }
+  EXPECT_GT(grown_clear, 100);
+  EXPECT_GT(grown_blocked_but_clear, 5);
+  EXPECT_GT(blocked, 100);
+  EXPECT_TRUE(world.grownBodyClear(at({0, 0, -100}), 0.0) == false);  // below the floor
+  EXPECT_FALSE(world.grownBodyClear(at({0, 0, 0}), std::numeric_limits<double>::quiet_NaN()));
+  Eigen::Isometry3d bad = at({0, 0, 0});
+  bad.translation().x() = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(world.grownBodyClear(bad, 0.1));
+}
+
 // ============================================================ (b) swept distance vs brute force
 
 enum class ObsKind { Sphere, Box, Cylinder };

@@ -319,8 +319,9 @@ Scene wallWithHole(double hole_y_m, double hole_m) {
   return s;
 }
 
-/// Largest |roll| [rad] (angle of the body's y axis out of the horizontal plane) over the
-/// poses sampled along the path (linear / slerp, as the validator moves) within 0.5 m of x_m.
+/// Largest |roll| [rad] (Z-Y-X Euler roll, atan2(R21, R22): the rotation about the body's own
+/// x axis, whatever its pitch) over the poses sampled along the path (linear / slerp, as the
+/// validator moves) within 0.5 m of x_m.
 double maxRollNear(const std::vector<Eigen::Isometry3d>& path, double x_m) {
   double max_roll = 0.0;
   for (size_t k = 0; k + 1 < path.size(); ++k) {
@@ -329,8 +330,8 @@ double maxRollNear(const std::vector<Eigen::Isometry3d>& path, double x_m) {
       const double s = i / 20.0;
       const Eigen::Vector3d x = (1 - s) * path[k].translation() + s * path[k + 1].translation();
       if (std::abs(x.x() - x_m) > 0.5) continue;
-      const Eigen::Vector3d y_body = q0.slerp(s, q1).toRotationMatrix().col(1);
-      max_roll = std::max(max_roll, std::asin(std::min(1.0, std::abs(y_body.z()))));
+      const Eigen::Matrix3d R = q0.slerp(s, q1).toRotationMatrix();
+      max_roll = std::max(max_roll, std::abs(std::atan2(R(2, 1), R(2, 2))));
     }
   }
   return max_roll;

@@ -702,6 +702,47 @@ bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clear
   return data.clear;
 }
 
+bool CollisionWorld::grownBodyClear(const Eigen::Isometry3d& T_map_body,
+                                    double clearance_m) const {
+  if (!T_map_body.matrix().allFinite() || !(clearance_m >= 0.0)) return false;
+  const QueryShape q = impl_->bodyQuery(T_map_body);
+  if (impl_->floor_index >= 0) {
+    const fcl::Halfspaced& floor = *impl_->obstacles[impl_->floor_index]->floor;
+    for (const auto& v : q.vertices_map) {
+      if (floor.signedDistance(v) < clearance_m) return false;
+    }
+  }
+  if (impl_->manager.empty()) return true;
+  Eigen::AlignedBox3d box = q.aabb_map;
+  box.min().array() -= clearance_m + 1e-6;
+  box.max().array() += clearance_m + 1e-6;
+  fcl::CollisionObjectd query = makeAabbQueryObject(box);
+  const Eigen::Vector3d grown = impl_->body_size_m + Eigen::Vector3d::Constant(2.0 * clearance_m);
+  struct GrownData {
+    fcl::Boxd grown_box;
+    fcl::Transform3d T_map_body;
+    bool clear = true;
+  } data{fcl::Boxd(grown.x(), grown.y(), grown.z()), fcl::Transform3d(T_map_body.matrix())};
+  auto callback = [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) -> bool {
+    auto* d = static_cast<GrownData*>(cdata);
+    auto* e1 = static_cast<const ObstacleEntry*>(o1->getUserData());
+    const ObstacleEntry* entry =
+        e1 != nullptr ? e1 : static_cast<const ObstacleEntry*>(o2->getUserData());
+    fcl::CollisionRequestd request;
+    request.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::CollisionResultd result;
+    fcl::collide(&d->grown_box, d->T_map_body, entry->collideGeometry(), entry->T_map_obstacle,
+                 request, result);
+    if (result.isCollision()) {
+      d->clear = false;
+      return true;  // early exit
+    }
+    return false;
+  };
+  impl_->manager.collide(&query, &data, callback);
+  return data.clear;
+}
+
 std::vector<DistanceResult> CollisionWorld::bodyDistances(const Eigen::Isometry3d& T_map_body,
                                                           double query_radius_m) const {
   if (!T_map_body.matrix().allFinite()) return {nonFiniteResult()};

@@ -182,7 +182,9 @@ bool Corrector::isValid(const Eigen::Isometry3d& T_map_body) const {
   for (const auto& v : virtual_obstacles_) {
     if (bodyPointDistance(T_map_body, size, v.center_map) < v.radius_m) return false;
   }
-  return context_.world->bodyClear(T_map_body, config_.correction_clearance_ratio * config_.d_min);
+  const double clearance_m = config_.correction_clearance_ratio * config_.d_min;
+  return config_.correction_grown_box ? context_.world->grownBodyClear(T_map_body, clearance_m)
+                                      : context_.world->bodyClear(T_map_body, clearance_m);
 }
 
 CorrectionStep Corrector::solveBitRrt(const Eigen::Isometry3d& start_map,
@@ -221,6 +223,7 @@ CorrectionStep Corrector::solveBitRrt(const Eigen::Isometry3d& start_map,
     // step; with it the BiT-RRT also connects its trees from 10 x the step (OMPL's
     // connection range: 10 x the longest valid segment), not from ~1 m.
     ompl_config.ompl_motion_resolution = 1.0;
+    ompl_config.ompl_range_m = config_.correction_range_m;
     const OmplResult r = solveOmpl("bitrrt", sampling_scene, ompl_config, query);
     step.ok = r.solved && r.path_map.size() >= 2;
     step.path_map = r.path_map;

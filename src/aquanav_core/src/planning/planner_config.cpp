@@ -71,8 +71,12 @@ const std::vector<Entry>& table() {
        "BiT-RRT corrections K (paper III-C); 0 = optimiser alone"},
       {"correction_clearance_ratio", &PlannerConfig::correction_clearance_ratio,
        "BiT-RRT clearance in corrections, fraction of d_min"},
+      {"correction_grown_box", &PlannerConfig::correction_grown_box,
+       "BiT-RRT state check in corrections: body box grown by their clearance collides with nothing"},
       {"virtual_obstacle_ratio", &PlannerConfig::virtual_obstacle_ratio,
        "virtual obstacle radius, fraction of d_min"},
+      {"correction_range_m", &PlannerConfig::correction_range_m,
+       "BiT-RRT extension range in corrections [m]"},
       {"correction_time_s", &PlannerConfig::correction_time_s, "time budget of one correction [s]"},
       {"correction_check_step_ratio", &PlannerConfig::correction_check_step_ratio,
        "BiT-RRT motion-check step in corrections, fraction of their clearance"},
@@ -188,6 +192,9 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
     throw std::invalid_argument(where + "must be > 0");
   if (name == "correction_local_margin_m" && !(config.correction_local_margin_m > 0.0))
     throw std::invalid_argument(where + "must be > 0");
+  if (name == "correction_range_m" &&
+      !(config.correction_range_m > 0.0 && std::isfinite(config.correction_range_m)))
+    throw std::invalid_argument(where + "must be > 0 and finite");
 }
 
 std::string getPlannerParam(const PlannerConfig& config, const std::string& name) {

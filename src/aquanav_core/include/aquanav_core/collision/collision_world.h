@@ -97,6 +97,12 @@ class CollisionWorld {
   /// True iff the body at T_map_body is at least clearance_m from every obstacle (fast path:
   /// broadphase culling + early exit; for sampling-based planners' state validity).
   bool bodyClear(const Eigen::Isometry3d& T_map_body, double clearance_m) const;
+  /// True iff the body box grown by clearance_m on every side (size + 2 clearance_m) at
+  /// T_map_body touches no obstacle (boolean FCL collision only, no distance query). Implies
+  /// bodyClear(T_map_body, clearance_m); it asks for more than clearance_m only towards the box's
+  /// edges and corners (up to sqrt(3) clearance_m). For BiT-RRT in the correction step, whose
+  /// clearance only has to be below d_min (paper III-C).
+  bool grownBodyClear(const Eigen::Isometry3d& T_map_body, double clearance_m) const;
   /// Signed distances of the body to every obstacle closer than query_radius_m.
   std::vector<DistanceResult> bodyDistances(const Eigen::Isometry3d& T_map_body,
                                             double query_radius_m) const;

@@ -99,8 +99,19 @@ struct PlannerConfig {
   int max_corrections = 5;
   /// BiT-RRT clearance during correction, as a fraction of d_min (paper: below D_min).
   double correction_clearance_ratio = 0.5;
+  /// BiT-RRT's state check in corrections: the body box grown by the correction clearance on
+  /// every side must touch nothing (CollisionWorld::grownBodyClear, boolean collision only)
+  /// instead of an exact clearance (bodyClear, a distance query near obstacles). The grown box
+  /// asks for up to sqrt(3) x the clearance towards its corners (0.52 m at the defaults, still
+  /// below d_min).
+  bool correction_grown_box = true;
   /// Virtual obstacle radius as a fraction of d_min (paper: size D_min).
   double virtual_obstacle_ratio = 1.0;
+  /// BiT-RRT's tree extension range in corrections [m] (the baselines use ompl_range_m). Its
+  /// motions are checked every correction_check_step_ratio x the correction clearance, far
+  /// coarser than the baselines' steps, so longer extensions stay cheap; wreck (41 runs): median
+  /// BiT-RRT time 6.8 ms at 1 m, 4.4 at 2 m, 3.4 at 3 m, 3.1 at 4 m.
+  double correction_range_m = 3.0;
   /// Time budget of one BiT-RRT correction [s].
   double correction_time_s = 0.3;
   /// BiT-RRT motion-check step in corrections as a fraction of the correction clearance
