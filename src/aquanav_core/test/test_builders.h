@@ -125,6 +125,22 @@ inline Obstacle cylinder(const std::string& name, double radius_m, double length
 
 /// Scene `name` without obstacles or query, bounded by [min_map, max_map] [m], surface at
 /// z = 0 [m].
+/// Closed triangle mesh of an axis-aligned cube of edge `edge` centred at the obstacle origin.
+inline Obstacle meshCube(const std::string& name, double edge, const Eigen::Vector3d& p) {
+  Obstacle o = obstacleAt(Obstacle::Type::Mesh, name, at(p));
+  const double h = 0.5 * edge;
+  for (int i = 0; i < 8; ++i) {
+    o.mesh_vertices_obstacle.emplace_back((i & 1) ? h : -h, (i & 2) ? h : -h, (i & 4) ? h : -h);
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    o.mesh_triangles.emplace_back(q[0], q[1], q[2]);
+    o.mesh_triangles.emplace_back(q[0], q[2], q[3]);
+  }
+  return o;
+}
+
 inline Scene boundedScene(const std::string& name, const Eigen::Vector3d& min_map,
                           const Eigen::Vector3d& max_map) {
   Scene s;

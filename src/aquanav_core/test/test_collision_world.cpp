@@ -25,22 +25,6 @@ namespace {
 // Builders and the body box of test_builders.h.
 using namespace test;
 
-/// Closed triangle mesh of an axis-aligned cube of edge `edge` centred at the obstacle origin.
-Obstacle meshCube(const std::string& name, double edge, const Eigen::Vector3d& p) {
-  Obstacle o = obstacleAt(Obstacle::Type::Mesh, name, at(p));
-  const double h = 0.5 * edge;
-  for (int i = 0; i < 8; ++i) {
-    o.mesh_vertices_obstacle.emplace_back((i & 1) ? h : -h, (i & 2) ? h : -h, (i & 4) ? h : -h);
-  }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    o.mesh_triangles.emplace_back(q[0], q[1], q[2]);
-    o.mesh_triangles.emplace_back(q[0], q[2], q[3]);
-  }
-  return o;
-}
-
 Eigen::Matrix3d randomRotation(std::mt19937& rng, double max_angle = M_PI) {
   std::normal_distribution<double> g;
   std::uniform_real_distribution<double> u(0.0, max_angle);

@@ -182,6 +182,65 @@ TEST(PathValidator, AgreesWithSweptHullsOfCollisionWorld) {
   EXPECT_EQ(compared, 8);
 }
 
+TEST(PathValidator, HullBoundKeepsHalfAStepNearTheClearanceOnPrimitivesAndMeshes) {
+  // Paths that skim obstacles at about d_min inside a segment, turning by up to about 0.5 rad
+  // per segment, as optimised paths do: the hull bound settles most of each segment, so it must neither skip the closest
+  // pass (reported >= reference - 2 mm: the reference's own 2 mm steps) nor report more than half
+  // a sample step above it. Meshes go through FCL's BVH distance with a cutoff.
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> uoff(-0.05, 0.15), ua(-0.8, 0.8);
+  Scene scene = baseScene();
+  scene.floor_z = -4.5;
+  scene.obstacles = {box("wall", {0.3, 2.0, 3.0}, {3, -1.2, -2}),
+                     sphere("ball", 0.4, {6, 1.0, -2.5}), cylinder("pillar", 0.2, 5.0, {9, -1.0, -2}),
+                     meshCube("crate", 0.8, {12, 0.8, -2.0})};
+  const double d_min = 0.6, step = 0.01;
+  PathValidatorConfig config;
+  config.max_sample_displacement_m = step;
+  PathValidator validator(scene, config);
+  CollisionWorld world(scene);
+  // Lateral positions that pass each obstacle's near face at about d_min (body half-width
+  // 0.225 m): wall face y = -1.05, ball y = 0.6, pillar y = -0.8, crate y = 0.4.
+  const double y_at[4] = {-1.05 + 0.225 + d_min, 0.6 - 0.225 - d_min, -0.8 + 0.225 + d_min,
+                          0.4 - 0.225 - d_min};
+  const double x_at[4] = {3, 6, 9, 12};
+  int close_passes = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    std::vector<Eigen::Isometry3d> path = {at({0, 0, -2})};
+    // Two waypoints 1.6 m apart around each obstacle: the closest pass is inside a segment.
+    for (int k = 0; k < 4; ++k) {
+      const double side = y_at[k] > 0 ? 1.0 : -1.0;  // away from the obstacle
+      for (double dx : {-0.8, 0.8}) {
+        path.push_back(at(Eigen::Vector3d(x_at[k] + dx + 0.1 * ua(rng),
+                                          y_at[k] + side * uoff(rng), -2.0 + 0.2 * ua(rng)),
+                          (Eigen::AngleAxisd(0.3 * ua(rng), Eigen::Vector3d::UnitZ()) *
+                           Eigen::AngleAxisd(0.3 * ua(rng), Eigen::Vector3d::UnitX()))
+                              .toRotationMatrix()));
+      }
+    }
+    path.push_back(at({14, 0, -2}));
+    double reference = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i + 1 < path.size(); ++i) {
+      const double angle = Eigen::Quaterniond(path[i].linear())
+                               .angularDistance(Eigen::Quaterniond(path[i + 1].linear()));
+      const double L = (path[i + 1].translation() - path[i].translation()).norm() +
+                       angle * 0.5 * kBodySize_m.norm();
+      const int n = std::max(1, static_cast<int>(std::ceil(L / 0.002)));
+      for (int j = 0; j <= n; ++j) {
+        reference = std::min(
+            reference,
+            world.bodyDistance(interpolatePose(path[i], path[i + 1], double(j) / n)).distance_m);
+      }
+    }
+    const ValidationResult r = validator.validate(path, d_min, 0.01);
+    EXPECT_GE(r.min_clearance_m, reference - 0.002) << "trial " << trial;
+    EXPECT_LE(r.min_clearance_m, reference + 0.5 * step + 0.002) << "trial " << trial;
+    EXPECT_EQ(r.valid, r.min_clearance_m >= d_min - 0.01) << "trial " << trial;
+    if (reference < d_min + 0.05) ++close_passes;
+  }
+  EXPECT_GE(close_passes, 6);
+}
+
 TEST(PathValidator, ConservativeAdvancementDoesNotSkipASmallObstacle) {
   Scene scene = baseScene();
   // A 2 cm ball 5 cm beside the body's path after a long free run.

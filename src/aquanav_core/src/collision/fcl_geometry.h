@@ -5,7 +5,8 @@
  * public headers.
  *
  * Both CollisionWorld and PathValidator build their own FCL objects with these factories; the
- * distance queries themselves (swept hulls vs. dense sampling) are separate code.
+ * distance queries themselves (linearised swept hulls vs. sampling with a hull bound) are
+ * separate code.
  */
 #pragma once
 

@@ -1,20 +1,25 @@
 /**
  * @file path_validator.cpp
- * @brief Independent path check by dense sampling of the interpolated body pose.
+ * @brief Independent path check: the body box sampled along each segment (lerp position, slerp
+ * orientation, the motion INTERFACES.md defines), with a hull bound that settles the stretches
+ * that provably keep the clearance without sampling them.
  *
- * Deliberately separate from CollisionWorld's swept-hull routine: own FCL objects, no hulls, no
- * broadphase manager; the body box is evaluated at sampled poses along each segment (lerp
- * position, slerp orientation, the motion INTERFACES.md defines).
+ * Separate from CollisionWorld's swept-hull routine: own FCL objects, no broadphase manager, no
+ * linearisation; the only shared code is the obstacle factory (fcl_geometry.h).
  *
  * Sampling bound. Along a segment the displacement of any body point between parameters s and
  * s' is at most |s - s'| * L with L = |p1 - p0| + theta * r, theta the rotation angle between the
  * waypoints [rad] and r the body's half-diagonal [m] (slerp rotates at constant rate). Distances
- * are 1-Lipschitz in that displacement. Conservative advancement: after a sample with distance d,
- * while the smallest distance found so far is m, the next sample may be a displacement
- * step + max(0, d - m) further without missing any value below m - step, where
- * step = max_sample_displacement_m. The same bound is applied to the surface margin
- * (surface_z - highest body corner). A coarse first pass (10 x step) seeds m so that the fine pass
- * is dense only near the minimum.
+ * are 1-Lipschitz in that displacement, so a piece with L |s1 - s0| <= step is bounded by its two
+ * end samples to within step / 2 (step = max_sample_displacement_m).
+ *
+ * Hull bound (Impl::pieceClear). Every body pose on a piece lies within theta^2 r / 8 of the
+ * convex hull of the piece's two end bodies, so that hull's distance minus the bulge bounds the
+ * piece's clearance from below. validate() samples every waypoint and then bisects each segment
+ * until every piece is either short (sampling bound) or proven by the hull bound to keep the
+ * smallest sample so far minus step / 4 and to stay below surface_z + step. A path that keeps its
+ * clearance along a wall costs one hull query per segment instead of a sample per centimetre;
+ * samples concentrate where the clearance is smallest.
  */
 #include "aquanav_core/collision/path_validator.h"
 
@@ -142,6 +147,62 @@ struct PathValidator::Impl {
     return out;
   }
 
+  /**
+   * Proof that every body pose between T0 and T1 (lerp / slerp, rotation angle theta_rad) keeps
+   * at least clearance_m from every obstacle and the floor, with no body corner above
+   * top_limit_z. A body point p moves on x(s) = c(s) + R(s) p; x(s) minus the chord between its
+   * end positions vanishes at s = 0, 1 and has second derivative of norm <= theta^2 |p|, so it
+   * is at most theta^2 r / 8 (r the half-diagonal): every intermediate body lies within that
+   * bulge of the convex hull of the two end bodies. The hull's distance (GJK on its 16 corners,
+   * FCL's BVH distance for meshes) minus the bulge therefore bounds the clearance from below.
+   * Only a separated hull proves anything (an overlapping one is left to the samples).
+   */
+  bool pieceClear(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1, double theta_rad,
+                  double clearance_m, double top_limit_z) const {
+    const double bulge_m = theta_rad * theta_rad * body_half_diagonal_m / 8.0;
+    const double need_m = clearance_m + bulge_m;
+    std::vector<Eigen::Vector3d> corners = detail::boxCorners(T0, body_size_m);
+    const std::vector<Eigen::Vector3d> corners1 = detail::boxCorners(T1, body_size_m);
+    corners.insert(corners.end(), corners1.begin(), corners1.end());
+    Eigen::AlignedBox3d aabb;
+    for (const auto& c : corners) aabb.extend(c);
+    if (aabb.max().z() + bulge_m > top_limit_z) return false;
+    if (has_floor && aabb.min().z() - bulge_m - floor_z < clearance_m) return false;
+    fcl::Transform3d T_map_hull;
+    std::shared_ptr<fcl::Convexd> hull;
+    for (const ValidatorObstacle& o : obstacles) {
+      // Cannot be closer (an overlap of the boxes proves nothing, even when need_m < 0).
+      if (aabbDistance(aabb, o.aabb_map) >= std::max(need_m, 1e-9)) continue;
+      if (!hull) {
+        hull = detail::makeSupportSet(corners, &T_map_hull);
+        if (!hull) return false;
+      }
+      fcl::DistanceRequestd request;
+      request.enable_nearest_points = false;
+      request.enable_signed_distance = false;
+      request.gjk_solver_type = fcl::GST_LIBCCD;
+      fcl::DistanceResultd result;
+      double d = 0.0;
+      try {
+        if (o.is_mesh) {
+          // Prune BVH nodes at least need_m away (the result is left as it is when nothing is
+          // nearer): a boolean "all triangles >= need_m" test.
+          result.min_distance = std::max(need_m, 1e-3);
+          fcl::distance(o.geometry.get(), o.T_map_obstacle, hull.get(), T_map_hull, request,
+                        result);
+        } else {
+          fcl::distance(hull.get(), T_map_hull, o.geometry.get(), o.T_map_obstacle, request,
+                        result);
+        }
+        d = result.min_distance;
+      } catch (const std::exception&) {
+        return false;
+      }
+      if (!(d > detail::kMeshContactThreshold_m) || d < need_m) return false;
+    }
+    return true;
+  }
+
   std::string obstacleName(int index) const {
     if (index == -2) return "floor";
     if (index < 0 || index >= static_cast<int>(obstacles.size())) return "";
@@ -231,12 +292,10 @@ ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& w
   const Impl& im = *impl_;
   const double step = im.config.max_sample_displacement_m;
   double min_d = kInf;     // smallest sampled obstacle distance
-  double min_h = kInf;     // smallest sampled surface margin
   int worst_obstacle = -1;
 
   auto record = [&](const Impl::Sample& s, int segment, const Eigen::Isometry3d& T) {
     res.max_body_z = std::max(res.max_body_z, s.top_z);
-    min_h = std::min(min_h, im.surface_z - s.top_z);
     if (s.distance_m < min_d) {
       min_d = s.distance_m;
       worst_obstacle = s.obstacle;
@@ -245,35 +304,43 @@ ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& w
     }
   };
 
-  // Pass 0: coarse (seeds min_d / min_h); pass 1: fine with conservative advancement.
-  for (const double pass_step : {std::max(10.0 * step, 0.05), step}) {
-    for (int i = 0; i + 1 < n; ++i) {
-      const Eigen::Isometry3d& T0 = waypoints_map[i];
-      const Eigen::Isometry3d& T1 = waypoints_map[i + 1];
-      const double angle =
-          Eigen::Quaterniond(T0.linear()).angularDistance(Eigen::Quaterniond(T1.linear()));
-      const double L =
-          (T1.translation() - T0.translation()).norm() + angle * im.body_half_diagonal_m;
-      double s = 0.0;
-      while (true) {
-        const Eigen::Isometry3d T = interpolatePose(T0, T1, s);
-        const Impl::Sample sample = im.evaluate(T);
-        record(sample, i, T);
-        if (s >= 1.0 || L < 1e-12) break;
-        double slack = pass_step;
-        // No body point moves more than `slack` to the next sample. Obstacles: the clearance can
-        // drop to the smallest sample so far (min_d), so it is exact to within pass_step. Surface:
-        // the body may rise to the surface (not only to its highest sample so far), so a body
-        // that stays deep is checked sparsely (a level path in a shallow pool was sampled every
-        // centimetre) and it still cannot cross surface_z by more than pass_step unseen.
-        const double surface_slack = im.surface_z - sample.top_z;
-        if (std::isfinite(sample.distance_m)) {
-          slack += std::max(0.0, std::min(sample.distance_m - min_d, surface_slack));
-        } else {
-          slack += std::max(0.0, surface_slack);
-        }
-        s = std::min(1.0, s + slack / L);
+  // Samples at every waypoint, then per segment a branch and bound over pieces [s0, s1]: a
+  // piece is settled when the hull bound (Impl::pieceClear) proves it keeps min_d - step / 4
+  // (min_d: the smallest sample so far; it only decreases, so a settled piece stays settled)
+  // and stays below surface_z + step, or when no body point moves more than `step` across it
+  // (its end samples then bound it to within step / 2); otherwise it is sampled at its middle
+  // and split. So the true clearance is at most step / 2 below the reported one, and the body
+  // rises at most step above the highest sample unseen.
+  struct Piece {
+    double s0, s1;
+    Eigen::Isometry3d T0, T1;
+  };
+  std::vector<Piece> stack;
+  for (int i = 0; i < n; ++i) {
+    record(im.evaluate(waypoints_map[i]), std::min(i, n - 2), waypoints_map[i]);
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    const Eigen::Isometry3d& T0 = waypoints_map[i];
+    const Eigen::Isometry3d& T1 = waypoints_map[i + 1];
+    const double angle =
+        Eigen::Quaterniond(T0.linear()).angularDistance(Eigen::Quaterniond(T1.linear()));
+    const double move_m = (T1.translation() - T0.translation()).norm();
+    stack.clear();
+    stack.push_back({0.0, 1.0, T0, T1});
+    while (!stack.empty()) {
+      const Piece piece = stack.back();
+      stack.pop_back();
+      const double ds = piece.s1 - piece.s0;
+      if ((move_m + angle * im.body_half_diagonal_m) * ds <= step) continue;
+      if (im.pieceClear(piece.T0, piece.T1, angle * ds, min_d - 0.25 * step,
+                        im.surface_z + step)) {
+        continue;
       }
+      const double sm = 0.5 * (piece.s0 + piece.s1);
+      const Eigen::Isometry3d Tm = interpolatePose(T0, T1, sm);
+      record(im.evaluate(Tm), i, Tm);
+      stack.push_back({sm, piece.s1, Tm, piece.T1});
+      stack.push_back({piece.s0, sm, piece.T0, Tm});
     }
   }
 

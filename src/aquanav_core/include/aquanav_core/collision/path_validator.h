@@ -1,8 +1,9 @@
 /**
  * @file path_validator.h
  * @brief Independent path check: minimum clearance of the vehicle body along the interpolated
- * path (linear in position, slerp in orientation) by dense sampling. Deliberately separate code
- * from CollisionWorld's swept-volume routine: it decides `success` for every planner.
+ * path (linear in position, slerp in orientation) by sampling, with a rigorous hull lower bound
+ * that skips stretches which provably keep the clearance. Separate code from CollisionWorld's
+ * swept-volume routine: it decides `success` for every planner.
  */
 #pragma once
 
@@ -18,8 +19,9 @@
 namespace aquanav {
 
 struct PathValidatorConfig {
-  /// Largest displacement of any body point between two samples [m]. The reported clearance is
-  /// exact at samples; between samples it can be lower by at most this much.
+  /// Sample accuracy [m]: the reported clearance is exact at samples, and the true clearance
+  /// along the path is at most half of this below it (pieces on which no body point moves more
+  /// than this are bounded by their end samples; longer ones by the hull bound).
   double max_sample_displacement_m = 0.01;
 };
 
