@@ -191,7 +191,9 @@ TEST(Replanner, EscapeClearance) {
   // Never more than the start keeps: half of it when very close.
   EXPECT_NEAR(r.requiredClearance(0.6, 0.08), 0.04, 1e-12);
   EXPECT_NEAR(r.requiredClearance(0.6, 0.02), 0.01, 1e-12);
-  EXPECT_LE(r.requiredClearance(0.6, 0.0), 0.0);
+  // Touching or inside: the start's clearance minus the margin, so that moving away can pass.
+  EXPECT_NEAR(r.requiredClearance(0.6, 0.0), -0.05, 1e-12);
+  EXPECT_NEAR(r.requiredClearance(0.6, -0.02), -0.07, 1e-12);
 }
 
 TEST(Replanner, BadConfigNamesTheField) {
@@ -632,6 +634,33 @@ TEST(SwimEscape, BacksOffWhenNoseOnToAPillar) {
   // Not into unobserved water: without the trail nothing (or a swim ahead, never backwards).
   const auto blind = swimEscape(world, validator, T, ReplannerConfig(), 0.01);
   for (const auto& pose : blind) EXPECT_GE(pose.translation().x(), -1e-9);
+}
+
+TEST(SwimEscape, BacksOffWhenTouchingAPillar) {
+  // The CI run of 2026-12-19: the nose 0.02 m inside pillar_1's hull (true clearance -0.02 m),
+  // then every escape refused for 175 s, as they demanded a clearance of 0 from the start on.
+  const Scene scene =
+      escapeScene({test::box("pillar", {0.3, 0.3, 8.0}, {0.325 - 0.02 + 0.15, 0.0, -4.5})});
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, -0.02, 1e-3);
+  const ObservedSpace trail = trailAlongX();
+  double end_m = 0.0;
+  const auto path = swimEscape(world, validator, T, ReplannerConfig(), 0.01, &trail, &end_m);
+  ASSERT_EQ(path.size(), 2u);
+  EXPECT_LT(path.back().translation().x(), -0.1);  // backwards along the trail
+  EXPECT_GT(end_m, start_m + ReplannerConfig().escape_min_gain_m);
+  // The online acceptance of a plan from there: backing off passes, swimming on does not.
+  const ReplannerConfig config;
+  const double first_m = Replanner(config).requiredClearance(0.6, start_m);
+  EXPECT_TRUE(checkEscapePath(validator, {T, test::at(-1.5, 0, -4.5)}, 0.6, first_m, start_m,
+                              config, 0.01)
+                  .valid);
+  EXPECT_FALSE(checkEscapePath(validator, {T, test::at(1.5, 0, -4.5)}, 0.6, first_m, start_m,
+                               config, 0.01)
+                   .valid);
 }
 
 TEST(SwimEscape, NothingWhenBoxedInOrSwitchedOff) {

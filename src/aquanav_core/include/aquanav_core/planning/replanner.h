@@ -138,7 +138,11 @@ class Replanner {
   /// Warm start for the next plan: the remaining part of the current path (empty if none).
   std::vector<Eigen::Isometry3d> warmStart(const Eigen::Isometry3d& T_map_body) const;
 
-  /// Clearance to demand of a plan whose start keeps start_clearance_m [m] (escape rule).
+  /// Clearance to demand of a plan whose start keeps start_clearance_m [m] (escape rule): D_min
+  /// when the start keeps it; else the start's clearance minus escape_margin_m, at least
+  /// min(min_escape_clearance_m, half the start's) and 0; a start touching or inside the map
+  /// (clearance <= 0) gets its clearance minus escape_margin_m (negative: only moving away passes
+  /// checkEscapePath()).
   double requiredClearance(double d_min_m, double start_clearance_m) const;
 
   const ReplannerConfig& config() const { return config_; }
