@@ -307,17 +307,22 @@ ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& w
   // Samples at every waypoint, then per segment a branch and bound over pieces [s0, s1]: a
   // piece is settled when the hull bound (Impl::pieceClear) proves it keeps min_d - step / 4
   // (min_d: the smallest sample so far; it only decreases, so a settled piece stays settled)
-  // and stays below surface_z + step, or when no body point moves more than `step` across it
-  // (its end samples then bound it to within step / 2); otherwise it is sampled at its middle
-  // and split. So the true clearance is at most step / 2 below the reported one, and the body
+  // and stays below surface_z + step, or when its end samples do (their clearance minus half
+  // the piece's displacement bound, with the whole body deeper than that below the surface), or
+  // when no body point moves more than `step` across it (its end samples then bound it to
+  // within step / 2); otherwise it is sampled at its middle and split. So the true clearance is at most step / 2 below the reported one, and the body
   // rises at most step above the highest sample unseen.
   struct Piece {
     double s0, s1;
     Eigen::Isometry3d T0, T1;
+    double d0, d1;  ///< sampled clearances at the ends [m]
   };
   std::vector<Piece> stack;
+  std::vector<double> waypoint_d(n);
   for (int i = 0; i < n; ++i) {
-    record(im.evaluate(waypoints_map[i]), std::min(i, n - 2), waypoints_map[i]);
+    const Impl::Sample sample = im.evaluate(waypoints_map[i]);
+    record(sample, std::min(i, n - 2), waypoints_map[i]);
+    waypoint_d[i] = sample.distance_m;
   }
   for (int i = 0; i + 1 < n; ++i) {
     const Eigen::Isometry3d& T0 = waypoints_map[i];
@@ -326,21 +331,32 @@ ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& w
         Eigen::Quaterniond(T0.linear()).angularDistance(Eigen::Quaterniond(T1.linear()));
     const double move_m = (T1.translation() - T0.translation()).norm();
     stack.clear();
-    stack.push_back({0.0, 1.0, T0, T1});
+    stack.push_back({0.0, 1.0, T0, T1, waypoint_d[i], waypoint_d[i + 1]});
     while (!stack.empty()) {
       const Piece piece = stack.back();
       stack.pop_back();
-      const double ds = piece.s1 - piece.s0;
-      if ((move_m + angle * im.body_half_diagonal_m) * ds <= step) continue;
-      if (im.pieceClear(piece.T0, piece.T1, angle * ds, min_d - 0.25 * step,
+      const double length_m = (move_m + angle * im.body_half_diagonal_m) * (piece.s1 - piece.s0);
+      if (length_m <= step) continue;
+      // Lipschitz bound from the end samples (what settles pieces that overlap an obstacle, where
+      // the hull bound proves nothing): no body point is more than length_m / 2 from its place
+      // at the nearer end. The surface is left to the hull bound.
+      const bool ends_deep = piece.T0.translation().z() < im.surface_z - 0.5 * length_m -
+                                                           im.body_half_diagonal_m &&
+                             piece.T1.translation().z() < im.surface_z - 0.5 * length_m -
+                                                           im.body_half_diagonal_m;
+      if (ends_deep && std::min(piece.d0, piece.d1) - 0.5 * length_m >= min_d - 0.25 * step) {
+        continue;
+      }
+      if (im.pieceClear(piece.T0, piece.T1, angle * (piece.s1 - piece.s0), min_d - 0.25 * step,
                         im.surface_z + step)) {
         continue;
       }
       const double sm = 0.5 * (piece.s0 + piece.s1);
       const Eigen::Isometry3d Tm = interpolatePose(T0, T1, sm);
-      record(im.evaluate(Tm), i, Tm);
-      stack.push_back({sm, piece.s1, Tm, piece.T1});
-      stack.push_back({piece.s0, sm, piece.T0, Tm});
+      const Impl::Sample sample = im.evaluate(Tm);
+      record(sample, i, Tm);
+      stack.push_back({sm, piece.s1, Tm, piece.T1, sample.distance_m, piece.d1});
+      stack.push_back({piece.s0, sm, piece.T0, Tm, piece.d0, sample.distance_m});
     }
   }
 
