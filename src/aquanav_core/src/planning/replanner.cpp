@@ -254,8 +254,8 @@ std::vector<Eigen::Isometry3d> verticalEscape(const CollisionWorld& world,
       T_end.translation().z() -= fraction * config.escape_heave_m;
       const double end_m = world.bodyDistance(T_end).distance_m;
       if (!(end_m >= start_m + config.escape_min_gain_m)) continue;
-      // Never closer than now along the way (the validator samples the swept body densely and
-      // checks bounds and the surface).
+      // Never closer than now along the way (the validator bounds the swept body to within 1 cm
+      // and checks bounds and the surface).
       if (!validator.validate({T_map_body, T_end}, start_m, tolerance_m).valid) continue;
       if (end_clearance_m) *end_clearance_m = end_m;
       return {T_map_body, T_end};
