@@ -494,15 +494,22 @@ TEST(CollisionWorld, NormalIsDistanceGradientWrtBodyTranslation) {
 
 // ================================================================== (d) bodyClear / bodyDistances
 
-TEST(CollisionWorld, BodyClearAgreesWithBodyDistanceAndBodyDistancesCulls) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-2.0, 2.0), uc(0.0, 0.6);
+/// Floor at z = -1.5 plus a tilted wall, a ball, a pillar and a mesh crate within 2 m of the
+/// origin (the wall's tilt drawn from rng).
+Scene clearanceScene(std::mt19937& rng) {
   Scene scene;
   scene.floor_z = -1.5;
   scene.obstacles = {box("wall", {2.0, 0.2, 1.5}, {0, 1.0, 0}, randomRotation(rng, 0.3)),
                      sphere("ball", 0.4, {1.2, -0.8, 0.3}),
                      cylinder("pillar", 0.15, 3.0, {-1.0, -0.5, 0}),
                      meshCube("crate", 0.6, {-1.2, 1.0, -0.8})};
+  return scene;
+}
+
+TEST(CollisionWorld, BodyClearAgreesWithBodyDistanceAndBodyDistancesCulls) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-2.0, 2.0), uc(0.0, 0.6);
+  const Scene scene = clearanceScene(rng);
   CollisionWorld world(scene);
   ASSERT_EQ(world.numObstacles(), 5);
   std::vector<std::unique_ptr<CollisionWorld>> singles;
@@ -555,12 +562,7 @@ TEST(CollisionWorld, GrownBodyClearLiesBetweenClearanceAndSqrt3TimesIt) {
   // d >= sqrt(3) c => grown clear => d >= c, with d the exact body distance.
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-2.0, 2.0), uc(0.05, 0.6);
-  Scene scene;
-  scene.floor_z = -1.5;
-  scene.obstacles = {box("wall", {2.0, 0.2, 1.5}, {0, 1.0, 0}, randomRotation(rng, 0.3)),
-                     sphere("ball", 0.4, {1.2, -0.8, 0.3}),
-                     cylinder("pillar", 0.15, 3.0, {-1.0, -0.5, 0}),
-                     meshCube("crate", 0.6, {-1.2, 1.0, -0.8})};
+  const Scene scene = clearanceScene(rng);
   CollisionWorld world(scene);
   int grown_clear = 0, grown_blocked_but_clear = 0, blocked = 0;
   for (int i = 0; i < 600; ++i) {

@@ -238,8 +238,15 @@ TEST(Corrector, LocalCorrectionParametersAreValidated) {
   EXPECT_NO_THROW(setPlannerParam(c, "correction_local_time_s", "0"));
   EXPECT_NO_THROW(setPlannerParam(c, "correction_local_margin_m", "2.5"));
   EXPECT_DOUBLE_EQ(c.correction_local_margin_m, 2.5);
+  EXPECT_NO_THROW(setPlannerParam(c, "correction_range_m", "2"));
+  EXPECT_DOUBLE_EQ(c.correction_range_m, 2.0);
+  EXPECT_NO_THROW(setPlannerParam(c, "correction_grown_box", "false"));
+  EXPECT_FALSE(c.correction_grown_box);
   test::expectParamsRejected(c, {{"correction_local_time_s", "-0.1"},
-                                 {"correction_local_margin_m", "0"}});
+                                 {"correction_local_margin_m", "0"},
+                                 {"correction_range_m", "0"},
+                                 {"correction_range_m", "-1"},
+                                 {"correction_grown_box", "maybe"}});
 }
 
 TEST(OptimizerPlanners, WindowTrajoptFailsAquanavSucceeds) {

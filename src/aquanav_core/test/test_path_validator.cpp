@@ -25,6 +25,26 @@ using namespace test;
 /// Empty scene "test" in x [-5, 15], y [-5, 5], z [-6, 0] [m], surface at z = 0.
 Scene baseScene() { return test::boundedScene("test", {-5, -5, -6}, {15, 5, 0}); }
 
+/// Smallest body distance along the path by CollisionWorld (other code than the validator) at
+/// uniform steps of <= 2 mm body-point displacement, with the obstacle that gives it.
+DistanceResult denseMinimum(const CollisionWorld& world, const std::vector<Eigen::Isometry3d>& path) {
+  DistanceResult best;
+  best.distance_m = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    const double angle = Eigen::Quaterniond(path[i].linear())
+                             .angularDistance(Eigen::Quaterniond(path[i + 1].linear()));
+    const double L = (path[i + 1].translation() - path[i].translation()).norm() +
+                     angle * 0.5 * kBodySize_m.norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(L / 0.002)));
+    for (int j = 0; j <= n; ++j) {
+      const DistanceResult d =
+          world.bodyDistance(interpolatePose(path[i], path[i + 1], double(j) / n));
+      if (d.distance_m < best.distance_m) best = d;
+    }
+  }
+  return best;
+}
+
 TEST(PathValidator, PathThroughObstacleIsInvalidWithNegativeClearance) {
   Scene scene = baseScene();
   scene.obstacles = {box("wall", {0.2, 2.0, 2.0}, {5, 0, -2})};
@@ -121,23 +141,10 @@ TEST(PathValidator, MultiSegmentPathsMatchDenseCollisionWorldSampling) {
                               .toRotationMatrix()));
     }
     // Reference (other code: CollisionWorld + uniform steps of <= 2 mm body displacement).
-    double reference = std::numeric_limits<double>::infinity();
-    std::string reference_name;
-    for (size_t i = 0; i + 1 < path.size(); ++i) {
-      const double angle = Eigen::Quaterniond(path[i].linear())
-                               .angularDistance(Eigen::Quaterniond(path[i + 1].linear()));
-      const double L = (path[i + 1].translation() - path[i].translation()).norm() +
-                       angle * 0.5 * kBodySize_m.norm();
-      const int n = std::max(1, static_cast<int>(std::ceil(L / 0.002)));
-      for (int j = 0; j <= n; ++j) {
-        const DistanceResult d =
-            world.bodyDistance(interpolatePose(path[i], path[i + 1], double(j) / n));
-        if (d.distance_m < reference) {
-          reference = d.distance_m;
-          reference_name = world.obstacleName(d.obstacle_index);
-        }
-      }
-    }
+    const DistanceResult ref = denseMinimum(world, path);
+    const double reference = ref.distance_m;
+    const std::string reference_name =
+        ref.obstacle_index >= 0 ? world.obstacleName(ref.obstacle_index) : std::string();
     const ValidationResult r = validator.validate(path, 0.0);
     EXPECT_GE(r.min_clearance_m, reference - 0.003) << "trial " << trial;
     EXPECT_LE(r.min_clearance_m, reference + 0.01 + 1e-6) << "trial " << trial;
@@ -219,19 +226,7 @@ TEST(PathValidator, HullBoundKeepsHalfAStepNearTheClearanceOnPrimitivesAndMeshes
       }
     }
     path.push_back(at({14, 0, -2}));
-    double reference = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i + 1 < path.size(); ++i) {
-      const double angle = Eigen::Quaterniond(path[i].linear())
-                               .angularDistance(Eigen::Quaterniond(path[i + 1].linear()));
-      const double L = (path[i + 1].translation() - path[i].translation()).norm() +
-                       angle * 0.5 * kBodySize_m.norm();
-      const int n = std::max(1, static_cast<int>(std::ceil(L / 0.002)));
-      for (int j = 0; j <= n; ++j) {
-        reference = std::min(
-            reference,
-            world.bodyDistance(interpolatePose(path[i], path[i + 1], double(j) / n)).distance_m);
-      }
-    }
+    const double reference = denseMinimum(world, path).distance_m;
     const ValidationResult r = validator.validate(path, d_min, 0.01);
     EXPECT_GE(r.min_clearance_m, reference - 0.002) << "trial " << trial;
     EXPECT_LE(r.min_clearance_m, reference + 0.5 * step + 0.002) << "trial " << trial;

@@ -140,6 +140,10 @@ struct CollisionWorld::Impl {
   /// All obstacles with distance < radius_m, sorted by distance.
   std::vector<DistanceResult> within(const QueryShape& q, double radius_m) const;
 
+  /// bodyClear (box_metric false) and grownBodyClear (true): the floor's corners, then the
+  /// broadphase candidates within clearance_m of the body's AABB.
+  bool clearOf(const Eigen::Isometry3d& T_map_body, double clearance_m, bool box_metric) const;
+
   /// Swept query: per-obstacle minimum over the sub-hulls. nearest_only keeps only the minimum.
   std::vector<DistanceResult> swept(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
                                     double radius_m, bool nearest_only) const;
@@ -641,15 +645,27 @@ DistanceResult CollisionWorld::bodyDistance(const Eigen::Isometry3d& T_map_body)
 }
 
 bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clearance_m) const {
-  if (!T_map_body.matrix().allFinite() || std::isnan(clearance_m)) return false;
-  const QueryShape q = impl_->bodyQuery(T_map_body);
-  if (impl_->floor_index >= 0) {
-    const fcl::Halfspaced& floor = *impl_->obstacles[impl_->floor_index]->floor;
+  if (std::isnan(clearance_m)) return false;
+  return impl_->clearOf(T_map_body, clearance_m, false);
+}
+
+bool CollisionWorld::grownBodyClear(const Eigen::Isometry3d& T_map_body,
+                                    double clearance_m) const {
+  if (!(clearance_m >= 0.0)) return false;
+  return impl_->clearOf(T_map_body, clearance_m, true);
+}
+
+bool CollisionWorld::Impl::clearOf(const Eigen::Isometry3d& T_map_body, double clearance_m,
+                                   bool box_metric) const {
+  if (!T_map_body.matrix().allFinite()) return false;
+  const QueryShape q = bodyQuery(T_map_body);
+  if (floor_index >= 0) {
+    const fcl::Halfspaced& floor = *obstacles[floor_index]->floor;
     for (const auto& v : q.vertices_map) {
       if (floor.signedDistance(v) < clearance_m) return false;
     }
   }
-  if (impl_->manager.empty()) return true;
+  if (manager.empty()) return true;
   Eigen::AlignedBox3d box = q.aabb_map;
   const double pad = std::max(clearance_m, 0.0) + 1e-6;
   box.min().array() -= pad;
@@ -658,17 +674,19 @@ bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clear
   // Exact prefilters for clearance > 0 (boolean FCL collision is much cheaper than signed
   // distance): the body box grown by the clearance on every side contains every point within
   // clearance_m of the body, so no contact with it means "clear of this obstacle"; a contact
-  // of the body itself means distance <= 0 < clearance_m.
+  // of the body itself means distance <= 0 < clearance_m. In the box metric a contact of the
+  // grown box is the verdict.
   struct ClearData {
     const Impl* impl;
     const QueryShape* q;
     double clearance_m;
+    bool box_metric;
     std::shared_ptr<fcl::Boxd> grown_box;
     fcl::Transform3d T_map_body;
     bool clear = true;
-  } data{impl_.get(), &q, clearance_m, nullptr, fcl::Transform3d(T_map_body.matrix())};
-  if (clearance_m > 0.0) {
-    const Eigen::Vector3d grown = impl_->body_size_m + Eigen::Vector3d::Constant(2.0 * clearance_m);
+  } data{this, &q, clearance_m, box_metric, nullptr, fcl::Transform3d(T_map_body.matrix())};
+  if (clearance_m > 0.0 || box_metric) {
+    const Eigen::Vector3d grown = body_size_m + Eigen::Vector3d::Constant(2.0 * clearance_m);
     data.grown_box = std::make_shared<fcl::Boxd>(grown.x(), grown.y(), grown.z());
   }
   auto callback = [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) -> bool {
@@ -683,6 +701,10 @@ bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clear
       fcl::collide(d->grown_box.get(), d->T_map_body, entry->collideGeometry(),
                    entry->T_map_obstacle, request, grown_result);
       if (!grown_result.isCollision()) return false;  // farther than clearance_m: next
+      if (d->box_metric) {
+        d->clear = false;
+        return true;
+      }
       fcl::CollisionResultd body_result;
       fcl::collide(d->impl->body_box.get(), d->T_map_body, entry->collideGeometry(),
                    entry->T_map_obstacle, request, body_result);
@@ -698,48 +720,7 @@ bool CollisionWorld::bodyClear(const Eigen::Isometry3d& T_map_body, double clear
     }
     return false;
   };
-  impl_->manager.collide(&query, &data, callback);
-  return data.clear;
-}
-
-bool CollisionWorld::grownBodyClear(const Eigen::Isometry3d& T_map_body,
-                                    double clearance_m) const {
-  if (!T_map_body.matrix().allFinite() || !(clearance_m >= 0.0)) return false;
-  const QueryShape q = impl_->bodyQuery(T_map_body);
-  if (impl_->floor_index >= 0) {
-    const fcl::Halfspaced& floor = *impl_->obstacles[impl_->floor_index]->floor;
-    for (const auto& v : q.vertices_map) {
-      if (floor.signedDistance(v) < clearance_m) return false;
-    }
-  }
-  if (impl_->manager.empty()) return true;
-  Eigen::AlignedBox3d box = q.aabb_map;
-  box.min().array() -= clearance_m + 1e-6;
-  box.max().array() += clearance_m + 1e-6;
-  fcl::CollisionObjectd query = makeAabbQueryObject(box);
-  const Eigen::Vector3d grown = impl_->body_size_m + Eigen::Vector3d::Constant(2.0 * clearance_m);
-  struct GrownData {
-    fcl::Boxd grown_box;
-    fcl::Transform3d T_map_body;
-    bool clear = true;
-  } data{fcl::Boxd(grown.x(), grown.y(), grown.z()), fcl::Transform3d(T_map_body.matrix())};
-  auto callback = [](fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) -> bool {
-    auto* d = static_cast<GrownData*>(cdata);
-    auto* e1 = static_cast<const ObstacleEntry*>(o1->getUserData());
-    const ObstacleEntry* entry =
-        e1 != nullptr ? e1 : static_cast<const ObstacleEntry*>(o2->getUserData());
-    fcl::CollisionRequestd request;
-    request.gjk_solver_type = fcl::GST_LIBCCD;
-    fcl::CollisionResultd result;
-    fcl::collide(&d->grown_box, d->T_map_body, entry->collideGeometry(), entry->T_map_obstacle,
-                 request, result);
-    if (result.isCollision()) {
-      d->clear = false;
-      return true;  // early exit
-    }
-    return false;
-  };
-  impl_->manager.collide(&query, &data, callback);
+  manager.collide(&query, &data, callback);
   return data.clear;
 }
 

@@ -177,15 +177,27 @@ std::vector<Eigen::Isometry3d> Replanner::warmStart(const Eigen::Isometry3d& T_m
   return remainingPath(path_map_, T_map_body);
 }
 
-double Replanner::requiredClearance(double d_min_m, double start_clearance_m) const {
-  if (!(start_clearance_m < d_min_m)) return d_min_m;  // NaN or enough room: D_min
+namespace {
+
+/// The escape rule's clearance for a start keeping start_clearance_m < D_min [m] (shared by
+/// Replanner::requiredClearance and swimEscape()).
+double escapeClearance(const ReplannerConfig& config, double start_clearance_m) {
   // Touching (or inside) the map: no path could keep 0 from its very start, so demand what the
   // start keeps minus the margin; checkEscapePath() then allows nothing closer than the start
-  // after the dip, i.e. only moving away.
-  if (!(start_clearance_m > 0.0)) return start_clearance_m - config_.escape_margin_m;
-  // Never demand more than the start keeps (the plan could not start), nor more than needed.
-  const double floor_m = std::min(config_.min_escape_clearance_m, 0.5 * start_clearance_m);
-  return std::max({floor_m, start_clearance_m - config_.escape_margin_m, 0.0});
+  // after the dip, i.e. only moving away (measured in the CI run of 2026-12-19: in contact with
+  // pillar_1, every escape refused for 175 s while this was clamped at 0).
+  if (!(start_clearance_m > 0.0)) return start_clearance_m - config.escape_margin_m;
+  // Never demand more than the start keeps (the plan could not start), nor more than needed;
+  // turning the 0.65 m body on the spot swings a corner up to 0.07 m towards a wall it faces.
+  const double floor_m = std::min(config.min_escape_clearance_m, 0.5 * start_clearance_m);
+  return std::max({floor_m, start_clearance_m - config.escape_margin_m, 0.0});
+}
+
+}  // namespace
+
+double Replanner::requiredClearance(double d_min_m, double start_clearance_m) const {
+  if (!(start_clearance_m < d_min_m)) return d_min_m;  // NaN or enough room: D_min
+  return escapeClearance(config_, start_clearance_m);
 }
 
 ValidationResult checkEscapePath(const PathValidator& validator,
@@ -389,15 +401,8 @@ std::vector<Eigen::Isometry3d> swimEscape(const CollisionWorld& world,
   const Eigen::Matrix3d R = T_map_body.rotation();
   const double yaw0 = std::atan2(R(1, 0), R(0, 0));
   // Along the way the body may come as close as a relaxed-clearance plan may (the escape rule of
-  // Replanner::requiredClearance): turning the 0.65 m body on the spot swings a corner up to
-  // 0.07 m towards a wall it faces.
-  // Touching or inside the map (start_m <= 0): the start's clearance minus the margin, or no
-  // swim could leave (measured in the CI run of 2026-12-19: in contact with pillar_1, every
-  // escape refused for 175 s).
-  const double required_m =
-      start_m > 0.0 ? std::max({std::min(config.min_escape_clearance_m, 0.5 * start_m),
-                                start_m - config.escape_margin_m, 0.0})
-                    : start_m - config.escape_margin_m;
+  // Replanner::requiredClearance).
+  const double required_m = escapeClearance(config, start_m);
   std::vector<Eigen::Isometry3d> best;
   double best_m = start_m + config.escape_min_gain_m;
   Eigen::Isometry3d T_level = Eigen::Isometry3d::Identity();
