@@ -16,10 +16,11 @@
  * Hull bound (Impl::pieceClear). Every body pose on a piece lies within theta^2 r / 8 of the
  * convex hull of the piece's two end bodies, so that hull's distance minus the bulge bounds the
  * piece's clearance from below. validate() samples every waypoint and then bisects each segment
- * until every piece is either short (sampling bound) or proven by the hull bound to keep the
- * smallest sample so far minus step / 4 and to stay below surface_z + step. A path that keeps its
- * clearance along a wall costs one hull query per segment instead of a sample per centimetre;
- * samples concentrate where the clearance is smallest.
+ * until every piece is short (sampling bound), or proven to keep the smallest sample so far
+ * minus step / 4 (and to stay below surface_z + step) by the hull bound or by its end samples'
+ * Lipschitz bound (the latter settles pieces that overlap an obstacle, where the hull proves
+ * nothing). A path that keeps its clearance along a wall costs one hull query per segment instead
+ * of a sample per centimetre; samples concentrate where the clearance is smallest.
  */
 #include "aquanav_core/collision/path_validator.h"
 
@@ -170,6 +171,10 @@ struct PathValidator::Impl {
     if (has_floor && aabb.min().z() - bulge_m - floor_z < clearance_m) return false;
     fcl::Transform3d T_map_hull;
     std::shared_ptr<fcl::Convexd> hull;
+    fcl::DistanceRequestd request;
+    request.enable_nearest_points = false;
+    request.enable_signed_distance = false;
+    request.gjk_solver_type = fcl::GST_LIBCCD;
     for (const ValidatorObstacle& o : obstacles) {
       // Cannot be closer (an overlap of the boxes proves nothing, even when need_m < 0).
       if (aabbDistance(aabb, o.aabb_map) >= std::max(need_m, 1e-9)) continue;
@@ -177,10 +182,6 @@ struct PathValidator::Impl {
         hull = detail::makeSupportSet(corners, &T_map_hull);
         if (!hull) return false;
       }
-      fcl::DistanceRequestd request;
-      request.enable_nearest_points = false;
-      request.enable_signed_distance = false;
-      request.gjk_solver_type = fcl::GST_LIBCCD;
       fcl::DistanceResultd result;
       double d = 0.0;
       try {
@@ -310,8 +311,9 @@ ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& w
   // and stays below surface_z + step, or when its end samples do (their clearance minus half
   // the piece's displacement bound, with the whole body deeper than that below the surface), or
   // when no body point moves more than `step` across it (its end samples then bound it to
-  // within step / 2); otherwise it is sampled at its middle and split. So the true clearance is at most step / 2 below the reported one, and the body
-  // rises at most step above the highest sample unseen.
+  // within step / 2); otherwise it is sampled at its middle and split. So the true clearance is
+  // at most step / 2 below the reported one, and the body rises at most step above the highest
+  // sample unseen.
   struct Piece {
     double s0, s1;
     Eigen::Isometry3d T0, T1;
@@ -339,11 +341,10 @@ ValidationResult PathValidator::validate(const std::vector<Eigen::Isometry3d>& w
       if (length_m <= step) continue;
       // Lipschitz bound from the end samples (what settles pieces that overlap an obstacle, where
       // the hull bound proves nothing): no body point is more than length_m / 2 from its place
-      // at the nearer end. The surface is left to the hull bound.
-      const bool ends_deep = piece.T0.translation().z() < im.surface_z - 0.5 * length_m -
-                                                           im.body_half_diagonal_m &&
-                             piece.T1.translation().z() < im.surface_z - 0.5 * length_m -
-                                                           im.body_half_diagonal_m;
+      // at the nearer end, so it also cannot reach the surface from ends that deep.
+      const double deep_z = im.surface_z - 0.5 * length_m - im.body_half_diagonal_m;
+      const bool ends_deep =
+          piece.T0.translation().z() < deep_z && piece.T1.translation().z() < deep_z;
       if (ends_deep && std::min(piece.d0, piece.d1) - 0.5 * length_m >= min_d - 0.25 * step) {
         continue;
       }
