@@ -275,6 +275,52 @@ TEST(OptimizerPlanners, WindowTrajoptFailsAquanavSucceeds) {
   EXPECT_LT((r.waypoints_map.back().translation() - f.request.goal_position_map).norm(), 1e-9);
 }
 
+TEST(OptimizerPlanners, BulgedInitialisationPassesTheStaggeredPipesOnOneSide) {
+  // pool_d: pipes at x = -6, 0, 6, 0.4 m to alternate sides of the line. From the straight line
+  // the optimiser weaves (each pipe passed on its near side); started from the bulge that the
+  // merit prefers, it passes all three on one side, which is shorter.
+  Fixture f = makeFixture(loadScene(std::string(AQUANAV_SCENES_DIR) + "/pool_d.yaml"));
+  const PlanResult bulged = makePlanner("aquanav", f.context, f.config)->plan(f.request);
+  PlannerConfig line_only = f.config;
+  line_only.init_bulge_directions = 0;
+  const PlanResult weave = makePlanner("aquanav", f.context, line_only)->plan(f.request);
+  ASSERT_TRUE(bulged.success) << bulged.reason;
+  ASSERT_TRUE(weave.success) << weave.reason;
+  EXPECT_GE(bulged.min_clearance_m, f.config.d_min - 0.01);
+  EXPECT_LT(bulged.path_length_m, weave.path_length_m - 0.05);
+  // Side of each pipe, from the waypoint nearest to its x.
+  auto sideAt = [](const PlanResult& r, double x, double pipe_y) {
+    const Eigen::Isometry3d* nearest = &r.waypoints_map.front();
+    for (const auto& T : r.waypoints_map) {
+      if (std::abs(T.translation().x() - x) < std::abs(nearest->translation().x() - x)) nearest = &T;
+    }
+    return nearest->translation().y() > pipe_y ? 1 : -1;
+  };
+  EXPECT_EQ(sideAt(weave, -6, 0.4), -1);
+  EXPECT_EQ(sideAt(weave, 0, -0.4), 1);
+  EXPECT_EQ(sideAt(weave, 6, 0.4), -1);
+  const int side = sideAt(bulged, 0, -0.4);
+  EXPECT_EQ(sideAt(bulged, -6, 0.4), side);
+  EXPECT_EQ(sideAt(bulged, 6, 0.4), side);
+  // trajopt, the ablation, keeps the straight line as its only initialisation.
+  const PlanResult trajopt = makePlanner("trajopt", f.context, f.config)->plan(f.request);
+  ASSERT_TRUE(trajopt.success) << trajopt.reason;
+  EXPECT_NEAR(trajopt.path_length_m, weave.path_length_m, 1e-6);
+}
+
+TEST(OptimizerPlanners, BulgeParametersAreValidated) {
+  PlannerConfig c;
+  EXPECT_NO_THROW(setPlannerParam(c, "init_bulge_directions", "8"));
+  EXPECT_EQ(c.init_bulge_directions, 8);
+  EXPECT_NO_THROW(setPlannerParam(c, "init_bulge_directions", "0"));
+  EXPECT_NO_THROW(setPlannerParam(c, "init_bulge_m", "0.5"));
+  EXPECT_DOUBLE_EQ(c.init_bulge_m, 0.5);
+  test::expectParamsRejected(c, {{"init_bulge_directions", "3"},
+                                 {"init_bulge_directions", "-4"},
+                                 {"init_bulge_m", "0"},
+                                 {"init_bulge_m", "-1"}});
+}
+
 TEST(OptimizerPlanners, InitialGuessIsUsed) {
   // The window scene from a guess through the window: trajopt (no corrections) succeeds.
   Fixture f = makeFixture(windowScene());

@@ -171,6 +171,72 @@ OptimizerProblem ballProblem() {
   return p;
 }
 
+TEST(BulgedTrajectories, OffsetsAcrossTheLineBySineOfTheArcFraction) {
+  const auto line = straightLineTrajectory(at({0, 0, -5}), {10, 0, -5},
+                                           Eigen::Quaterniond::Identity(), 11);
+  const auto four = bulgedTrajectories(line, 2.0, 4);
+  ASSERT_EQ(four.size(), 4u);
+  const std::vector<Eigen::Vector3d> dirs = {{0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (size_t i = 0; i < four.size(); ++i) {
+    ASSERT_EQ(four[i].size(), line.size());
+    EXPECT_TRUE(four[i].front().isApprox(line.front()));
+    EXPECT_TRUE(four[i].back().isApprox(line.back()));
+    for (size_t k = 1; k + 1 < line.size(); ++k) {
+      const Eigen::Vector3d off = four[i][k].translation() - line[k].translation();
+      EXPECT_LT((off - 2.0 * std::sin(M_PI * k / 10.0) * dirs[i]).norm(), 1e-9) << i << " " << k;
+      EXPECT_TRUE(four[i][k].linear().isApprox(line[k].linear()));
+    }
+  }
+  const auto eight = bulgedTrajectories(line, 2.0, 8);
+  ASSERT_EQ(eight.size(), 8u);
+  const Eigen::Vector3d diag = eight[4][5].translation() - line[5].translation();
+  EXPECT_NEAR(diag.norm(), 2.0, 1e-9);
+  EXPECT_NEAR(std::abs(diag.y()), std::abs(diag.z()), 1e-9);
+  EXPECT_NEAR(diag.x(), 0.0, 1e-9);
+  // A vertical line still gets four directions across it; nothing for 0 or a degenerate line.
+  const auto vline =
+      straightLineTrajectory(at({0, 0, -9}), {0, 0, -1}, Eigen::Quaterniond::Identity(), 6);
+  const auto vertical = bulgedTrajectories(vline, 1.0, 4);
+  ASSERT_EQ(vertical.size(), 4u);
+  for (const auto& t : vertical) {
+    const Eigen::Vector3d off = t[2].translation() - vline[2].translation();
+    EXPECT_NEAR(off.z(), 0.0, 1e-9);
+    EXPECT_NEAR(off.norm(), std::sin(M_PI * 2.0 / 5.0), 1e-9);
+  }
+  EXPECT_TRUE(bulgedTrajectories(line, 2.0, 0).empty());
+  EXPECT_TRUE(bulgedTrajectories(line, 0.0, 4).empty());
+}
+
+TEST(TrajectoryOptimizer, StartsFromTheInitialisationOfLowestMerit) {
+  PlannerConfig c;
+  c.d_min = 0.6;
+  // The ball sits on the straight line: a bulge that clears it has a far lower merit.
+  OptimizerProblem p = lineProblem({0, 0, -5}, {10, 0, -5}, 8);
+  p.swept_distances = ballOracle({{Eigen::Vector3d(5, 0.0, -5), 1.0}});
+  std::vector<Eigen::Isometry3d> through = p.initial_map;  // zig-zag through the ball: worse
+  for (size_t k = 1; k + 1 < through.size(); ++k) through[k].translation().y() += (k % 2 ? 1 : -1);
+  std::vector<Eigen::Isometry3d> down = bulgedTrajectories(p.initial_map, 2.2, 4).at(3);
+  std::vector<Eigen::Isometry3d> wrong_size(down.begin(), down.end() - 1);
+
+  p.alternative_initial_map = {through, wrong_size};
+  const OptimizerResult from_line = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_EQ(from_line.initialisation, 0);
+
+  p.alternative_initial_map = {through, wrong_size, down};
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_EQ(r.initialisation, 3);
+  EXPECT_TRUE(r.converged) << r.status;
+  // It went round below the ball, as the chosen bulge does, and keeps d_min.
+  EXPECT_LT(r.waypoints_map[4].translation().z(), -5.0 - 1.0);
+  for (size_t k = 0; k + 1 < r.waypoints_map.size(); ++k) {
+    EXPECT_GE(segmentPointDistance(r.waypoints_map[k].translation(),
+                                   r.waypoints_map[k + 1].translation(), {5, 0, -5}) - 1.0,
+              c.d_min - 0.01);
+  }
+  // The first merit is the chosen initialisation's: below the straight line's.
+  EXPECT_LT(r.merit_history.front(), from_line.merit_history.front());
+}
+
 TEST(TrajectoryOptimizer, QpsDaqpGivesUpOnGoToProxQpAndTheOptimumIsTheSame) {
   // One DAQP iteration solves no QP with an active hinge: those fall back to ProxQP.
   const OptimizerProblem p = ballProblem();

@@ -374,6 +374,10 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
 
     const TrajectoryOptimizer optimizer(config);
     OptimizerProblem problem;
+    if (request.initial_guess_map.size() < 2 && config.init_bulge_directions > 0) {
+      problem.alternative_initial_map =
+          bulgedTrajectories(init, config.init_bulge_m, config.init_bulge_directions);
+    }
     problem.initial_map = std::move(init);
     problem.goal_position_map = request.goal_position_map;
     problem.goal_orientation_map = request.goal_orientation_map;
@@ -406,6 +410,15 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
                                       : std::numeric_limits<double>::infinity();
         const auto t_opt = Clock::now();
         opt = optimizer.optimize(problem);
+        if (opt.initialisation > 0) {
+          // The turned re-initialisation below starts from the chosen one.
+          problem.initial_map = problem.alternative_initial_map.at(opt.initialisation - 1);
+          if (std::getenv("AQUANAV_PLAN_DEBUG")) {
+            std::fprintf(stderr, "plan: started from bulged initialisation %d\n",
+                         opt.initialisation);
+          }
+        }
+        problem.alternative_initial_map.clear();  // the first optimisation's choice only
         debug_opt_ms += msSince(t_opt);
         debug_dist_ms += opt.distance_ms;
         debug_qp_ms += opt.qp_ms;
@@ -557,7 +570,10 @@ class OptimizerPlanner : public Planner {
   OptimizerPlanner(const PlanningContext& context, const PlannerConfig& config,
                    bool with_correction)
       : context_(context), config_(config), with_correction_(with_correction) {
-    if (!with_correction_) config_.max_corrections = 0;
+    if (!with_correction_) {
+      config_.max_corrections = 0;
+      config_.init_bulge_directions = 0;  // the ablation: the optimiser from the straight line
+    }
   }
   std::string name() const override { return with_correction_ ? "aquanav" : "trajopt"; }
   PlanResult plan(const PlanRequest& request) override {

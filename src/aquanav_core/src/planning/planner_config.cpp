@@ -67,6 +67,10 @@ const std::vector<Entry>& table() {
       {"max_iterations", &PlannerConfig::max_iterations, "SQP iteration limit"},
       {"max_hull_rotation_rad", &PlannerConfig::max_hull_rotation_rad,
        "subdivide swept hulls above this rotation [rad]"},
+      {"init_bulge_directions", &PlannerConfig::init_bulge_directions,
+       "bulged initialisations beside the straight line: 0, 4 or 8 directions"},
+      {"init_bulge_m", &PlannerConfig::init_bulge_m,
+       "amplitude of the bulged initialisations at mid-path [m]"},
       {"max_corrections", &PlannerConfig::max_corrections,
        "BiT-RRT corrections K (paper III-C); 0 = optimiser alone"},
       {"correction_clearance_ratio", &PlannerConfig::correction_clearance_ratio,
@@ -191,6 +195,11 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
   if (name == "qp_soft_rho" && !(config.qp_soft_rho > 0.0))
     throw std::invalid_argument(where + "must be > 0");
   if (name == "correction_local_margin_m" && !(config.correction_local_margin_m > 0.0))
+    throw std::invalid_argument(where + "must be > 0");
+  if (name == "init_bulge_directions" && config.init_bulge_directions != 0 &&
+      config.init_bulge_directions != 4 && config.init_bulge_directions != 8)
+    throw std::invalid_argument(where + "must be 0, 4 or 8");
+  if (name == "init_bulge_m" && !(config.init_bulge_m > 0.0))
     throw std::invalid_argument(where + "must be > 0");
   if (name == "correction_range_m" &&
       !(config.correction_range_m > 0.0 && std::isfinite(config.correction_range_m)))

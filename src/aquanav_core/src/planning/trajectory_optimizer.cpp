@@ -187,10 +187,14 @@ class SqpSolver {
   OptimizerResult run();
 
  private:
-  std::vector<Eigen::Isometry3d> initialTrajectory() const;
+  /// `init` normalised: unit attitudes, the goal pose imposed, interior positions in bounds.
+  std::vector<Eigen::Isometry3d> initialTrajectory(const std::vector<Eigen::Isometry3d>& init) const;
   /// True values at traj; obstacles are queried out to d_min + min(collision_margin_m,
   /// reach_m), reach_m = how far the body can move within the next trust region [m].
-  Evaluation evaluate(const std::vector<Eigen::Isometry3d>& traj, double reach_m);
+  /// With weights and a finite merit_bound, stops querying distances as soon as the merit at
+  /// those weights reaches the bound (it only grows with each hinge) and returns +inf hinges.
+  Evaluation evaluate(const std::vector<Eigen::Isometry3d>& traj, double reach_m,
+                      const Weights* weights = nullptr, double merit_bound = kInf);
   /// Largest displacement of a body point within a trust region of this size after one
   /// expansion [m] (positions + rotations times the body's circumradius).
   double reachOfBox(double box_m, double box_rad) const {
@@ -238,8 +242,9 @@ class SqpSolver {
                  const Eigen::VectorXd& ubox_x, Eigen::VectorXd* dz);
 };
 
-std::vector<Eigen::Isometry3d> SqpSolver::initialTrajectory() const {
-  std::vector<Eigen::Isometry3d> traj = p_.initial_map;
+std::vector<Eigen::Isometry3d> SqpSolver::initialTrajectory(
+    const std::vector<Eigen::Isometry3d>& init) const {
+  std::vector<Eigen::Isometry3d> traj = init;
   for (auto& T : traj) {
     Eigen::Quaterniond q(T.linear());
     q.normalize();
@@ -268,36 +273,16 @@ double SqpSolver::topOffset(const Eigen::Matrix3d& R, Eigen::Vector3d* corner_bo
   return best;
 }
 
-Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj, double reach_m) {
+Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj, double reach_m,
+                               const Weights* weights, double merit_bound) {
   Evaluation ev;
   const int n = static_cast<int>(traj.size());
   const double weight_rot = c_.length_coeff * c_.rotation_coeff;
-  // Obstacles beyond this cannot reach d_min within the next trust region, so they are neither
-  // hinges now nor useful in the next linearisation (a smaller radius lets the broadphase cull).
-  const double query_radius_m = c_.d_min + std::min(c_.collision_margin_m, reach_m);
-  ev.segment_distances.resize(n - 1);
   for (int k = 0; k + 1 < n; ++k) {
     const Eigen::Vector3d dx = traj[k + 1].translation() - traj[k].translation();
     ev.length_cost += c_.length_coeff * dx.squaredNorm();
     const Eigen::Vector3d r = logSo3(traj[k].linear().transpose() * traj[k + 1].linear());
     ev.rotation_cost += weight_rot * r.squaredNorm();
-    if (p_.swept_distances) {
-      ++distance_queries_;
-      auto& out = ev.segment_distances[k];
-      const auto tq = Clock::now();
-      const std::vector<DistanceResult> found = p_.swept_distances(traj[k], traj[k + 1], query_radius_m);
-      distance_ms_ += msSince(tq);
-      for (const auto& d : found) {
-        if (!std::isfinite(d.distance_m) || !d.normal_map.allFinite() || d.obstacle_index < 0)
-          continue;
-        if (d.distance_m >= query_radius_m) continue;
-        out.push_back(d);
-        ev.min_distance_m = std::min(ev.min_distance_m, d.distance_m);
-        const double hinge = std::max(0.0, c_.d_min - d.distance_m);
-        ev.collision_hinge_m += hinge;
-        ev.max_collision_hinge_m = std::max(ev.max_collision_hinge_m, hinge);
-      }
-    }
   }
   for (int k = 0; k < n; ++k) {
     const double z = traj[k].translation().z();
@@ -310,6 +295,33 @@ Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj, doubl
     if ((c_.keep_level || c_.face_floor) && layout_.rot[k] >= 0) {
       const Eigen::Vector3d up_body_map = traj[k].linear().col(2);
       ev.level_violation += std::abs(up_body_map.x()) + std::abs(up_body_map.y());
+    }
+  }
+  ev.segment_distances.resize(n - 1);
+  if (!p_.swept_distances) return ev;
+  // Obstacles beyond this cannot reach d_min within the next trust region, so they are neither
+  // hinges now nor useful in the next linearisation (a smaller radius lets the broadphase cull).
+  const double query_radius_m = c_.d_min + std::min(c_.collision_margin_m, reach_m);
+  for (int k = 0; k + 1 < n; ++k) {
+    if (weights && ev.merit(c_, *weights) >= merit_bound) {
+      ev.collision_hinge_m = kInf;
+      ev.max_collision_hinge_m = kInf;
+      return ev;
+    }
+    ++distance_queries_;
+    auto& out = ev.segment_distances[k];
+    const auto tq = Clock::now();
+    const std::vector<DistanceResult> found = p_.swept_distances(traj[k], traj[k + 1], query_radius_m);
+    distance_ms_ += msSince(tq);
+    for (const auto& d : found) {
+      if (!std::isfinite(d.distance_m) || !d.normal_map.allFinite() || d.obstacle_index < 0)
+        continue;
+      if (d.distance_m >= query_radius_m) continue;
+      out.push_back(d);
+      ev.min_distance_m = std::min(ev.min_distance_m, d.distance_m);
+      const double hinge = std::max(0.0, c_.d_min - d.distance_m);
+      ev.collision_hinge_m += hinge;
+      ev.max_collision_hinge_m = std::max(ev.max_collision_hinge_m, hinge);
     }
   }
   return ev;
@@ -613,7 +625,7 @@ OptimizerResult SqpSolver::run() {
     return result;
   }
   layout_ = makeLayout(n, !p_.goal_orientation_map.has_value());
-  std::vector<Eigen::Isometry3d> traj = initialTrajectory();
+  std::vector<Eigen::Isometry3d> traj = initialTrajectory(p_.initial_map);
 
   Weights w{c_.obstacle_coeff, c_.initial_merit_coeff};
   const int skip = std::clamp(p_.skip_penalty_rounds, 0, std::max(0, c_.max_merit_coeff_increases));
@@ -621,7 +633,24 @@ OptimizerResult SqpSolver::run() {
     w.obstacle *= c_.merit_coeff_increase_ratio;
     w.mu *= c_.merit_coeff_increase_ratio;
   }
-  Evaluation ev = evaluate(traj, reachOfBox(c_.trust_box_size_m, c_.trust_box_size_rad));
+  const double reach0_m = reachOfBox(c_.trust_box_size_m, c_.trust_box_size_rad);
+  Evaluation ev = evaluate(traj, reach0_m);
+  // Multiple initialisations: start from the one of lowest merit. The hinges only need the
+  // obstacles within d_min (reach 0), and an evaluation stops once it exceeds the best merit;
+  // the chosen one is evaluated again out to the trust region's reach for its linearisation.
+  double best_merit = ev.merit(c_, w);
+  for (size_t i = 0; i < p_.alternative_initial_map.size(); ++i) {
+    if (static_cast<int>(p_.alternative_initial_map[i].size()) != n) continue;
+    std::vector<Eigen::Isometry3d> alt = initialTrajectory(p_.alternative_initial_map[i]);
+    alt.front() = traj.front();
+    const double merit = evaluate(alt, 0.0, &w, best_merit).merit(c_, w);
+    if (merit < best_merit) {
+      best_merit = merit;
+      traj = std::move(alt);
+      result.initialisation = static_cast<int>(i) + 1;
+    }
+  }
+  if (result.initialisation > 0) ev = evaluate(traj, reach0_m);
   double box_m = c_.trust_box_size_m;
   double box_rad = c_.trust_box_size_rad;
   const double min_box_m = c_.trust_box_size_m * c_.min_trust_box_ratio;
@@ -812,6 +841,35 @@ std::vector<Eigen::Isometry3d> straightLineTrajectory(
     T.linear() = q0.slerp(s, q1).toRotationMatrix();
     T.translation() = (1.0 - s) * start_map.translation() + s * goal_position_map;
     out.push_back(T);
+  }
+  return out;
+}
+
+std::vector<std::vector<Eigen::Isometry3d>> bulgedTrajectories(
+    const std::vector<Eigen::Isometry3d>& line_map, double amplitude_m, int directions) {
+  std::vector<std::vector<Eigen::Isometry3d>> out;
+  const int n = static_cast<int>(line_map.size());
+  if (n < 3 || !(amplitude_m > 0.0) || !std::isfinite(amplitude_m) || directions < 4) return out;
+  const Eigen::Vector3d along = line_map.back().translation() - line_map.front().translation();
+  if (!(along.norm() > 1e-9)) return out;
+  const Eigen::Vector3d dir = along.normalized();
+  Eigen::Vector3d left = Eigen::Vector3d::UnitZ().cross(dir);
+  if (left.norm() < 1e-6) left = Eigen::Vector3d::UnitX();
+  left.normalize();
+  const Eigen::Vector3d up = dir.cross(left).normalized();
+  std::vector<Eigen::Vector3d> offsets = {left, -left, up, -up};
+  if (directions >= 8) {
+    for (const double a : {1.0, -1.0}) {
+      for (const double b : {1.0, -1.0}) offsets.push_back((a * left + b * up).normalized());
+    }
+  }
+  for (const Eigen::Vector3d& u : offsets) {
+    std::vector<Eigen::Isometry3d> traj = line_map;
+    for (int k = 1; k + 1 < n; ++k) {
+      const double s = static_cast<double>(k) / (n - 1);
+      traj[k].translation() += amplitude_m * std::sin(M_PI * s) * u;
+    }
+    out.push_back(std::move(traj));
   }
   return out;
 }

@@ -93,6 +93,13 @@ struct PlannerConfig {
   int max_iterations = 60;
   /// Rotation between waypoints above which the swept hull is subdivided [rad].
   double max_hull_rotation_rad = 0.25;
+  /// Bulged initialisations beside the straight line (bulgedTrajectories): 0 = the straight
+  /// line only, 4 = also bulged left, right, up and down, 8 = also the diagonals. The SQP starts
+  /// from the one of lowest merit (one evaluation each). Only for a query without an initial
+  /// guess, and never for `trajopt` (the ablation starts from the straight line).
+  int init_bulge_directions = 4;
+  /// Amplitude of the bulged initialisations at mid-path [m].
+  double init_bulge_m = 1.5;
 
   // ---------------------------------------------------------------- correction (paper III-C)
   /// Corrections K: virtual obstacle + BiT-RRT re-initialisations allowed (0 = trajopt alone).

@@ -43,6 +43,12 @@ struct OptimizerProblem {
   /// last element's position is replaced by goal_position_map (and its attitude by
   /// goal_orientation_map when given). Positions are clamped into bounds_map.
   std::vector<Eigen::Isometry3d> initial_map;
+  /// Further initialisations (Trajopt's multiple initialisations, Schulman et al. 2014 sec.
+  /// VII): the SQP starts from whichever of initial_map and these has the lowest merit at the
+  /// first penalty round's weights, so one evaluation each instead of one optimisation each.
+  /// Entries whose waypoint count differs from initial_map's are ignored; their first pose and
+  /// last position are replaced like initial_map's.
+  std::vector<std::vector<Eigen::Isometry3d>> alternative_initial_map;
   /// Fixed goal position [m, map].
   Eigen::Vector3d goal_position_map = Eigen::Vector3d::Zero();
   /// Goal attitude; empty = free (optimised).
@@ -83,6 +89,8 @@ struct OptimizerResult {
   int qp_fallbacks = 0;    ///< of those, QPs DAQP refused and ProxQP solved instead
   int distance_queries = 0;  ///< swept-volume oracle calls (one per segment per evaluation)
   int penalty_rounds = 0;  ///< penalty rounds run (1 + penalty increases)
+  /// The initialisation the SQP started from: 0 = initial_map, i = alternative_initial_map[i-1].
+  int initialisation = 0;
   /// Final merit and its parts (at the final penalty weights).
   double merit = 0.0;
   double cost = 0.0;                ///< length + rotation + depth + collision terms
@@ -130,6 +138,19 @@ int waypointCount(double length_m, const PlannerConfig& config);
 std::vector<Eigen::Isometry3d> straightLineTrajectory(
     const Eigen::Isometry3d& start_map, const Eigen::Vector3d& goal_position_map,
     const std::optional<Eigen::Quaterniond>& goal_orientation_map, int num_waypoints);
+
+/**
+ * @brief Bulged initialisations around a straight line (a path from straightLineTrajectory):
+ * `directions` copies whose interior waypoints are moved by amplitude_m * sin(pi s) (s = arc
+ * fraction, 0 at the start and 1 at the goal) across the line, attitudes unchanged.
+ * directions 4: left, right, up, down (left = map z x line direction, horizontal; up completes
+ * the frame; a vertical line takes map x as left); 8: also the four diagonals. Other counts
+ * are clamped to 0, 4 or 8. They let the optimiser start in another homotopy class than the
+ * straight line's nearest-side detours (pool_d: three staggered pipes, which the straight line
+ * weaves through, all passed on one side is 0.1 m shorter).
+ */
+std::vector<std::vector<Eigen::Isometry3d>> bulgedTrajectories(
+    const std::vector<Eigen::Isometry3d>& line_map, double amplitude_m, int directions);
 
 /// Resamples a path to num_waypoints poses evenly spaced in arc length (linear position, slerp
 /// attitude); by index when the path has no length. Returns the input if it has < 2 poses.
