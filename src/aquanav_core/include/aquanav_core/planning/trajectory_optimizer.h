@@ -43,9 +43,10 @@ struct OptimizerProblem {
   /// last element's position is replaced by goal_position_map (and its attitude by
   /// goal_orientation_map when given). Positions are clamped into bounds_map.
   std::vector<Eigen::Isometry3d> initial_map;
-  /// Further initialisations (Trajopt's multiple initialisations, Schulman et al. 2014 sec.
-  /// VII): the SQP starts from whichever of initial_map and these has the lowest merit at the
-  /// first penalty round's weights, so one evaluation each instead of one optimisation each.
+  /// Further initialisations (after Trajopt's multiple initialisations: Schulman et al., IJRR
+  /// 2014, retry from via-point initialisations when the straight line fails): the SQP starts
+  /// from whichever of initial_map and these has the lowest merit at the first penalty round's
+  /// weights, so each costs one evaluation instead of one optimisation.
   /// Entries whose waypoint count differs from initial_map's are ignored; their first pose and
   /// last position are replaced like initial_map's.
   std::vector<std::vector<Eigen::Isometry3d>> alternative_initial_map;
