@@ -34,6 +34,14 @@ double surfaceMargin(const Eigen::Isometry3d& T_map_body, const std::vector<Eige
 /// Turned re-initialisations tried per query at most (one per failed initialisation).
 constexpr int kMaxRollSeeds = 2;
 
+/// An optimisation from a turned re-initialisation hands over to the correction step when a
+/// penalty round ends deeper than this fraction of d_min in collision (0.5 for the others). In
+/// a gap that the turned body fits it is clear by then; between random pillars, where the
+/// pinch test also fires, it used to run every round instead (aquanav_optimizer_growth, 100
+/// pillars: 19 SQP iterations, 30 of a 37 ms plan; with 0.25: 16 ms; with 0.1 the 10-waypoint
+/// query lost its rolled solution and needed a correction).
+constexpr double kRollSeedAbandonRatio = 0.25;
+
 /**
  * The direction across a gap the body at waypoint `worst` is pinched in, if any: on the swept
  * segments either side of it, two obstacles closer than d_min push from opposite sides
@@ -405,9 +413,11 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         problem.time_limit_s = std::max(1e-3, remainingS());
         // While corrections remain, a round ending deep in collision (over half of d_min) hands
         // over to the correction step at once instead of raising the penalty further.
-        problem.abandon_hinge_m = result.corrections < max_corrections
-                                      ? 0.5 * config.d_min
-                                      : std::numeric_limits<double>::infinity();
+        // From a turned re-initialisation the bar is lower (kRollSeedAbandonRatio).
+        problem.abandon_hinge_m =
+            result.corrections < max_corrections
+                ? (last_was_roll_seed ? kRollSeedAbandonRatio : 0.5) * config.d_min
+                : std::numeric_limits<double>::infinity();
         const auto t_opt = Clock::now();
         opt = optimizer.optimize(problem);
         if (opt.initialisation > 0) {
