@@ -1,6 +1,7 @@
 // aquanav_optimizer_growth: how the SE(3) optimiser's time grows with the number of waypoints
 // (10..80, via waypoint_spacing_m) and with the number of obstacles (10..1000 random vertical
-// pillars), and a per-scene profile (oracle / QP / validator split).
+// pillars), against the `bitrrt` baseline (with simplification) on the same queries, and a
+// per-scene profile (oracle / QP / validator split).
 //
 //   aquanav_optimizer_growth [--runs N] [--seed S]        growth tables
 //   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)
@@ -73,14 +74,17 @@ Scene pillarScene(int count, unsigned seed) {
 struct Row {
   std::vector<double> plan_ms, plan_cpu_ms, corrections;
   int plan_successes = 0;
+  std::vector<double> bitrrt_ms;  ///< the baseline's time, every run (failed ones included)
+  int bitrrt_successes = 0;
   std::vector<double> total_ms, cpu_ms, opt_ms, dist_ms, qp_ms, val_ms, iters, qps, queries;
   int successes = 0;
   std::string last_status;
   double last_clearance_m = 0.0;
 };
 
-/// Runs the `aquanav` planner (optimiser + corrections, 5 s limit) and, for the cost split, the
-/// optimiser alone from the straight line followed by the validator, `runs` times each.
+/// Runs the `aquanav` planner (optimiser + corrections) and the `bitrrt` baseline, 5 s limit
+/// each, and, for the cost split, the optimiser alone from the straight line followed by the
+/// validator, `runs` times each.
 Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
   auto scene_ptr = std::make_shared<Scene>(scene);
   auto world_ptr = std::make_shared<CollisionWorld>(scene);
@@ -90,6 +94,7 @@ Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
   Row row;
   PlanningContext context{scene_ptr, world_ptr, validator_ptr};
   const auto planner = makePlanner("aquanav", context, config);
+  const auto baseline = makePlanner("bitrrt", context, config);
   for (int r = 0; r < runs; ++r) {
     PlanRequest request;
     request.start_map.linear() = scene.start.orientation_map->toRotationMatrix();
@@ -104,6 +109,9 @@ Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
     row.plan_ms.push_back(pr.time_ms);
     row.corrections.push_back(pr.corrections);
     if (pr.success) ++row.plan_successes;
+    const PlanResult br = baseline->plan(request);
+    row.bitrrt_ms.push_back(br.time_ms);
+    if (br.success) ++row.bitrrt_successes;
   }
   for (int r = 0; r < runs; ++r) {
     const auto t0 = Clock::now();
@@ -142,18 +150,19 @@ Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
 }
 
 void header(const char* first) {
-  std::printf("%-10s | %-30s | %s\n", first, "aquanav planner",
+  std::printf("%-10s | %-30s | %-22s | %s\n", first, "aquanav planner", "bitrrt baseline",
               "optimiser alone from the straight line + validator");
-  std::printf("%-10s | %8s %8s %5s %6s | %8s %8s %8s %7s %7s %8s %5s %4s %7s %6s  %s\n", "",
-              "plan_ms", "cpu_ms", "corr", "ok", "total_ms", "cpu_ms", "optim_ms", "dist_ms",
+  std::printf("%-10s | %8s %8s %5s %6s | %8s %6s %6s | %8s %8s %8s %7s %7s %8s %5s %4s %7s %6s  %s\n", "",
+              "plan_ms", "cpu_ms", "corr", "ok", "time_ms", "ok", "ratio", "total_ms", "cpu_ms", "optim_ms", "dist_ms",
               "qp_ms", "valid_ms", "iters", "QPs", "queries", "valid", "status, clearance");
 }
 
 void print(const std::string& first, const Row& r, int runs) {
-  std::printf("%-10s | %8.1f %8.1f %5.0f %3d/%-2d | %8.1f %8.1f %8.1f %7.1f %7.1f %8.1f %5.0f %4.0f "
+  std::printf("%-10s | %8.1f %8.1f %5.0f %3d/%-2d | %8.1f %3d/%-2d %6.2f | %8.1f %8.1f %8.1f %7.1f %7.1f %8.1f %5.0f %4.0f "
               "%7.0f %3d/%-2d  %s, %.3f m\n",
               first.c_str(), median(r.plan_ms), median(r.plan_cpu_ms), median(r.corrections),
-              r.plan_successes, runs, median(r.total_ms), median(r.cpu_ms), median(r.opt_ms),
+              r.plan_successes, runs, median(r.bitrrt_ms), r.bitrrt_successes, runs,
+              median(r.plan_ms) / median(r.bitrrt_ms), median(r.total_ms), median(r.cpu_ms), median(r.opt_ms),
               median(r.dist_ms), median(r.qp_ms), median(r.val_ms), median(r.iters),
               median(r.qps), median(r.queries), r.successes, runs, r.last_status.c_str(),
               r.last_clearance_m);
