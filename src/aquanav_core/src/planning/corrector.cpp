@@ -57,6 +57,7 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
   const int n = static_cast<int>(traj.size());
   if (worst <= 0 || worst + 1 >= n) return Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> normals;
+  std::vector<int> obstacles;
   for (int k = worst - 1; k <= worst; ++k) {
     for (const auto& d : world.sweptDistances(traj[k], traj[k + 1], d_min)) {
       if (d.obstacle_index < 0 || !(d.distance_m < d_min) || !d.normal_map.allFinite() ||
@@ -64,12 +65,16 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
         continue;
       }
       normals.push_back(d.normal_map.normalized());
+      obstacles.push_back(d.obstacle_index);
     }
   }
   double most_opposed = -0.5;
   Eigen::Vector3d across = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < normals.size(); ++i) {
     for (size_t j = i + 1; j < normals.size(); ++j) {
+      // One obstacle pushing both ways is the body crossing it (the two segments either side
+      // of a wall), not a gap.
+      if (obstacles[i] == obstacles[j]) continue;
       const double c = normals[i].dot(normals[j]);
       if (c < most_opposed) {
         most_opposed = c;
