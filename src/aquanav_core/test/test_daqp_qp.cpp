@@ -72,6 +72,58 @@ TEST(DaqpQp, BoxUpdateResolvesFromTheLastWorkingSet) {
   EXPECT_LE(qp.x()[0] + qp.x()[1], -1.0 + 1e-4);
 }
 
+// The optimiser's linearisations share their Hessian: a set-up with the same H keeps the
+// factorisation and only replaces rows, f and bounds. Its optimum must be a fresh set-up's.
+TEST(DaqpQp, SetUpWithTheSameHessianKeepsTheFactorAndGivesTheFreshOptimum) {
+  const int n = 12;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    H(i, i) = 2.0;
+    if (i + 1 < n) H(i, i + 1) = H(i + 1, i) = -0.9;
+  }
+  const Eigen::VectorXd l = Eigen::VectorXd::Constant(n, -2.0), u = Eigen::VectorXd::Constant(n, 2.0);
+  auto rows = [&](int m, double phase, Eigen::MatrixXd* A, Eigen::VectorXd* b, Eigen::VectorXd* w) {
+    *A = Eigen::MatrixXd::Zero(m, n);
+    *b = Eigen::VectorXd(m);
+    *w = Eigen::VectorXd(m);
+    for (int r = 0; r < m; ++r) {
+      for (int c = 0; c < n; ++c) (*A)(r, c) = std::sin(phase + 1.3 * r + 0.7 * c);
+      (*b)[r] = -0.2 - 0.1 * r;
+      (*w)[r] = 5.0 + r;
+    }
+  };
+  Eigen::MatrixXd A;
+  Eigen::VectorXd b, w, f(n);
+  for (int i = 0; i < n; ++i) f[i] = std::cos(0.5 * i);
+  DaqpQp qp;
+  rows(3, 0.0, &A, &b, &w);
+  ASSERT_TRUE(qp.setup(H, f, l, u, A, b, w, 1e6));
+  ASSERT_TRUE(qp.solve());
+  EXPECT_EQ(qp.reused_setups(), 0);
+  // New rows (more of them, within the room of a full set-up), f and bounds; same H.
+  const Eigen::VectorXd l2 = 0.5 * l, u2 = 0.8 * u;
+  const Eigen::VectorXd f2 = -2.0 * f;
+  for (int m : {5, 2, 0, 6}) {
+    rows(m, 0.3 * m, &A, &b, &w);
+    ASSERT_TRUE(qp.setup(H, f2, l2, u2, A, b, w, 1e6)) << m;
+    ASSERT_TRUE(qp.solve()) << m;
+    DaqpQp fresh;
+    ASSERT_TRUE(fresh.setup(H, f2, l2, u2, A, b, w, 1e6));
+    ASSERT_TRUE(fresh.solve());
+    EXPECT_LT((qp.x() - fresh.x()).norm(), 1e-7) << m << " rows";
+  }
+  EXPECT_EQ(qp.reused_setups(), 4);
+  // More rows than there is room for, or another H: a full set-up.
+  rows(20, 1.0, &A, &b, &w);
+  ASSERT_TRUE(qp.setup(H, f, l, u, A, b, w, 1e6));
+  ASSERT_TRUE(qp.solve());
+  EXPECT_EQ(qp.reused_setups(), 4);
+  rows(2, 1.0, &A, &b, &w);
+  ASSERT_TRUE(qp.setup(1.5 * H, f, l, u, A, b, w, 1e6));
+  ASSERT_TRUE(qp.solve());
+  EXPECT_EQ(qp.reused_setups(), 4);
+}
+
 TEST(DaqpQp, IndefiniteHessianIsRefusedNotSolved) {
   DaqpQp qp;
   Eigen::MatrixXd H(1, 1), A(0, 1);

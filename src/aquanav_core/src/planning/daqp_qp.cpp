@@ -9,6 +9,7 @@ extern "C" {
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 
@@ -25,6 +26,9 @@ struct DaqpQp::Impl {
   std::vector<double> H, f, A, bupper, blower, lam;
   std::vector<int> sense;
   std::vector<double> rho_u, w_u;
+  // The Hessian and soft-row weight of the last full set-up (the reuse test of setup()).
+  Eigen::MatrixXd H_dense;
+  double rho_soft = 0.0;
 };
 
 DaqpQp::DaqpQp() : impl_(std::make_unique<Impl>()) {}
@@ -42,14 +46,54 @@ void DaqpQp::release() {
   ready_ = false;
 }
 
+void DaqpQp::fillRows(const Eigen::VectorXd& f, const Eigen::VectorXd& lb,
+                      const Eigen::VectorXd& ub, const Eigen::MatrixXd& A,
+                      const Eigen::VectorXd& b, const Eigen::VectorXd& w) {
+  Impl& s = *impl_;
+  const int n = s.qp.n;
+  const int rows = static_cast<int>(A.rows());
+  const int capacity = s.qp.m - n;
+  s.f.assign(f.data(), f.data() + n);
+  std::fill(s.A.begin(), s.A.end(), 0.0);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < n; ++c) s.A[static_cast<size_t>(r) * n + c] = A(r, c);
+  for (int i = 0; i < n; ++i) {
+    s.blower[i] = lb[i];
+    s.bupper[i] = ub[i];
+  }
+  for (int i = 0; i < capacity; ++i) {
+    s.blower[n + i] = -DAQP_INF;
+    s.bupper[n + i] = i < rows ? b[i] : DAQP_INF;
+    s.w_u[n + i] = i < rows ? w[i] : 1.0;
+  }
+}
+
 bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eigen::VectorXd& lb,
                    const Eigen::VectorXd& ub, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
                    const Eigen::VectorXd& w, double rho_soft, int max_iterations) {
-  release();
   const int n = static_cast<int>(f.size());
   const int m_rows = static_cast<int>(A.rows());
-  const int m = n + m_rows;
   Impl& s = *impl_;
+  // Same Hessian: keep the factorisation and R^-1, replace the rows, f and bounds.
+  if (ready_ && n == s.qp.n && m_rows <= s.qp.m - n && rho_soft == s.rho_soft &&
+      H.rows() == n && H.cols() == n && H == s.H_dense) {
+    fillRows(f, lb, ub, A, b, w);
+    s.settings.iter_limit = max_iterations;
+    exitflag_ = daqp_update_ldp(DAQP_UPDATE_M + DAQP_UPDATE_v + DAQP_UPDATE_d, s.work, &s.qp);
+    if (exitflag_ >= 0 &&
+        daqp_set_soft_weights(s.work, nullptr, s.rho_u.data(), nullptr, s.w_u.data())) {
+      x_.setZero();
+      ++reused_setups_;
+      return true;
+    }
+    // Fall through to a full set-up.
+  }
+  release();
+  // Room for twice the rows (at least 8 more), so that later linearisations fit.
+  const int capacity = m_rows > 0 ? std::max(2 * m_rows, m_rows + 8) : 0;
+  const int m = n + capacity;
+  s.H_dense = H;
+  s.rho_soft = rho_soft;
   // The optimiser's Hessians are banded (consecutive waypoints only): factorising H = R^T R with
   // a sparse Cholesky in natural order costs O(n b^2) instead of DAQP's dense O(n^3 / 6), and
   // DAQP takes the factor as is (problem_type 2: R upper triangular, packed by rows). A
@@ -85,34 +129,25 @@ bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eig
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c) s.H[static_cast<size_t>(r) * n + c] = H(r, c);
   }
-  s.f.assign(f.data(), f.data() + n);
-  s.A.resize(static_cast<size_t>(m_rows) * n);
-  for (int r = 0; r < m_rows; ++r)
-    for (int c = 0; c < n; ++c) s.A[static_cast<size_t>(r) * n + c] = A(r, c);
+  s.A.assign(static_cast<size_t>(capacity) * n, 0.0);
   s.bupper.resize(m);
   s.blower.resize(m);
   s.sense.assign(m, 0);
   s.rho_u.assign(m, 0.0);
   s.w_u.assign(m, 0.0);
-  for (int i = 0; i < n; ++i) {
-    s.blower[i] = lb[i];
-    s.bupper[i] = ub[i];
-  }
-  for (int i = 0; i < m_rows; ++i) {
-    s.blower[n + i] = -DAQP_INF;
-    s.bupper[n + i] = b[i];
+  for (int i = 0; i < capacity; ++i) {
     s.sense[n + i] = DAQP_SOFT;
     s.rho_u[n + i] = rho_soft;
-    s.w_u[n + i] = w[i];
   }
   s.lam.assign(m, 0.0);
   s.qp = DAQPProblem{};
   s.qp.n = n;
   s.qp.m = m;
   s.qp.ms = n;
+  fillRows(f, lb, ub, A, b, w);
   s.qp.H = s.H.data();
   s.qp.f = s.f.data();
-  s.qp.A = m_rows > 0 ? s.A.data() : nullptr;
+  s.qp.A = capacity > 0 ? s.A.data() : nullptr;
   s.qp.bupper = s.bupper.data();
   s.qp.blower = s.blower.data();
   s.qp.sense = s.sense.data();
@@ -135,7 +170,7 @@ bool DaqpQp::setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eig
     s.work = nullptr;
     return false;
   }
-  if (m_rows > 0 && !daqp_set_soft_weights(s.work, nullptr, s.rho_u.data(), nullptr, s.w_u.data())) {
+  if (capacity > 0 && !daqp_set_soft_weights(s.work, nullptr, s.rho_u.data(), nullptr, s.w_u.data())) {
     exitflag_ = DAQP_EXIT_UNSUPPORTED;
     release();
     return false;

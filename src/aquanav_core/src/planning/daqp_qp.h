@@ -29,6 +29,11 @@ class DaqpQp {
   /// rho_soft: reciprocal quadratic weight of the soft rows; max_iterations: active-set
   /// iterations before solve() gives up (DAQP exit flag -4).
   /// Returns false (with the DAQP exit flag in exitflag()) if the set-up fails.
+  /// When a problem is set up with the same H (bitwise), dimension and rho_soft, and at most as
+  /// many rows as it has room for, only the rows, f and bounds are replaced
+  /// (daqp_update_ldp without DAQP_UPDATE_Rinv): the factorisation and R^-1, the bulk of a
+  /// set-up, are kept. Room is left for twice the rows of a full set-up (zero rows with
+  /// infinite bounds, which DAQP skips).
   bool setup(const Eigen::MatrixXd& H, const Eigen::VectorXd& f, const Eigen::VectorXd& lb,
              const Eigen::VectorXd& ub, const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
              const Eigen::VectorXd& w, double rho_soft, int max_iterations = 1000);
@@ -40,6 +45,8 @@ class DaqpQp {
   const Eigen::VectorXd& x() const { return x_; }
   int exitflag() const { return exitflag_; }
   int iterations() const { return iterations_; }
+  /// Set-ups that kept the factorisation of the one before (since construction).
+  int reused_setups() const { return reused_setups_; }
   bool ready() const { return ready_; }
   /// Frees the problem; ready() is false until the next setup().
   void release();
@@ -50,7 +57,12 @@ class DaqpQp {
   Eigen::VectorXd x_;
   int exitflag_ = 0;
   int iterations_ = 0;
+  int reused_setups_ = 0;
   bool ready_ = false;
+  /// Fills the rows, f and bounds of the problem arrays (rows beyond A's are zero and
+  /// unbounded).
+  void fillRows(const Eigen::VectorXd& f, const Eigen::VectorXd& lb, const Eigen::VectorXd& ub,
+                const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& w);
 };
 
 }  // namespace detail

@@ -18,7 +18,10 @@
 // become positive inside the trust box left out:
 //  - default: DAQP (Arnstrom et al., IEEE TAC 2022), dense dual active set; the hinges are soft
 //    rows priced linearly (Trajopt's l1 penalty without slack variables), the trust box is
-//    simple bounds, and each trust-region shrink re-solves from the last working set;
+//    simple bounds, and each trust-region shrink re-solves from the last working set; the
+//    Hessian (length + the rotation cost's Gauss-Newton term at Jr^-1 = I) and its scale are
+//    the same for every linearisation of a penalty round, so DAQP keeps its factorisation
+//    and only the rows, gradient and bounds change (wreck 10.9 -> 8.8 ms median);
 //  - qp_proxqp, QPs above qp_daqp_max_variables, or a QP DAQP gives up on: ProxQP's sparse
 //    backend with one slack per hinge, warm-started at dz = 0 / slacks = hinge values, then
 //    re-solved from the previous primal-dual solution for each shrink; finite tight bounds.
@@ -162,6 +165,8 @@ struct ConvexModel {
   Eigen::VectorXd g;  ///< gradient of the quadratic part
   double constant = 0.0;
   std::vector<Hinge> hinges;
+  /// Largest weight any hinge of this penalty round can have (obstacle, depth, constraint).
+  double max_hinge_weight = 0.0;
   double value(const Eigen::VectorXd& dz) const {
     double v = constant + g.dot(dz) + 0.5 * dz.dot(H * dz);
     for (const auto& h : hinges) v += h.weight * h.value(dz);
@@ -334,15 +339,26 @@ ConvexModel SqpSolver::convexify(const std::vector<Eigen::Isometry3d>& traj, con
   ConvexModel m;
   m.H = Eigen::MatrixXd::Zero(nv, nv);
   m.g = Eigen::VectorXd::Zero(nv);
+  m.max_hinge_weight = std::max({w.obstacle, w.mu, c_.depth_coeff});
 
-  // Quadratic sum weight * |r0 + sum_j J_j dz_j|^2 for one residual with blocks at offsets.
+  // Quadratic sum weight * |r0 + sum_j J_j dz_j|^2 for one residual with blocks at offsets:
+  // exact gradient 2 weight J^T r0; Hessian 2 weight J^T J, or, with hessian_signs, the one of
+  // J_j = sign_j I (see the rotation cost below).
   auto addSquared = [&](double weight, const Eigen::Vector3d& r0,
-                        const std::vector<std::pair<int, Eigen::Matrix3d>>& blocks) {
+                        const std::vector<std::pair<int, Eigen::Matrix3d>>& blocks,
+                        const double* hessian_signs = nullptr) {
     m.constant += weight * r0.squaredNorm();
-    for (const auto& [oi, Ji] : blocks) {
+    for (size_t i = 0; i < blocks.size(); ++i) {
+      const auto& [oi, Ji] = blocks[i];
       m.g.segment<3>(oi) += 2.0 * weight * Ji.transpose() * r0;
-      for (const auto& [oj, Jj] : blocks) {
-        m.H.block<3, 3>(oi, oj) += 2.0 * weight * Ji.transpose() * Jj;
+      for (size_t j = 0; j < blocks.size(); ++j) {
+        const auto& [oj, Jj] = blocks[j];
+        if (hessian_signs) {
+          m.H.block<3, 3>(oi, oj).diagonal().array() +=
+              2.0 * weight * hessian_signs[i] * hessian_signs[j];
+        } else {
+          m.H.block<3, 3>(oi, oj) += 2.0 * weight * Ji.transpose() * Jj;
+        }
       }
     }
   };
@@ -356,12 +372,24 @@ ConvexModel SqpSolver::convexify(const std::vector<Eigen::Isometry3d>& traj, con
     addSquared(c_.length_coeff, traj[k + 1].translation() - traj[k].translation(), blocks);
 
     // Rotation: Log(Exp(-w_k) Exp(r) Exp(w_{k+1})) ~= r + Jr^-1(r) w_{k+1} - Jr^-1(r)^T w_k.
+    // Exact gradient; the Hessian takes Jr^-1 ~= I (the Laplacian of the rotation increments,
+    // exact at r = 0; consecutive attitudes differ by a few tenths of a rad), so that H is the
+    // same at every linearisation and DAQP keeps its factorisation (DaqpQp::setup). Measured
+    // with `AQUANAV_PLAN_DEBUG=1 scripts/plan SCENE --runs 11`: the SQP iterations per plan
+    // stayed the same on window, wreck, pool_a, pool_d and cluttered, pool_c 7 -> 9.
     const Eigen::Vector3d r = logSo3(traj[k].linear().transpose() * traj[k + 1].linear());
     const Eigen::Matrix3d Jinv = rightJacobianInverse(r);
     blocks.clear();
-    if (layout_.rot[k + 1] >= 0) blocks.emplace_back(layout_.rot[k + 1], Jinv);
-    if (layout_.rot[k] >= 0) blocks.emplace_back(layout_.rot[k], -Jinv.transpose());
-    addSquared(weight_rot, r, blocks);
+    double signs[2];
+    if (layout_.rot[k + 1] >= 0) {
+      signs[blocks.size()] = 1.0;
+      blocks.emplace_back(layout_.rot[k + 1], Jinv);
+    }
+    if (layout_.rot[k] >= 0) {
+      signs[blocks.size()] = -1.0;
+      blocks.emplace_back(layout_.rot[k], -Jinv.transpose());
+    }
+    addSquared(weight_rot, r, blocks, signs);
 
     // Collision hinge max(0, d_min - d) with d linearised at the swept-volume witness:
     // the witness moves with the body pose at parameter t, approximated as (1-t) of the motion
@@ -505,7 +533,10 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
     // the feasible point dz = 0 with the slacks at their hinge values.
     // The objective is scaled to O(1) entries (this does not change the minimiser): ProxQP
     // converges much faster on well-scaled problems.
-    double scale = 1e-9;
+    // The scale is the same for every linearisation of a penalty round (every hinge weight
+    // that may occur, not only the active ones), so that H / scale is too (see convexify) and
+    // DaqpQp::setup reuses its factorisation.
+    double scale = std::max(1e-9, model.max_hinge_weight);
     for (int i : active_hinges_) scale = std::max(scale, model.hinges[i].weight);
     if (nv > 0) scale = std::max(scale, model.H.cwiseAbs().maxCoeff());
     std::vector<Eigen::Triplet<double>> h_trip, c_trip;
@@ -593,8 +624,9 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
   const bool ok = daqp_.solve();
   const double dbg_solve_ms = msSince(t_solve);
   if (debugEnabled("AQUANAV_QP_DEBUG")) {
-    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d setup %.3f solve %.3f\n", nv, nh,
-                 daqp_.exitflag(), daqp_.iterations(), dbg_setup_ms_, dbg_solve_ms);
+    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d setup %.3f solve %.3f reused %d\n",
+                 nv, nh, daqp_.exitflag(), daqp_.iterations(), dbg_setup_ms_, dbg_solve_ms,
+                 daqp_.reused_setups());
   }
   if (!ok) return false;  // not counted: the caller hands this QP to ProxQP
   ++qp_solves_;
