@@ -36,11 +36,11 @@ constexpr int kMaxRollSeeds = 2;
 
 /// An optimisation from a turned re-initialisation hands over to the correction step when a
 /// penalty round ends deeper than this fraction of d_min in collision (0.5 for the others). In
-/// a gap that the turned body fits it is clear by then; between random pillars, where the
-/// pinch test also fires, it used to run every round instead (aquanav_optimizer_growth, 100
-/// pillars: 19 SQP iterations, 30 of a 37 ms plan; with 0.25: 16 ms; with 0.1 the 10-waypoint
-/// query lost its rolled solution and needed a correction).
-constexpr double kRollSeedAbandonRatio = 0.25;
+/// a gap that the turned body fits it is clear by then (RollSlot gtests); between random
+/// pillars, where the pinch test also fires, it used to run every round instead
+/// (aquanav_optimizer_growth, 100 pillars: 19-27 SQP iterations, 30-36 of a 37-45 ms plan;
+/// with 0.05: 16-18 ms, the 10-waypoint query keeping its rolled solution).
+constexpr double kRollSeedAbandonRatio = 0.05;
 
 /**
  * The direction across a gap the body at waypoint `worst` is pinched in, if any: on the swept
