@@ -125,8 +125,10 @@ struct PlannerConfig {
   /// (correction_clearance_ratio * d_min; never below ompl_check_step_m): between two checks the
   /// body keeps >= (1 - ratio / 2) of that clearance, so it must be in [0, 2]. The path only
   /// initialises the optimiser [-]. 1.0 (0.3 m at the defaults): wreck 47 -> 39 ms median
-  /// against 0.5, as it halves BiT-RRT's checks and doubles its tree connection range.
-  double correction_check_step_ratio = 1.0;
+  /// against 0.5, as it halves BiT-RRT's checks and doubles its tree connection range. 1.5
+  /// (0.45 m; 25 % of the clearance kept between checks): window 2.40 -> 2.15 ms median and
+  /// 2.36 -> 2.12 (two interleaved A/Bs of 110 plans each, 2026-12-19), wreck unchanged.
+  double correction_check_step_ratio = 1.5;
   /// Time budget of the local correction [s]: BiT-RRT only across the failed optimum's blocked
   /// stretch around its worst waypoint, in a box around it, spliced into the optimum
   /// (Corrector::replanLocal); if it finds no path within this time, the same correction runs
