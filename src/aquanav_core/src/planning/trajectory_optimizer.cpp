@@ -174,6 +174,16 @@ struct ConvexModel {
   }
 };
 
+/// Scale that brings a model's QP to O(1) entries (the minimiser does not change): the largest
+/// hinge weight of its penalty round (every weight that may occur, not only the active hinges')
+/// or Hessian entry. It is the same for every linearisation of a round, so that H / scale is too
+/// (see convexify) and DaqpQp::setup keeps its factorisation.
+double qpScale(const ConvexModel& model) {
+  double scale = std::max(1e-9, model.max_hinge_weight);
+  if (model.H.size() > 0) scale = std::max(scale, model.H.cwiseAbs().maxCoeff());
+  return scale;
+}
+
 class SqpSolver {
  public:
   SqpSolver(const PlannerConfig& config, const OptimizerProblem& problem)
@@ -533,12 +543,7 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
     // the feasible point dz = 0 with the slacks at their hinge values.
     // The objective is scaled to O(1) entries (this does not change the minimiser): ProxQP
     // converges much faster on well-scaled problems.
-    // The scale is the same for every linearisation of a penalty round (every hinge weight
-    // that may occur, not only the active ones), so that H / scale is too (see convexify) and
-    // DaqpQp::setup reuses its factorisation.
-    double scale = std::max(1e-9, model.max_hinge_weight);
-    for (int i : active_hinges_) scale = std::max(scale, model.hinges[i].weight);
-    if (nv > 0) scale = std::max(scale, model.H.cwiseAbs().maxCoeff());
+    const double scale = qpScale(model);
     std::vector<Eigen::Triplet<double>> h_trip, c_trip;
     for (int r = 0; r < nv; ++r) {
       for (int c = 0; c < nv; ++c) {
@@ -597,9 +602,7 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
     // min 0.5 dz^T H dz + g^T dz + sum_i w_i max(0, a_i + c_i^T dz) within the box: each hinge is
     // a soft row c_i^T dz <= -a_i whose violation DAQP prices at w_i (the l1 penalty, without
     // slack variables). Scaled to O(1) entries as for ProxQP; the minimiser is unchanged.
-    double scale = 1e-9;
-    for (int i : active_hinges_) scale = std::max(scale, model.hinges[i].weight);
-    if (nv > 0) scale = std::max(scale, model.H.cwiseAbs().maxCoeff());
+    const double scale = qpScale(model);
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nh, nv);
     Eigen::VectorXd b(nh), w(nh);
     for (int i = 0; i < nh; ++i) {
