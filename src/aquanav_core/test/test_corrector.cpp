@@ -177,6 +177,50 @@ TEST(Corrector, LocalCorrectionCrossesTheWallThroughTheHoleAndKeepsTheRestOfTheP
   EXPECT_LT(v.min_clearance_m, 10.0);  // the wall is in reach: a real clearance
 }
 
+TEST(Corrector, ShortcutBypassesTheDetourButNotTheWall) {
+  // Hole at y = 2: the local correction leaves the straight line at x = 3 and rejoins it at
+  // x = 7, keeping the failed optimum's waypoints either side, so the splice detours.
+  Fixture f = makeFixture(wallWithHole(2.0));
+  f.config.correction_local_margin_m = 2.5;
+  Corrector corrector(f.context, f.config);
+  const std::vector<Eigen::Isometry3d> path = straightThroughWall();
+  ASSERT_TRUE(corrector.addVirtualObstacle(path[5].translation(), f.request));
+  const CorrectionWindow w = corrector.collisionWindow(path, kWallCost, 5);
+  const CorrectionStep step = corrector.replanLocal(path, w, 1.0, 3);
+  ASSERT_TRUE(step.ok) << step.reason;
+  const std::vector<Eigen::Isometry3d> cut = corrector.shortcut(step.path_map);
+  // Same ends, a subsequence, shorter: the start and the goal see the hole directly.
+  ASSERT_GE(cut.size(), 3u);  // the wall is not cut through: the hole is a vertex
+  EXPECT_LT(cut.size(), step.path_map.size());
+  EXPECT_TRUE(cut.front().isApprox(step.path_map.front()));
+  EXPECT_TRUE(cut.back().isApprox(step.path_map.back()));
+  size_t i = 0;
+  for (const auto& T : cut) {
+    while (i < step.path_map.size() && !step.path_map[i].isApprox(T)) ++i;
+    EXPECT_LT(i, step.path_map.size()) << "a shortcut vertex is not a vertex of the splice";
+  }
+  EXPECT_LT(pathLength(cut), pathLength(step.path_map) - 0.5) << pathLength(step.path_map);
+  EXPECT_LT(pathLength(cut), 11.5);  // (0,0) -> hole centre -> (10,0) is 10.8 m
+  // Every new edge keeps the share of the correction clearance its checks guarantee, and no
+  // waypoint is left on the blocked straight stretch.
+  const double clearance_m = f.config.correction_clearance_ratio * f.config.d_min;
+  const ValidationResult v = f.context.validator->validate(cut, 0.0, 0.0);
+  EXPECT_GE(v.min_clearance_m, (1.0 - 0.5 * f.config.correction_check_step_ratio) * clearance_m - 0.01);
+  bool crosses_in_hole = false;
+  for (size_t k = 0; k + 1 < cut.size(); ++k) {
+    const Eigen::Vector3d a = cut[k].translation(), b = cut[k + 1].translation();
+    if ((a.x() - 5.0) * (b.x() - 5.0) > 0.0) continue;
+    const Eigen::Vector3d c = a + (5.0 - a.x()) / (b.x() - a.x()) * (b - a);
+    crosses_in_hole = std::abs(c.y() - 2.0) < 0.8 && std::abs(c.z() + 3.0) < 0.8;
+  }
+  EXPECT_TRUE(crosses_in_hole);
+  // Nothing to cut: a two-point path and a path whose bypass is blocked stay as they are.
+  const std::vector<Eigen::Isometry3d> two = {path.front(), path.back()};
+  EXPECT_EQ(corrector.shortcut(two).size(), 2u);
+  const std::vector<Eigen::Isometry3d> blocked = {path[3], path[5], path[7]};
+  EXPECT_EQ(corrector.shortcut(blocked).size(), 3u);
+}
+
 TEST(Corrector, BlockedLocalWindowFailsAndTheCorrectionFallsBackToTheFullQuery) {
   // The hole at y = 3.5 is outside the local box (window +- 1 m: y in [-1, 1]).
   Fixture f = makeFixture(wallWithHole(3.5));

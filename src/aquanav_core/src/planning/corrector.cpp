@@ -354,6 +354,20 @@ CorrectionStep Corrector::replanLocal(const std::vector<Eigen::Isometry3d>& path
   return step;
 }
 
+std::vector<Eigen::Isometry3d> Corrector::shortcut(
+    const std::vector<Eigen::Isometry3d>& path_map) const {
+  const size_t n = path_map.size();
+  if (n < 3) return path_map;
+  std::vector<Eigen::Isometry3d> out{path_map.front()};
+  for (size_t i = 0; i + 1 < n;) {
+    size_t j = n - 1;
+    while (j > i + 1 && !motionValid(path_map[i], path_map[j])) --j;
+    out.push_back(path_map[j]);
+    i = j;
+  }
+  return out;
+}
+
 PlanResult planWithCorrections(const PlanningContext& context, const PlannerConfig& config,
                                const PlanRequest& request) {
   const auto t0 = Clock::now();
@@ -549,6 +563,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         continue;
       }
       need_optimise = true;
+      // A local splice detours along the failed optimum outside its window: cut it short.
+      if (step.local) step.path_map = corrector.shortcut(step.path_map);
       const int n = std::max(num_waypoints, waypointCount(pathLength(step.path_map), config));
       problem.initial_map = resamplePath(step.path_map, n);
     }

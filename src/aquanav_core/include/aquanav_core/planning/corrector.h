@@ -110,6 +110,20 @@ class Corrector {
                              const CorrectionWindow& window, double time_limit_s,
                              unsigned long seed) const;
 
+  /**
+   * @brief Drops the vertices a straight motion can bypass: from each kept vertex, the next one
+   * kept is the furthest whose motion from it is valid (motionValid: the correction's validity,
+   * virtual obstacles included), else its successor. The result is a subsequence of path_map
+   * with the same ends and no new edge that is not valid.
+   *
+   * For a local correction: its splice keeps the failed optimum's waypoints outside the window,
+   * which lie against the obstacle it was stuck on, so the spliced path detours (window: 17-21 m
+   * against an optimum of 14.4 m) and resamples to more waypoints than needed. Deterministic and
+   * longest-cut-first, unlike OMPL's randomised reduceVertices() / shortcutPath(), which the
+   * BiT-RRT path itself already went through.
+   */
+  std::vector<Eigen::Isometry3d> shortcut(const std::vector<Eigen::Isometry3d>& path_map) const;
+
  private:
   /// BiT-RRT from start_map to the goal pose with isValid(), sampling positions in bounds_map.
   CorrectionStep solveBitRrt(const Eigen::Isometry3d& start_map,
