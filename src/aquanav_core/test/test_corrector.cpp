@@ -132,6 +132,13 @@ TEST(Corrector, CollisionWindowSpansTheBlockedStretchAroundTheWorstWaypoint) {
   EXPECT_TRUE(w.valid());
   EXPECT_EQ(w.first, 3);
   EXPECT_EQ(w.last, 7);
+  // Spanning every blocked stretch: from before the first (x = 4) to after the last (x = 8).
+  w = corrector.collisionWindow(path, cost, 5, /*all_stretches=*/true);
+  EXPECT_EQ(w.first, 3);
+  EXPECT_EQ(w.last, 9);
+  w = corrector.collisionWindow(path, cost, 8, /*all_stretches=*/true);
+  EXPECT_EQ(w.first, 3);
+  EXPECT_EQ(w.last, 9);
   // Cost from the first interior waypoint on: the window starts at the start itself.
   cost = {0, 0.3, 0.3, 0.6, 0, 0, 0, 0, 0, 0, 0};
   w = corrector.collisionWindow(path, cost, 3);

@@ -362,6 +362,36 @@ TEST(TrajectoryOptimizer, SkippedPenaltyRoundsStartAtLaterWeights) {
   EXPECT_LE(r1.penalty_rounds, r0.penalty_rounds);
 }
 
+TEST(TrajectoryOptimizer, StepLeftDeepInAnObstacleAbandonsAtOnceOnlyWhenAsked) {
+  // A ball of radius 3 m centred on the straight line: one trust-region step (0.5 m) cannot
+  // pull the middle waypoints out, so with abandon_penetration_m the SQP stops after its first
+  // accepted step, still deeper than that inside the ball.
+  PlannerConfig c;
+  c.d_min = 0.6;
+  OptimizerProblem p = lineProblem({0, 0, -3}, {12, 0, -3}, 9);
+  p.swept_distances = ballOracle({{Eigen::Vector3d(6, 0.1, -3), 3.0}});
+  const OptimizerResult full = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_FALSE(full.abandoned_deep);
+  p.abandon_penetration_m = 0.3 * c.d_min;
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  EXPECT_EQ(r.status, "stuck in collision");
+  EXPECT_TRUE(r.abandoned_deep);
+  EXPECT_EQ(r.merit_history.size(), 2u);  // the initial merit and one accepted step
+  EXPECT_LT(r.iterations, full.iterations);
+  EXPECT_LT(r.min_swept_distance_m, -0.3 * c.d_min);
+  // The waypoints' collision cost is that of the returned trajectory (the correction's input).
+  double cost = 0.0;
+  for (double v : r.waypoint_collision_cost) cost += v;
+  EXPECT_NEAR(cost, r.collision_hinge_m, 1e-9);
+  // A shallow contact (a small ball 5 cm off the line) is never abandoned: it converges clear.
+  OptimizerProblem shallow = lineProblem({0, 0, -3}, {9, 0, -3}, 7);
+  shallow.swept_distances = ballOracle({{Eigen::Vector3d(4.5, 0.05, -3), 0.3}});
+  shallow.abandon_penetration_m = 0.3 * c.d_min;
+  const OptimizerResult rs = TrajectoryOptimizer(c).optimize(shallow);
+  EXPECT_TRUE(rs.converged) << rs.status;
+  EXPECT_FALSE(rs.abandoned_deep);
+}
+
 // ---------------------------------------------------------------- body box on the FCL world
 OptimizerProblem worldProblem(const Scene& scene, const CollisionWorld& world,
                               const Eigen::Isometry3d& start, const Eigen::Vector3d& goal,

@@ -42,6 +42,15 @@ constexpr int kMaxRollSeeds = 2;
 /// with 0.05: 16-18 ms, the 10-waypoint query keeping its rolled solution).
 constexpr double kRollSeedAbandonRatio = 0.05;
 
+/// The first optimisation (from the straight line or a bulge, no initial guess) hands over to
+/// the correction step as soon as an accepted step leaves a swept segment deeper than this
+/// fraction of d_min inside an obstacle (OptimizerProblem::abandon_penetration_m): the
+/// initialisation runs through a wall there. Wreck: the straight line through both sides of
+/// the hull was given up after 5 iterations (3 ms) instead of 1, and its correction spans both
+/// sides (collisionWindow all_stretches): 6.9 -> 5.4 ms median in a 44-plan A/B, the other
+/// bundled scenes unchanged (their first steps end less than 0.05 d_min deep).
+constexpr double kFirstAbandonPenetrationRatio = 0.3;
+
 /**
  * The direction across a gap the body at waypoint `worst` is pinched in, if any: on the swept
  * segments either side of it, two obstacles closer than d_min push from opposite sides
@@ -304,7 +313,7 @@ CorrectionStep Corrector::replan(const PlanRequest& request, double time_limit_s
 
 CorrectionWindow Corrector::collisionWindow(const std::vector<Eigen::Isometry3d>& path_map,
                                             const std::vector<double>& waypoint_collision_cost,
-                                            int worst) const {
+                                            int worst, bool all_stretches) const {
   CorrectionWindow window;
   const int n = static_cast<int>(path_map.size());
   if (worst <= 0 || worst + 1 >= n || static_cast<int>(waypoint_collision_cost.size()) != n) {
@@ -313,9 +322,17 @@ CorrectionWindow Corrector::collisionWindow(const std::vector<Eigen::Isometry3d>
   // A waypoint with cost 0 has both adjacent swept segments clear of d_min; the body there must
   // also be valid for BiT-RRT (outside the virtual obstacles). The start and the goal end it.
   auto clear = [&](int k) { return !(waypoint_collision_cost[k] > 0.0) && isValid(path_map[k]); };
-  int first = worst - 1;
+  int lo = worst, hi = worst;
+  if (all_stretches) {
+    for (int k = 1; k + 1 < n; ++k) {
+      if (!(waypoint_collision_cost[k] > 0.0)) continue;
+      lo = std::min(lo, k);
+      hi = std::max(hi, k);
+    }
+  }
+  int first = lo - 1;
   while (first > 0 && !clear(first)) --first;
-  int last = worst + 1;
+  int last = hi + 1;
   while (last + 1 < n && !clear(last)) ++last;
   if (!isValid(path_map[first]) || !isValid(path_map[last])) return window;
   window.first = first;
@@ -437,6 +454,11 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
             result.corrections < max_corrections
                 ? (last_was_roll_seed ? kRollSeedAbandonRatio : 0.5) * config.d_min
                 : std::numeric_limits<double>::infinity();
+        problem.abandon_penetration_m =
+            result.corrections < max_corrections && result.corrections == 0 && roll_seeds == 0 &&
+                    request.initial_guess_map.size() < 2
+                ? kFirstAbandonPenetrationRatio * config.d_min
+                : std::numeric_limits<double>::infinity();
         const auto t_opt = Clock::now();
         opt = optimizer.optimize(problem);
         if (opt.initialisation > 0) {
@@ -536,7 +558,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
       CorrectionStep step;
       if (config.correction_local_time_s > 0.0) {
         const CorrectionWindow window =
-            corrector.collisionWindow(opt.waypoints_map, opt.waypoint_collision_cost, worst);
+            corrector.collisionWindow(opt.waypoints_map, opt.waypoint_collision_cost, worst,
+                                      opt.abandoned_deep);
         if (window.valid()) {
           step = corrector.replanLocal(
               opt.waypoints_map, window,

@@ -10,7 +10,8 @@
 //    satisfied below kCollisionToleranceM (half the validator's 1 cm tolerance);
 //  - the trust region is reopened to >= 1/10 of its initial size at a penalty increase (else
 //    the new round crawls with the box the last round's rejections left);
-//  - a round ending deeper than OptimizerProblem::abandon_hinge_m in collision, or two rounds
+//  - a round ending deeper than OptimizerProblem::abandon_hinge_m in collision, an accepted step
+//    leaving a segment deeper than abandon_penetration_m inside an obstacle, or two rounds
 //    without an accepted step, end the optimisation (the correction step does better);
 //  - the rotation-cost weight is length_coeff * rotation_coeff (PlannerConfig documents
 //    rotation_coeff as relative to the length weight).
@@ -776,6 +777,10 @@ OptimizerResult SqpSolver::run() {
         box_rad = std::min(box_rad * c_.trust_expand_ratio, 10.0 * c_.trust_box_size_rad);
         result.merit_history.push_back(ev.merit(c_, w));
         result.penalty_round_of_merit.push_back(round);
+        if (ev.max_collision_hinge_m - c_.d_min > p_.abandon_penetration_m) {
+          status = "stuck in collision";
+          result.abandoned_deep = true;
+        }
         break;
       }
     }

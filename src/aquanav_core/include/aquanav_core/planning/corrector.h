@@ -93,10 +93,15 @@ class Corrector {
    * the last waypoint before `worst` to the first after it whose adjacent swept segments are
    * clear of d_min (waypoint_collision_cost 0) and whose body isValid(), the start and the goal
    * at the latest. Invalid window when worst is not an interior waypoint or an end is invalid.
+   * With all_stretches the window spans every blocked stretch instead, from the clear waypoint
+   * before the first interior waypoint with collision cost to the one after the last: for an
+   * optimum abandoned while still running through walls (OptimizerResult::abandoned_deep),
+   * whose every crossing needs re-planning (wreck: both sides of the hull in one correction,
+   * not one correction per side).
    */
   CorrectionWindow collisionWindow(const std::vector<Eigen::Isometry3d>& path_map,
-                                   const std::vector<double>& waypoint_collision_cost,
-                                   int worst) const;
+                                   const std::vector<double>& waypoint_collision_cost, int worst,
+                                   bool all_stretches = false) const;
 
   /**
    * @brief Local correction (paper III-C restricted to the blocked stretch): BiT-RRT with the

@@ -68,6 +68,13 @@ struct OptimizerProblem {
   /// max(0, d_min - d) above this [m] - set by a caller that has a better initialisation to try
   /// (the correction step); +inf = run every penalty round.
   double abandon_hinge_m = std::numeric_limits<double>::infinity();
+  /// Give up ("stuck in collision", OptimizerResult::abandoned_deep) as soon as an accepted step
+  /// leaves a swept segment more than this deep inside an obstacle (collision hinge above
+  /// d_min + this) [m], without finishing the round - for an initialisation that may run
+  /// through walls (the straight line, the bulges), where a step that does not pull it out
+  /// leaves the SQP crawling (wreck: five iterations, 3 of a 7 ms plan) towards a failure;
+  /// +inf = never.
+  double abandon_penetration_m = std::numeric_limits<double>::infinity();
   /// Penalty rounds to skip: the first round starts at the weights of round skip (obstacle and
   /// constraint weights times merit_coeff_increase_ratio^skip). For an initialisation known to
   /// be collision-free whose other costs would pull it into collision at the first round's
@@ -92,6 +99,8 @@ struct OptimizerResult {
   int penalty_rounds = 0;  ///< penalty rounds run (1 + penalty increases)
   /// The initialisation the SQP started from: 0 = initial_map, i = alternative_initial_map[i-1].
   int initialisation = 0;
+  /// Stopped by OptimizerProblem::abandon_penetration_m (status "stuck in collision").
+  bool abandoned_deep = false;
   /// Final merit and its parts (at the final penalty weights).
   double merit = 0.0;
   double cost = 0.0;                ///< length + rotation + depth + collision terms
