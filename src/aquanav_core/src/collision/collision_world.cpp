@@ -137,8 +137,12 @@ struct CollisionWorld::Impl {
   std::vector<const ObstacleEntry*> candidates(const QueryShape& q, double radius_m) const;
   /// Nearest obstacle to the query (broadphase distance traversal + floor).
   DistanceResult nearest(const QueryShape& q) const;
-  /// All obstacles with distance < radius_m, sorted by distance.
-  std::vector<DistanceResult> within(const QueryShape& q, double radius_m) const;
+  /// All obstacles with distance < radius_m, sorted by distance. `found`: the broadphase
+  /// candidates of q for radius_m when the caller has them already (else computed here), and
+  /// with_floor false when the caller knows the floor is at least radius_m away.
+  std::vector<DistanceResult> within(const QueryShape& q, double radius_m,
+                                     const std::vector<const ObstacleEntry*>* found = nullptr,
+                                     bool with_floor = true) const;
 
   /// bodyClear (box_metric false) and grownBodyClear (true): the floor's corners, then the
   /// broadphase candidates within clearance_m of the body's AABB.
@@ -362,14 +366,17 @@ DistanceResult CollisionWorld::Impl::nearest(const QueryShape& q) const {
   return data.best;
 }
 
-std::vector<DistanceResult> CollisionWorld::Impl::within(const QueryShape& q,
-                                                         double radius_m) const {
+std::vector<DistanceResult> CollisionWorld::Impl::within(
+    const QueryShape& q, double radius_m, const std::vector<const ObstacleEntry*>* found,
+    bool with_floor) const {
   std::vector<DistanceResult> out;
-  for (const ObstacleEntry* e : candidates(q, radius_m)) {
+  const std::vector<const ObstacleEntry*> own = found ? std::vector<const ObstacleEntry*>{}
+                                                      : candidates(q, radius_m);
+  for (const ObstacleEntry* e : found ? *found : own) {
     DistanceResult r = pairDistance(q, *e, radius_m);
     if (r.distance_m < radius_m) out.push_back(r);
   }
-  if (floor_index >= 0) {
+  if (floor_index >= 0 && with_floor) {
     DistanceResult r = pairDistance(q, *obstacles[floor_index]);
     if (r.distance_m < radius_m) out.push_back(r);
   }
@@ -456,6 +463,9 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
 
     QueryShape q;
     bool is_hull = false;
+    // The culling's candidates and floor test hold for the hull too (same AABB and vertices).
+    std::vector<const ObstacleEntry*> found;
+    bool floor_near = false;
     if (!nearest_only) {
       // Cull before building the hull (qhull costs ~0.1 ms): the hull's vertices are a subset
       // of these corners, so their AABB and lowest z bound the hull exactly.
@@ -463,12 +473,12 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
       bound.vertices_map = corners_a;
       bound.vertices_map.insert(bound.vertices_map.end(), corners_b.begin(), corners_b.end());
       for (const auto& v : bound.vertices_map) bound.aabb_map.extend(v);
-      bool floor_near = false;
       if (floor_index >= 0) {
         const fcl::Halfspaced& floor = *obstacles[floor_index]->floor;
         for (const auto& v : bound.vertices_map) floor_near |= floor.signedDistance(v) < radius_m;
       }
-      if (!floor_near && candidates(bound, radius_m).empty()) {
+      found = candidates(bound, radius_m);
+      if (!floor_near && found.empty()) {
         Ta = Tb;
         continue;
       }
@@ -494,6 +504,8 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
     if (nearest_only) {
       DistanceResult r = nearest(q);
       if (r.obstacle_index >= 0) results.push_back(r);
+    } else if (is_hull) {
+      results = within(q, radius_m, &found, floor_near);
     } else {
       results = within(q, radius_m);
     }
