@@ -113,6 +113,23 @@ TEST(OmplPlanners, MotionCheckResolutionIsFineEnoughForTheValidator) {
   }
 }
 
+TEST(OmplPlanners, BitRrtSolvesALargeSiteAtTheFixedRange) {
+  // A 100 x 60 x 6 m site with one pillar on the 30 m line: 1 % of its SE(3) extent (1.17 m) is
+  // more than the 1 m range, so OMPL's default frontier threshold would make every extension
+  // a refinement and T-RRT's expansion control would stop both trees (0/5 within 5 s). The
+  // threshold is capped at half the range.
+  Scene s = test::sceneWithQuery("large_site", {-35, -30, -6}, {65, 30, 0}, {0, 0, -3}, {30, 0, -3});
+  s.obstacles.push_back(box("pillar", {0.4, 0.4, 6.4}, {10.0, 0.1, -3.0}));
+  const Fixture f(s);
+  PlannerConfig config;
+  ASSERT_GT(0.01 * std::hypot(100.0, 60.0, 6.0), config.ompl_range_m);
+  for (unsigned long seed = 0; seed < 3; ++seed) {
+    const PlanResult r = makePlanner("bitrrt", f.context, config)->plan(f.request(2.0, seed));
+    EXPECT_TRUE(r.success) << "seed " << seed << ": " << r.reason;
+    EXPECT_LT(r.time_ms, 1000.0) << "seed " << seed;
+  }
+}
+
 TEST(OmplPlanners, SameSeedSameFirstSolutionPath) {
   const Fixture f(twoWallScene());
   PlannerConfig config;

@@ -378,10 +378,14 @@ OmplResult solveOmpl(const std::string& planner_name, const Scene& scene,
     p->setRange(config.ompl_range_m);
     p->setTempChangeFactor(config.bitrrt_temp_change_factor);
     p->setInitTemperature(config.bitrrt_init_temperature);
-    // 0 = OMPL's own default, 1 % of the space extent, set here explicitly.
+    // 0 = OMPL's own default, 1 % of the space extent, set here explicitly, but at most half
+    // the range: OMPL pairs it with a range of 20 % of the extent, and with our fixed range a
+    // large site (100 x 60 m: 1.17 m > 1 m) would make every extension a refinement, which
+    // T-RRT's expansion control caps, so the trees stopped growing (0/5 within 5 s in an
+    // almost empty field; aquanav_optimizer_growth's large field).
     p->setFrontierThreshold(config.bitrrt_frontier_threshold_m > 0.0
                                 ? config.bitrrt_frontier_threshold_m
-                                : 0.01 * extent);
+                                : std::min(0.01 * extent, 0.5 * config.ompl_range_m));
     if (query.clearance_m) {
       setup.setOptimizationObjective(std::make_shared<ClearanceCostObjective>(
           si, [&query](const ob::State* s) { return query.clearance_m(toIsometry(s)); }));

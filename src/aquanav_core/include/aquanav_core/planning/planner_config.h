@@ -141,7 +141,7 @@ struct PlannerConfig {
   // ---------------------------------------------------------------- OMPL baselines
   /// Tree extension range of RRT-family planners [m]. For BiT-RRT it must exceed its frontier
   /// threshold (bitrrt_frontier_threshold_m; by default 1 % of the SE(3) space extent, 0.46 m on
-  /// the wreck's site): shorter extensions all count as refinement, which T-RRT's expansion
+  /// the wreck's site, at most half this range): shorter extensions all count as refinement, which T-RRT's expansion
   /// control caps at 10 % of the frontier nodes, so the trees stop growing (wreck with 0.3 or
   /// 0.45 m: 0/20 solved; 0.45 m with a 0.2 m threshold: 5/5).
   double ompl_range_m = 1.0;
@@ -158,7 +158,8 @@ struct PlannerConfig {
   double bitrrt_temp_change_factor = 0.1;
   /// BiT-RRT initial temperature.
   double bitrrt_init_temperature = 100.0;
-  /// BiT-RRT frontier threshold [m] (0 = OMPL default).
+  /// BiT-RRT frontier threshold [m] (0 = OMPL's default, 1 % of the SE(3) space extent, capped
+  /// at half the range so that a full extension is always a frontier node).
   double bitrrt_frontier_threshold_m = 0.0;
   /// BiT-RRT plans on the clearance costmap 1/max(clearance, 0.01 m) (T-RRT transition test)
   /// instead of OMPL's default objective (constant state cost: every transition passes). Off by
