@@ -1,6 +1,7 @@
 // aquanav_optimizer_growth: how the SE(3) optimiser's time grows with the number of waypoints
 // (10..80, via waypoint_spacing_m) and with the number of obstacles (10..1000 random vertical
-// pillars), against the `bitrrt` baseline (with simplification) on the same queries, and a
+// pillars, in a 40 x 20 m field, where the density grows until the field is impassable, and in
+// a 100 x 60 m one, passable at every count), against the `bitrrt` baseline (with simplification) on the same queries, and a
 // per-scene profile (oracle / QP / validator split).
 //
 //   aquanav_optimizer_growth [--runs N] [--seed S]        growth tables
@@ -40,20 +41,23 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/// A 40 m x 20 m x 6 m volume with `count` vertical pillars (radius 0.1..0.3 m), none within
-/// 2 m of the start (0, 0, -3) or the goal (30, 0, -3); the first two stand on the straight line
-/// (x = 10 and 20) so that the optimiser always has work, the others are uniformly random.
-Scene pillarScene(int count, unsigned seed) {
+/// A field of `count` vertical pillars (radius 0.1..0.3 m) in a 6 m deep volume whose
+/// horizontal extent is x in [15 - length_m / 2, 15 + length_m / 2], |y| <= width_m / 2, none
+/// within 2 m of the start (0, 0, -3) or the goal (30, 0, -3); the first two stand on the
+/// straight line (x = 10 and 20) so that the optimiser always has work, the others are
+/// uniformly random in the field.
+Scene pillarScene(int count, unsigned seed, double length_m = 40.0, double width_m = 20.0) {
   Scene s;
   s.name = "pillars_" + std::to_string(count);
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -10, -6), Eigen::Vector3d(35, 10, 0));
+  const double x0 = 15.0 - 0.5 * length_m, x1 = 15.0 + 0.5 * length_m, hy = 0.5 * width_m;
+  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(x0, -hy, -6), Eigen::Vector3d(x1, hy, 0));
   s.floor_z = -6.0;
   s.start.position_map = Eigen::Vector3d(0, 0, -3);
   s.start.orientation_map = Eigen::Quaterniond::Identity();
   s.goal.position_map = Eigen::Vector3d(30, 0, -3);
   s.goal.orientation_map = Eigen::Quaterniond::Identity();
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> ux(-5, 35), uy(-10, 10), ur(0.1, 0.3);
+  std::uniform_real_distribution<double> ux(x0, x1), uy(-hy, hy), ur(0.1, 0.3);
   while (static_cast<int>(s.obstacles.size()) < count) {
     const int i = static_cast<int>(s.obstacles.size());
     const Eigen::Vector3d c = i < 2 ? Eigen::Vector3d(10.0 + 10.0 * i, 0.1 - 0.2 * i, -3.0)
@@ -215,6 +219,18 @@ int main(int argc, char** argv) {
     for (int count : {10, 30, 100, 300, 1000}) {
       PlannerConfig config;
       print(std::to_string(count), profile(pillarScene(count, seed), config, runs), runs);
+    }
+    // The same counts in a field large enough to stay passable at 1000 (0.17 pillars per m^2
+    // there, against 0.125 for 100 pillars in the small field): the count grows, the planning
+    // volume is the same for every row.
+    std::printf("\ntime vs obstacle count (fixed 100 x 60 m area, passable at every count): 30 m, "
+                "21 waypoints, d_min 0.6 m, median of %d runs\n",
+                runs);
+    header("pillars");
+    for (int count : {10, 30, 100, 300, 1000}) {
+      PlannerConfig config;
+      print(std::to_string(count), profile(pillarScene(count, seed, 100.0, 60.0), config, runs),
+            runs);
     }
   } catch (const std::exception& e) {
     std::cerr << "aquanav_optimizer_growth: " << e.what() << "\n";
