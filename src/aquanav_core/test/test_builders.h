@@ -26,12 +26,15 @@ namespace test {
 inline void expectParamsRejected(PlannerConfig& config,
                                  const std::vector<std::pair<std::string, std::string>>& bad) {
   for (const auto& [name, value] : bad) {
+    const std::string before = getPlannerParam(config, name);
     try {
       setPlannerParam(config, name, value);
       ADD_FAILURE() << name << "=" << value << " accepted";
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
     }
+    // A rejected value leaves the configuration as it was.
+    EXPECT_EQ(getPlannerParam(config, name), before) << name << "=" << value;
   }
 }
 

@@ -297,7 +297,8 @@ TEST(Corrector, LocalCorrectionParametersAreValidated) {
                                  {"correction_local_margin_m", "0"},
                                  {"correction_range_m", "0"},
                                  {"correction_range_m", "-1"},
-                                 {"correction_grown_box", "maybe"}});
+                                 {"correction_grown_box", "maybe"},
+                                 {"max_corrections", "99999999999"}});
 }
 
 TEST(OptimizerPlanners, WindowTrajoptFailsAquanavSucceeds) {

@@ -1,6 +1,7 @@
 #include "aquanav_core/planning/planner_config.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <variant>
@@ -140,7 +141,11 @@ std::vector<ParamInfo> plannerParamInfo() {
   return out;
 }
 
-void setPlannerParam(PlannerConfig& config, const std::string& name, const std::string& value) {
+namespace {
+
+/// Parses and range-checks value into `config` (a scratch copy: setPlannerParam only commits a
+/// value that passed every check).
+void parseAndCheckParam(PlannerConfig& config, const std::string& name, const std::string& value) {
   const Entry& e = find(name);
   const std::string where = "parameter '" + name + "': ";
   if (auto d = std::get_if<double PlannerConfig::*>(&e.member)) {
@@ -164,6 +169,9 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
       throw std::invalid_argument(where + "'" + value + "' is not an integer");
     }
     if (used != value.size()) throw std::invalid_argument(where + "'" + value + "' is not an integer");
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max()) {
+      throw std::invalid_argument(where + "'" + value + "' is out of the integer range");
+    }
     config.*(*i) = static_cast<int>(v);
   } else {
     auto b = std::get<bool PlannerConfig::*>(e.member);
@@ -204,6 +212,14 @@ void setPlannerParam(PlannerConfig& config, const std::string& name, const std::
   if (name == "correction_range_m" &&
       !(config.correction_range_m > 0.0 && std::isfinite(config.correction_range_m)))
     throw std::invalid_argument(where + "must be > 0 and finite");
+}
+
+}  // namespace
+
+void setPlannerParam(PlannerConfig& config, const std::string& name, const std::string& value) {
+  PlannerConfig candidate = config;
+  parseAndCheckParam(candidate, name, value);
+  config = candidate;
 }
 
 std::string getPlannerParam(const PlannerConfig& config, const std::string& name) {
