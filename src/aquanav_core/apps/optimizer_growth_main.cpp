@@ -1,8 +1,8 @@
 // aquanav_optimizer_growth: how the SE(3) optimiser's time grows with the number of waypoints
 // (10..80, via waypoint_spacing_m) and with the number of obstacles (10..1000 random vertical
 // pillars, in a 40 x 20 m field, where the density grows until the field is impassable, and in
-// a 100 x 60 m one, passable at every count), against the `bitrrt` baseline (with simplification) on the same queries, and a
-// per-scene profile (oracle / QP / validator split).
+// a 100 x 60 m one, passable at every count), against the `bitrrt` baseline (with
+// simplification) on the same queries, and a per-scene profile (oracle / QP / validator split).
 //
 //   aquanav_optimizer_growth [--runs N] [--seed S]        growth tables
 //   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)

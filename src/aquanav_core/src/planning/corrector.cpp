@@ -46,9 +46,10 @@ constexpr double kRollSeedAbandonRatio = 0.05;
 /// the correction step as soon as an accepted step leaves a swept segment deeper than this
 /// fraction of d_min inside an obstacle (OptimizerProblem::abandon_penetration_m): the
 /// initialisation runs through a wall there. Wreck: the straight line through both sides of
-/// the hull was given up after 5 iterations (3 ms) instead of 1, and its correction spans both
-/// sides (collisionWindow all_stretches): 6.9 -> 5.4 ms median in a 44-plan A/B, the other
-/// bundled scenes unchanged (their first steps end less than 0.05 d_min deep).
+/// the hull is given up after 1 iteration instead of 5 (3 ms), and its correction spans both
+/// sides (collisionWindow all_stretches): 7.9 -> 6.1 ms median in a 55-plan A/B. The other
+/// bundled scenes plan the same paths: window's first optimisation was given up after one
+/// iteration before too, and the others' first steps end at most 0.05 d_min deep.
 constexpr double kFirstAbandonPenetrationRatio = 0.3;
 
 /**
@@ -455,7 +456,7 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
                 ? (last_was_roll_seed ? kRollSeedAbandonRatio : 0.5) * config.d_min
                 : std::numeric_limits<double>::infinity();
         problem.abandon_penetration_m =
-            result.corrections < max_corrections && result.corrections == 0 && roll_seeds == 0 &&
+            max_corrections > 0 && result.corrections == 0 && roll_seeds == 0 &&
                     request.initial_guess_map.size() < 2
                 ? kFirstAbandonPenetrationRatio * config.d_min
                 : std::numeric_limits<double>::infinity();

@@ -141,9 +141,9 @@ struct PlannerConfig {
   // ---------------------------------------------------------------- OMPL baselines
   /// Tree extension range of RRT-family planners [m]. For BiT-RRT it must exceed its frontier
   /// threshold (bitrrt_frontier_threshold_m; by default 1 % of the SE(3) space extent, 0.46 m on
-  /// the wreck's site, at most half this range): shorter extensions all count as refinement, which T-RRT's expansion
-  /// control caps at 10 % of the frontier nodes, so the trees stop growing (wreck with 0.3 or
-  /// 0.45 m: 0/20 solved; 0.45 m with a 0.2 m threshold: 5/5).
+  /// the wreck's site, at most half this range): shorter extensions all count as refinement,
+  /// which T-RRT's expansion control caps at 10 % of the frontier nodes, so the trees stop
+  /// growing (wreck with 0.3 or 0.45 m: 0/20 solved; 0.45 m with a 0.2 m threshold: 5/5).
   double ompl_range_m = 1.0;
   /// State validity / motion check resolution as a fraction of the space extent (upper bound:
   /// the effective resolution is also limited by ompl_check_step_m).
