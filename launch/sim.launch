@@ -3,7 +3,7 @@
      mode:=known plans on the scene's known map; mode:=online adds the simulated camera and the
      convex-hull map (online.launch) and the planner replans on the map's snapshots. -->
 <launch>
-  <arg name="scene" doc="scene file (INTERFACES.md section 1)"/>
+  <arg name="scene" doc="scene file (docs/scene-format.md)"/>
   <arg name="mode" default="known" doc="known | online"/>
   <arg name="rate" default="1.0" doc="simulated seconds per wall second"/>
   <arg name="planner" default="aquanav"/>

@@ -5,7 +5,7 @@
      publishes it), odom -> base_link from the estimator (estimator_tf) or the odometry source,
      base_link -> camera from the vehicle's description / camera driver. -->
 <launch>
-  <arg name="scene" doc="scene file of the known map (INTERFACES.md section 1)"/>
+  <arg name="scene" doc="scene file of the known map (docs/scene-format.md)"/>
   <arg name="planner" default="aquanav" doc="aquanav | trajopt | bitrrt | rrtconnect | rrtstar | bitstar"/>
   <arg name="odom_topic" default="estimator/odom" doc="odometry the controller follows"/>
   <arg name="estimator" default="true" doc="run the primitive estimator"/>

@@ -4,7 +4,7 @@
 
 AQUANAV_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export AQUANAV_ROOT
-# Debian's ROS 1 lives in /usr/bin/python3; another python3 may shadow it (ENVIRONMENT.md quirk 1).
+# Debian's ROS 1 lives in /usr/bin/python3; another python3 may shadow it.
 export PATH="/usr/bin:/bin:/usr/sbin:/sbin:${PATH}"
 export DEBIAN_FRONTEND=noninteractive
 

@@ -1,7 +1,7 @@
 /**
  * @file bench_main.cpp
  * @brief `aquanav_bench` (behind scripts/bench): every planner on every scene of a directory,
- * INTERFACES.md section 4. Runs go through OMPL's own ompl::tools::Benchmark, which writes one
+ * docs/cli.md. Runs go through OMPL's own ompl::tools::Benchmark, which writes one
  * log per scene (DIR/<scene name>.log, one experiment) that `ompl_benchmark_statistics` turns
  * into a Planner Arena database. Each aquanav::Planner (made by makePlanner, i.e. exactly what
  * `aquanav_plan --planner NAME` runs) is wrapped in an ompl::base::Planner adapter:
@@ -45,7 +45,7 @@ namespace og = ompl::geometric;
 namespace fs = std::filesystem;
 using aquanav::cli::InputError;
 
-/// Command-line options with their documented defaults (INTERFACES.md section 4).
+/// Command-line options with their documented defaults (docs/cli.md, scripts/bench).
 struct Options {
   std::string scenes_dir = "scenes";       ///< relative to the current directory
   std::vector<std::string> planners;       ///< empty = every planner (plannerNames())

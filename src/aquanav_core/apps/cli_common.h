@@ -1,6 +1,6 @@
 /**
  * @file cli_common.h
- * @brief Shared by `aquanav_plan` and `aquanav_bench` (INTERFACES.md sections 2 and 4): loading
+ * @brief Shared by `aquanav_plan` and `aquanav_bench` (docs/cli.md): loading
  * a scene into a planning problem, strict parsing of option values, the JSON result line and
  * the path YAML. Every input problem is reported as a cli::InputError whose message is one line
  * naming the file or option; the tools turn it into exit status 2.
@@ -72,13 +72,13 @@ ParamOverride parseParamOverride(const std::string& text);
 /// Splits "a,b,c" (empty items dropped).
 std::vector<std::string> splitList(const std::string& text);
 
-/// The JSON object of one run, one line, fields in INTERFACES.md section 2 order. Non-finite
+/// The JSON object of one run, one line, fields in the order of docs/cli.md. Non-finite
 /// numbers (e.g. min_clearance_m in an empty world) and min_clearance_m of a run without a path
 /// are written as null.
 std::string runJsonLine(const std::string& scene_name, const std::string& planner, int run,
                         const PlanResult& result, double d_min_m);
 
-/// The path YAML of INTERFACES.md section 2 (scene, planner, frame: map, waypoints with
+/// The path YAML of docs/cli.md (scene, planner, frame: map, waypoints with
 /// position and orientation_xyzw, w >= 0).
 std::string pathYaml(const std::string& scene_name, const std::string& planner,
                      const std::vector<Eigen::Isometry3d>& waypoints_map);

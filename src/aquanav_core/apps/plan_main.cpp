@@ -1,6 +1,6 @@
 /**
  * @file plan_main.cpp
- * @brief `aquanav_plan` (behind scripts/plan): plans on a known map, INTERFACES.md section 2.
+ * @brief `aquanav_plan` (behind scripts/plan): plans on a known map (contract: docs/cli.md).
  * stdout carries exactly one JSON object per run and line; everything else goes to stderr.
  * Exit status: 0 every run succeeded, 1 some run failed, 2 bad input.
  */
@@ -21,7 +21,7 @@ using aquanav::cli::InputError;
 /// Command-line options with their documented defaults.
 struct Options {
   std::string scene_path;
-  std::string planner = "aquanav";  ///< INTERFACES.md: the default planner
+  std::string planner = "aquanav";  ///< the default planner (docs/cli.md)
   long runs = 1;                    ///< number of runs
   long seed = 0;                    ///< seed of run 0; run r uses seed + r
   double time_limit_s = 1.0;        ///< planning time limit per run [s]
@@ -40,7 +40,7 @@ void printUsage(std::ostream& os) {
         "  --seed S           seed of run 0, run r uses S + r (default 0)\n"
         "  --time-limit SEC   planning time limit per run [s] (default 1)\n"
         "  --param NAME=VALUE planner parameter (repeatable; after the scene's planner: block)\n"
-        "  --out PATH.yaml    write the last run's path (INTERFACES.md section 2)\n"
+        "  --out PATH.yaml    write the last run's path (docs/cli.md, scripts/plan)\n"
         "Prints one JSON object per run on stdout. Exit 0: all runs succeeded, 1: some failed,\n"
         "2: bad input.\n"
         "Planner parameters (name type default: doc):\n";

@@ -1,4 +1,4 @@
-// End-to-end test of aquanav_bench (INTERFACES.md section 4): run the built binary on two small
+// End-to-end test of aquanav_bench (docs/cli.md, scripts/bench): run the built binary on two small
 // scenes, convert its OMPL logs with Debian's ompl_benchmark_statistics and check the Planner
 // Arena database: one experiment per scene, one planner block per planner, the runs, and the
 // extra columns "min clearance" and "corrections".

@@ -1,4 +1,4 @@
-// "One test body, every planner" (STYLE.md #7, after OMPL's planner tests): every planner of
+// "One test body, every planner" (after OMPL's planner tests): every planner of
 // plannerNames() on every bundled scene in AQUANAV_SCENES_DIR, with the same assertions.
 //
 // Time limits: RRT-Connect, BiT-RRT and the optimisers stop at their first valid path, so they get

@@ -1,4 +1,4 @@
-// End-to-end tests of the built aquanav_plan (INTERFACES.md section 2): JSON lines on stdout
+// End-to-end tests of the built aquanav_plan (docs/cli.md, scripts/plan): JSON lines on stdout
 // only, every required field, --out path YAML, --seed, --param and scene overrides, cloud
 // obstacles, exit statuses 0 / 1 / 2 with a one-line cause on stderr.
 #include <gtest/gtest.h>
@@ -234,7 +234,7 @@ TEST_F(PlanCli, MapBenchBadOptionsExitTwoNamingTheOption) {
 }
 
 TEST_F(PlanCli, SimBadOptionsExitTwoNamingTheOptionBeforeStartingRos) {
-  // scripts/sim's runner (INTERFACES.md section 3) checks its options before any roscore:
+  // scripts/sim's runner (docs/cli.md, scripts/sim) checks its options before any roscore:
   // exit 2, one line naming the option. Run with the system Python, as scripts/sim does.
   const fs::path runner =
       fs::path(AQUANAV_SOURCE_DIR).parent_path() / "aquanav_tools" / "scripts" / "sim_runner";

@@ -1,4 +1,4 @@
-# Outcome of one planning request (same fields as scripts/plan's JSON, INTERFACES.md section 2).
+# Outcome of one planning request (same fields as scripts/plan's JSON, docs/cli.md).
 Header header
 # a path was found AND passed the independent clearance check (PathValidator)
 bool success

@@ -6,7 +6,7 @@
  * - Obstacles live in an fcl::DynamicAABBTreeCollisionManager; queries are culled by AABB
  *   (inflated by the query radius / clearance) before any narrowphase call.
  * - Narrowphase: fcl::distance with signed distance and nearest points, GJK/EPA from libccd
- *   (ENVIRONMENT.md item 7). For shapes FCL 0.7 returns the nearest points in the world (map)
+ *   (libccd is accurate on these shapes). For shapes FCL 0.7 returns the nearest points in the world (map)
  *   frame; test_collision_world checks this numerically.
  * - Meshes (BVHModel<OBBRSS>): FCL's BVH distance is unsigned (0 when touching). When it is ~0 we
  *   run fcl::collide with contacts and report -max(penetration depth, 0.01 m), so penetration is

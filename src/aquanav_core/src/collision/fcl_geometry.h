@@ -30,7 +30,7 @@ constexpr double kMeshContactDistance_m = -0.01;
 constexpr double kMeshContactThreshold_m = 1e-6;
 
 /// FCL distance request used everywhere in the module: signed distance, nearest points in the
-/// world (map) frame, GJK/EPA from libccd (ENVIRONMENT.md item 7).
+/// world (map) frame, GJK/EPA from libccd (checked numerically by test_collision_world).
 inline fcl::DistanceRequestd makeSignedDistanceRequest() {
   fcl::DistanceRequestd request;
   request.enable_nearest_points = true;

@@ -1,7 +1,7 @@
 /**
  * @file path_validator.cpp
  * @brief Independent path check: the body box sampled along each segment (lerp position, slerp
- * orientation, the motion INTERFACES.md defines), with a hull bound that settles the stretches
+ * orientation, the motion docs/cli.md defines for paths), with a hull bound that settles the stretches
  * that provably keep the clearance without sampling them.
  *
  * Separate from CollisionWorld's swept-hull routine: own FCL objects, no broadphase manager, no

@@ -1,6 +1,6 @@
 /**
  * @file rotation.cpp
- * @brief Roll-pitch-yaw conversions of the scene format (INTERFACES.md:
+ * @brief Roll-pitch-yaw conversions of the scene format (docs/scene-format.md:
  * R = Rz(yaw) Ry(pitch) Rx(roll), angles about the fixed map axes x, y, z).
  */
 #include <cmath>

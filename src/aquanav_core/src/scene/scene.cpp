@@ -1,6 +1,6 @@
 /**
  * @file scene.cpp
- * @brief Strict scene-file parser (INTERFACES.md section 1, plus the documented `movers:` list).
+ * @brief Strict scene-file parser (docs/scene-format.md, `movers:` included).
  *
  * Every error is a SceneError with the one-line message "FILE:LINE: FIELD: cause" (LINE from
  * yaml-cpp's Mark, 1-based; omitted when unknown). The parser reads every mapping through a

@@ -14,7 +14,7 @@ namespace aquanav_ros {
 
 class GuardedNodelet : public nodelet::Nodelet {
  protected:
-  /// Builds the nodelet's component from its parameters; short, never blocks (STYLE.md #3).
+  /// Builds the nodelet's component from its parameters; short, never blocks (nodelet_core #106).
   virtual void init() = 0;
 
  private:

@@ -36,7 +36,7 @@ struct FrameParams {
 /// PlannerNodelet settings (besides aquanav::PlannerConfig).
 struct PlannerNodeParams {
   FrameParams frames;
-  /// Scene file of the known map (INTERFACES.md section 1). Required.
+  /// Scene file of the known map (docs/scene-format.md). Required.
   std::string scene_file;
   /// Planner name for aquanav::makePlanner (aquanav, trajopt, bitrrt, rrtconnect, ...).
   std::string planner = "aquanav";
@@ -107,7 +107,7 @@ struct EstimatorNodeParams {
 /// CameraNodelet settings (besides aquanav::CameraModelConfig).
 struct CameraNodeParams {
   FrameParams frames;
-  /// Scene file of the ground truth (INTERFACES.md section 1). Required.
+  /// Scene file of the ground truth (docs/scene-format.md). Required.
   std::string scene_file;
   /// tf frame of the published clouds (child of base_link).
   std::string camera_frame = "camera";

@@ -25,7 +25,7 @@ from std_msgs.msg import Float64
 # d_reached_m (0.4 m); beyond this ground-truth distance a reported arrival is not believed [m].
 REACHED_MAX_DISTANCE_M = 1.0
 BAD_INPUT_PREFIXES = ("scene:", "start:", "goal:")
-# The vehicle counts as moving (INTERFACES section 3: replan_hz is "replans per simulated second
+# The vehicle counts as moving (docs/cli.md, scripts/sim: replan_hz is "replans per simulated second
 # while moving") while its true speed exceeds this [m/s] (cruise speed 0.4 m/s).
 MOVING_SPEED_MPS = 0.05
 
@@ -204,7 +204,7 @@ class RunMonitor:
         return "shutdown"
 
     def report(self, scene_name, mode, outcome):
-        """Measurements as the JSON fields of INTERFACES.md section 3 (plus diagnostics)."""
+        """Measurements as the JSON fields of scripts/sim (docs/cli.md, plus diagnostics)."""
         result = self.client.get_result() if outcome == GoalStatus.SUCCEEDED or isinstance(outcome, int) else None
         reason = ""
         if isinstance(outcome, str):

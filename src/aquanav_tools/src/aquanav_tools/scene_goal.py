@@ -1,4 +1,4 @@
-"""Reads the planning query of a scene file (INTERFACES.md section 1) without ROS."""
+"""Reads the planning query of a scene file (docs/scene-format.md) without ROS."""
 import math
 
 import yaml

@@ -29,7 +29,7 @@
  *     clusters of at most small_cluster_max_points points skip steps 1-3 and become their grown
  *     bounding box.
  *
- * Concurrency (STYLE.md #5): the map owns its mutex. update() (one writer thread, e.g. the
+ * Concurrency: the map owns its mutex. update() (one writer thread, e.g. the
  * mapping nodelet) computes new block polytopes without holding the lock, then publishes a new
  * immutable MapSnapshot by swapping a pointer; snapshot() may be called from any thread at any
  * time and returns the latest published snapshot, which never changes afterwards.

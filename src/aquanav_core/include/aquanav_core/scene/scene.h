@@ -2,7 +2,7 @@
  * @file scene.h
  * @brief Scene model (known map + planning query) and the strict scene-file parser.
  *
- * The file format is the public contract of ../shared/INTERFACES.md section 1. Units: metres,
+ * The file format is the public contract of docs/scene-format.md. Units: metres,
  * degrees in files (`*_deg`), radians in code. Frame: map, z up, the water surface at surface_z.
  * Euler angles: R = Rz(yaw) * Ry(pitch) * Rx(roll).
  *
@@ -56,7 +56,7 @@ struct Obstacle {
 const char* obstacleTypeName(Obstacle::Type type);
 
 /**
- * Optional moving obstacle (INTERFACES.md addition, the "diver"): a shape that follows waypoints.
+ * Optional moving obstacle (`movers:`, the "diver"): a shape that follows waypoints.
  *
  * Scene-file entry under the optional top-level `movers:` list:
  * @code{.yaml}
@@ -99,7 +99,7 @@ struct QueryPose {
   int line = 0;  ///< line in the scene file (for errors)
 };
 
-/// A scene: a known map plus a planning query (INTERFACES.md section 1).
+/// A scene: a known map plus a planning query (docs/scene-format.md).
 struct Scene {
   std::string name;
   std::string description;

@@ -5,7 +5,7 @@
  * map is built from the sparse feature cloud of SVIn, or from a dense stereo cloud).
  *
  * Frames:
- *  - body: x forward, y left, z up (vehicle frame, map-frame conventions of INTERFACES.md).
+ *  - body: x forward, y left, z up (vehicle frame, map-frame conventions of docs/scene-format.md).
  *  - camera: ROS optical convention, z forward along the optical axis, x right, y down.
  *    The camera sits at CameraModelConfig::p_body_camera_m and its optical axis is the body x
  *    axis tilted down by CameraModelConfig::tilt_down_deg about the body y axis (Aqua2's front
