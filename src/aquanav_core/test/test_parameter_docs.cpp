@@ -1,9 +1,14 @@
-// Parameters must not drift between code, README and dynamic_reconfigure (STYLE.md pitfalls:
-// mpc_local_planner #24, navigation2 #2592). PlannerConfig's table is the single source of truth;
-// this test fails when the README's table or PlannerReconfigure.cfg disagree with it.
+// Documents must not drift from the code (parameters drifting between code, YAML, .cfg and docs
+// is a known pitfall: mpc_local_planner #24, navigation2 #2592). PlannerConfig's table and the
+// Config structs are the single source of truth; these tests fail when docs/parameters.md (generated
+// by scripts/param_table), PlannerReconfigure.cfg, the CLI contract in docs/cli.md or the ROS API
+// in README.md disagree with the code.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -15,6 +20,8 @@
 namespace aquanav {
 namespace {
 
+namespace fs = std::filesystem;
+
 std::string readFile(const std::string& path) {
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << "cannot read " << path;
@@ -24,6 +31,27 @@ std::string readFile(const std::string& path) {
 }
 
 const std::string kRepo = std::string(AQUANAV_SOURCE_DIR) + "/../..";
+
+/// Runs a shell command; returns its exit status and stdout.
+int runCommand(const std::string& command, std::string* out) {
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return -1;
+  std::array<char, 4096> buffer{};
+  size_t n = 0;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out->append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// The text of docs/cli.md's section about `scripts/NAME` (up to the next "## " heading).
+std::string cliSection(const std::string& name) {
+  const std::string cli = readFile(kRepo + "/docs/cli.md");
+  const std::string heading = "## `scripts/" + name + "`";
+  const size_t begin = cli.find(heading);
+  if (begin == std::string::npos) return "";
+  const size_t end = cli.find("\n## ", begin + heading.size());
+  return cli.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+}
 
 bool sameValue(const std::string& a, const std::string& b) {
   if (a == b) return true;
@@ -39,18 +67,30 @@ bool sameValue(const std::string& a, const std::string& b) {
   }
 }
 
-TEST(ParameterDocs, ReadmeTableListsEveryParameterWithItsDefault) {
-  const std::string readme = readFile(kRepo + "/README.md");
+TEST(ParameterDocs, ParametersDocListsEveryPlannerParameterWithItsDefault) {
+  const std::string doc = readFile(kRepo + "/docs/parameters.md");
   for (const ParamInfo& p : plannerParamInfo()) {
     const std::regex row("\\| `" + p.name + "` \\| " + p.type + " \\| ([^|]+) \\|");
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(readme, m, row))
-        << "README.md has no parameter row for '" << p.name << "' (regenerate with scripts/param_table)";
+    ASSERT_TRUE(std::regex_search(doc, m, row))
+        << "docs/parameters.md has no row for '" << p.name << "' (scripts/param_table --write)";
     std::string value = m[1].str();
     value.erase(value.find_last_not_of(' ') + 1);
     EXPECT_TRUE(sameValue(value, p.default_value))
-        << p.name << ": README says " << value << ", PlannerConfig says " << p.default_value;
+        << p.name << ": docs/parameters.md says " << value << ", PlannerConfig says "
+        << p.default_value;
   }
+}
+
+TEST(ParameterDocs, ParametersDocIsTheGeneratorsOutput) {
+  // Covers every table (controller, map, replanner, mover tracker, sim): the generator reads the
+  // Config structs and the ROS parameter loaders, so a changed default, doc or name shows here.
+  std::string out;
+  const std::string command = "/usr/bin/python3 '" + kRepo +
+                              "/src/aquanav_tools/scripts/param_doc' --plan-bin '" +
+                              AQUANAV_PLAN_BIN + "' --check 2>&1";
+  EXPECT_EQ(runCommand(command, &out), 0)
+      << out << "regenerate with scripts/param_table --write and commit docs/parameters.md";
 }
 
 TEST(ParameterDocs, DynamicReconfigureUsesPlannerConfigNamesAndDefaults) {
@@ -75,6 +115,65 @@ TEST(ParameterDocs, DynamicReconfigureUsesPlannerConfigNamesAndDefaults) {
     ++checked;
   }
   EXPECT_GE(checked, 5) << "no gen.add(...) entries parsed from PlannerReconfigure.cfg";
+}
+
+TEST(CliDocs, EveryJsonFieldOfPlanIsDocumented) {
+  std::string out;
+  const std::string command = std::string("'") + AQUANAV_PLAN_BIN + "' '" + AQUANAV_SCENES_DIR +
+                              "/pool_a.yaml' --planner trajopt 2>/dev/null";
+  runCommand(command, &out);
+  const std::string section = cliSection("plan");
+  ASSERT_FALSE(section.empty()) << "docs/cli.md has no section ## `scripts/plan`";
+  const std::regex key("\"([a-z_0-9]+)\":");
+  int fields = 0;
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), key); it != std::sregex_iterator();
+       ++it, ++fields) {
+    const std::string name = (*it)[1].str();
+    EXPECT_NE(section.find("| `" + name + "` |"), std::string::npos)
+        << "scripts/plan prints the JSON field '" << name << "', docs/cli.md does not document it";
+  }
+  EXPECT_GE(fields, 11) << "no JSON fields parsed from: " << out;
+}
+
+TEST(CliDocs, EveryOptionOfPlanAndBenchIsDocumented) {
+  for (const std::string tool : {"plan", "bench"}) {
+    std::string help;
+    const std::string bin = tool == "plan" ? AQUANAV_PLAN_BIN
+                                           : (fs::path(AQUANAV_PLAN_BIN).parent_path() / "aquanav_bench").string();
+    if (!fs::exists(bin)) continue;  // aquanav_bench is checked by test_bench_log's build
+    runCommand("'" + bin + "' --help 2>&1", &help);
+    const std::string section = cliSection(tool);
+    ASSERT_FALSE(section.empty()) << "docs/cli.md has no section ## `scripts/" << tool << "`";
+    const std::regex option("(--[a-z][a-z-]+)");
+    int options = 0;
+    for (auto it = std::sregex_iterator(help.begin(), help.end(), option);
+         it != std::sregex_iterator(); ++it, ++options) {
+      const std::string name = (*it)[1].str();
+      EXPECT_NE(section.find(name), std::string::npos)
+          << tool << " --help lists " << name << ", docs/cli.md's scripts/" << tool
+          << " section does not";
+    }
+    EXPECT_GE(options, 3) << tool << " --help: " << help;
+  }
+}
+
+TEST(RosApiDocs, EveryTopicOfTheNodeletsIsInTheReadme) {
+  const std::string readme = readFile(kRepo + "/README.md");
+  const std::regex topic(
+      "(?:advertise<[\\w:]+>|subscribe)\\(\\s*(?:ns \\+ )?\"([A-Za-z_/]+)\"");
+  int topics = 0;
+  for (const auto& entry : fs::directory_iterator(kRepo + "/src/aquanav_ros/src")) {
+    if (entry.path().extension() != ".cpp") continue;
+    const std::string code = readFile(entry.path().string());
+    for (auto it = std::sregex_iterator(code.begin(), code.end(), topic);
+         it != std::sregex_iterator(); ++it, ++topics) {
+      const std::string name = (*it)[1].str();
+      EXPECT_NE(readme.find("`" + name + "`"), std::string::npos)
+          << entry.path().filename().string() << " uses the topic '" << name
+          << "', README.md's ROS API does not list it";
+    }
+  }
+  EXPECT_GE(topics, 10) << "no topics parsed from src/aquanav_ros/src";
 }
 
 }  // namespace
