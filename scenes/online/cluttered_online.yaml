@@ -2,7 +2,7 @@
 # online rostest: the same obstacles, start and goal, with d_min 0.45 m instead of 0.6 m. Why: the
 # online map's hulls are grown by half a voxel and may bridge gaps up to ~0.4 m (concavity
 # tolerance 0.2 m), so with d_min 0.6 m the gaps of this scene close in the map and the vehicle
-# holds (measured: stuck, no contact); with 0.45 m it gets through keeping ~0.27 m true clearance.
+# holds (stuck, no contact); with 0.45 m it gets through (scripts/sim ... --mode online).
 # Paper Fig. 4 (right): a channel cluttered with pipes and pillars - vertical, horizontal and
 # tilted - that force fast heading and attitude changes. d_min = 0.6 m in the original, 0.45 m here.
 #

@@ -62,9 +62,9 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   # Online navigation (camera + map + replanning): online scenes reached without contact
   # (ground truth), the diver avoided, bad clouds, the planner lost (the controller holds). online_diver runs at real time (a mover's
-  # latency is simulated time), online_wreck at rate 3, online_cluttered at real time (it failed
-  # the CI run of 2026-12-13 with the tests run side by side, contact with the X-brace's
-  # late-seen upper arm; the tests run one at a time since, scripts/test).
+  # latency is simulated time), online_wreck at rate 3, online_cluttered at real time (with the
+  # tests run side by side it touched the X-brace's late-seen upper arm: scripts/test runs them
+  # one at a time).
   foreach(t online_pool online_bad_clouds online_wreck online_diver online_planner_lost
             online_cluttered)
     add_rostest(test/${t}.test DEPENDENCIES aquanav_ros_nodelets)

@@ -637,7 +637,7 @@ TEST(SwimEscape, BacksOffWhenNoseOnToAPillar) {
 }
 
 TEST(SwimEscape, BacksOffWhenTouchingAPillar) {
-  // The CI run of 2026-12-19: the nose 0.02 m inside pillar_1's hull (true clearance -0.02 m),
+  // A case seen in CI: the nose 0.02 m inside pillar_1's hull (true clearance -0.02 m),
   // then every escape refused for 175 s, as they demanded a clearance of 0 from the start on.
   const Scene scene =
       escapeScene({test::box("pillar", {0.3, 0.3, 8.0}, {0.325 - 0.02 + 0.15, 0.0, -4.5})});
@@ -687,7 +687,7 @@ TEST(SwimEscape, NothingWhenBoxedInOrSwitchedOff) {
 }
 
 TEST(SwimEscape, TurnsAwayFromALongWallBesideTheBodyWhileSwimming) {
-  // A long wall 0.24 m from the body's left side (the wreck stall of 2026-12-13, reproduced under
+  // A long wall 0.24 m from the body's left side (a stall seen on wreck, reproduced under
   // load): straight on gains nothing, a turn on the spot swings the tail towards the wall; a
   // turn made while swimming away gains.
   const Scene scene = escapeScene({test::box("wall", {8, 0.2, 8}, {0, 0.225 + 0.24 + 0.1, -4.5})});

@@ -24,9 +24,9 @@
  *   210 random motions (rotations up to 90 deg, shallow penetrations): max error 7 mm with the
  *   1 cm default; 34 mm with max_hull_rotation_rad = 0.25 alone. The interpolation parameter t
  *   of the witness uses Trajopt's supporting-vertex rule (see sweptWitnessT()).
- * - Cost (Release, this machine): bodyClear 0.2-3 us, bodyDistance 1-20 us (meshes slowest),
- *   ~0.1-0.15 ms per swept hull (qhull dominates), hull skipped when the broadphase finds
- *   nothing within the query radius.
+ * - Cost: bodyClear and bodyDistance are cheap (meshes slowest); a swept query is dominated by
+ *   its hull (qhull), which is skipped when the broadphase finds nothing within the query
+ *   radius (profile: aquanav_optimizer_growth --scene FILE).
  */
 #include "aquanav_core/collision/collision_world.h"
 
@@ -467,7 +467,7 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
     std::vector<const ObstacleEntry*> found;
     bool floor_near = false;
     if (!nearest_only) {
-      // Cull before building the hull (qhull costs ~0.1 ms): the hull's vertices are a subset
+      // Cull before building the hull (qhull is the costly step): the hull's vertices are a subset
       // of these corners, so their AABB and lowest z bound the hull exactly.
       QueryShape bound;
       bound.vertices_map = corners_a;

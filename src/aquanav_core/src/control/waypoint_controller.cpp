@@ -253,8 +253,8 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
             std::clamp(along / std::max(1e-6, horizontal_m), 0.0, 1.0);
   }
   // The body cannot climb or dive faster than max_heave_mps: on a segment steeper than 45 deg
-  // a faster forward speed would carry it off the segment horizontally (measured in
-  // cluttered_online: a dive next to the X-brace flown at 0.4 m/s forward swam into the brace).
+  // a faster forward speed would carry it off the segment horizontally (in cluttered_online a
+  // dive next to the X-brace flown at cruise speed swam into the brace).
   if (segment_vertical_m > 1e-6) {
     const double limit = config_.max_heave_mps * segment_horizontal_m / segment_vertical_m;
     speed = std::clamp(speed, -limit, limit);

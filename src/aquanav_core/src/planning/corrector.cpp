@@ -38,16 +38,16 @@ constexpr int kMaxRollSeeds = 2;
 /// penalty round ends deeper than this fraction of d_min in collision (0.5 for the others). In
 /// a gap that the turned body fits it is clear by then (RollSlot gtests); between random
 /// pillars, where the pinch test also fires, it used to run every round instead
-/// (aquanav_optimizer_growth, 100 pillars: 19-27 SQP iterations, 30-36 of a 37-45 ms plan;
-/// with 0.05: 16-18 ms, the 10-waypoint query keeping its rolled solution).
+/// (most of the plan's SQP iterations; tuned with aquanav_optimizer_growth's obstacle tables,
+/// where 0.05 halves the time and the 10-waypoint query keeps its rolled solution).
 constexpr double kRollSeedAbandonRatio = 0.05;
 
 /// The first optimisation (from the straight line or a bulge, no initial guess) hands over to
 /// the correction step as soon as an accepted step leaves a swept segment deeper than this
 /// fraction of d_min inside an obstacle (OptimizerProblem::abandon_penetration_m): the
 /// initialisation runs through a wall there. Wreck: the straight line through both sides of
-/// the hull is given up after 1 iteration instead of 5 (3 ms), and its correction spans both
-/// sides (collisionWindow all_stretches): 7.9 -> 6.1 ms median in a 55-plan A/B. The other
+/// the hull is given up after 1 iteration instead of 5, and its correction spans both
+/// sides (collisionWindow all_stretches), faster (scripts/plan scenes/wreck.yaml). The other
 /// bundled scenes plan the same paths: window's first optimisation was given up after one
 /// iteration before too, and the others' first steps end at most 0.05 d_min deep.
 constexpr double kFirstAbandonPenetrationRatio = 0.3;
@@ -224,7 +224,7 @@ CorrectionStep Corrector::solveBitRrt(const Eigen::Isometry3d& start_map,
   query.seed = seed;
   query.simplify = true;
   // The path only initialises the optimiser, which shortens it anyway: one shortcutting pass
-  // instead of OMPL's full simplify() (measured on wreck: simplify() was ~40 % of a correction).
+  // instead of OMPL's full simplify() (which took a large share of a correction on wreck).
   query.quick_simplify = true;
   query.is_valid = [this](const Eigen::Isometry3d& T) { return isValid(T); };
   // solveOmpl samples positions in the scene's bounds and sizes its motion checks with the
@@ -288,8 +288,8 @@ void Corrector::steadyAttitudes(std::vector<Eigen::Isometry3d>* path_map) const 
   std::vector<Eigen::Isometry3d>& path = *path_map;
   const size_t n = path.size();
   if (n < 3) return;
-  // BiT-RRT samples SO(3) uniformly, so its states come in arbitrary attitudes (measured on the
-  // wreck: rolled by 120-175 deg); the optimiser would spend its first iterations undoing them
+  // BiT-RRT samples SO(3) uniformly, so its states come in arbitrary attitudes (on wreck,
+  // rolled far over); the optimiser would spend its first iterations undoing them
   // against the rotation cost. The steady attitude is what that cost prefers.
   std::vector<double> s(n, 0.0);
   for (size_t i = 1; i < n; ++i) {

@@ -214,7 +214,7 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
   // front and the rest of the trail become separate objects - continues as the piece at its
   // front: the piece reaching furthest along its velocity among those inside its last box.
   // Matched by overlap alone, the trail (the larger piece) kept the track and the front started
-  // a new one without history, not a mover for ~2 s (measured in pool_diver: the diver swam
+  // a new one without history, not a mover for seconds (in pool_diver online the diver swam
   // into the vehicle, which had planned past its front as if it were static).
   for (std::size_t t = 0; t < tracks_.size(); ++t) {
     const Track& track = tracks_[t];
@@ -222,8 +222,8 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
     if (!(t_s - track.last_mover_t_s <= config_.hold_s) || !(v.norm() > 0.0)) continue;
     // Its last box swept on along v since it was last seen moving (at most hold_s of travel,
     // not capped by max_sweep_m): where it can be by now (the map may publish nothing for
-    // seconds while a diver is out of the camera's view: 9-12 s measured in pool_diver, the
-    // front then 2.7-3.6 m on, and seen again it must still continue the track).
+    // seconds while a diver is out of the camera's view, as in pool_diver online, and seen
+    // again metres on it must still continue the track).
     const Sample& last = track.history.back();
     const Eigen::Vector3d d = v * std::min(std::max(0.0, t_s - track.last_mover_t_s), config_.hold_s);
     const Eigen::Vector3d reach_min = last.min_map.cwiseMin(last.min_map + d);
@@ -246,8 +246,8 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
     track_taken[t] = true;
     // Its front seen again at least min_travel_m beyond where it was last seen, along v: the
     // mover is still there and swimming on, whatever the slope of the first samples (its reveal,
-    // which classify() holds): the hold restarts (measured in pool_diver: a front seen again
-    // after 18.6 s out of view was dropped 1.6 s later, its hold counted from before the gap).
+    // which classify() holds): the hold restarts (else a front seen again after a long gap is
+    // dropped soon after, its hold counted from before the gap).
     if (best_reach - supportAlong(v, last.min_map, last.max_map) >=
         config_.min_travel_m * v.norm()) {
       tracks_[t].last_mover_t_s = t_s;
@@ -335,7 +335,7 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   if (object.history_s < config_.min_history_s) return;
   if (!(speed >= config_.min_speed_mps)) return hold();  // stalled front
   // Too fast or too steep: a merge or a reveal, not a new body; a recent mover is held (its
-  // front, seen again after a gap, is revealed at up to 1.6 m/s in odd directions: measured in
+  // front, seen again after a gap, is revealed fast and in odd directions, as in
   // pool_diver).
   if (speed > config_.max_speed_mps) return hold();
   if (std::abs(front.z()) > config_.max_vertical_fraction * speed) return hold();
@@ -357,15 +357,15 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
   // kept until peak_hold_s has passed.
   // The hold (above) counts from the last time the front was seen moving at any mover speed;
   // before, it counted from the peak, and a diver seen moving 3.4 s before its object split was
-  // dropped 4 s after its (earlier) peak (measured in pool_diver: contact -0.11 m).
+  // dropped soon after its (earlier) peak (a contact in pool_diver online).
   // The peak is held for peak_hold_s only and only while the front keeps its direction: the
   // first seconds of a reveal grow the box sideways and backwards faster than the body swims,
   // and a faster velocity in another direction held for hold_s swept the diver the wrong way
-  // (measured in pool_diver: (0.43, -0.50) m/s held for 14 s while it swam at (0, 0.3) m/s,
-  // and the vehicle crossed in front of it: contact -0.35 m).
+  // (in pool_diver online a wrong velocity was held while the diver swam across it, and the
+  // vehicle crossed in front of it: a contact).
   // Re-acquired (not seen moving for longer than window_s, still held): the new front's slope
-  // is its reveal (measured in pool_diver after 9 s out of view: 0.14 m/s for a diver swimming
-  // at 0.3 m/s); the held velocity, seen over seconds before, restarts its peak hold. (Reveals
+  // is its reveal (in pool_diver, after a long time out of view, far slower than the diver
+  // swims); the held velocity, seen over seconds before, restarts its peak hold. (Reveals
   // backwards, too fast or too steep are held above.)
   const double held_speed = track.last_velocity_mps.norm();
   if (held_speed > 0.0 && ((now_s - track.last_mover_t_s > config_.window_s &&
@@ -407,8 +407,8 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
     if (!o.mover) continue;
     // Expired only by a snapshot taken more than hold_s after the mover was last seen moving:
     // a map that does not change publishes no snapshot, and with no new observation the mover
-    // is taken to go on (measured in pool_diver: the vehicle, routing round the diver's front,
-    // turned nearly parallel to it and lost it from view; no snapshot for 6-7 s, and a hold
+    // is taken to go on (in pool_diver online the vehicle, routing round the diver's front,
+    // turned nearly parallel to it and lost it from view; no snapshot for seconds, and a hold
     // expiring between snapshots let the plans cut through where it had gone: contacts).
     if (o.unseen_s > config_.hold_s + 1e-9) continue;  // too long: as seen
     const Eigen::Vector3d& v = o.velocity_map_mps;
@@ -416,9 +416,9 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
     // seen moving at all (unseen, at most hold_s of it), then, capped at max_sweep_m, the
     // horizon and the time since the held (peak) velocity was seen before that. Before,
     // max_sweep_m capped the sum, so a diver unseen for more than ~5 s swam out of its own
-    // prediction (measured in pool_diver: unseen 6-10 s beside the vehicle, then contact).
+    // prediction (in pool_diver online: unseen beside the vehicle, then a contact).
     // A front that is seen growing (unseen 0: also a pipe revealed along its axis, the known
-    // false positive, measured in cluttered_online at up to 1.27 m/s) keeps the capped sweep.
+    // false positive, seen in cluttered_online) keeps the capped sweep.
     const double unseen_s = std::min(o.unseen_s + since_update_s, config_.hold_s);
     const Eigen::Vector3d travel = v * unseen_s;
     Eigen::Vector3d ahead =
@@ -431,8 +431,8 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
         volume == MoverVolume::kAhead ? travel : Eigen::Vector3d::Zero().eval();
     const Eigen::Vector3d to = travel + ahead;
     // Out of view it may drift off its line: the volume grows by unseen_spread of the distance
-    // travelled unseen on every side (at most max_unseen_margin_m; measured in pool_diver: its
-    // front came back 0.25 m from the body waiting 0.5 m beside the volume after 13 s unseen).
+    // travelled unseen on every side (at most max_unseen_margin_m; in pool_diver online its
+    // front came back closer than the body waiting beside the volume after a long time unseen).
     const double margin_m =
         std::min(config_.max_unseen_margin_m, config_.unseen_spread * travel.norm());
     for (std::size_t i : o.polytope_indices) {

@@ -22,7 +22,7 @@
 //    simple bounds, and each trust-region shrink re-solves from the last working set; the
 //    Hessian (length + the rotation cost's Gauss-Newton term at Jr^-1 = I) and its scale are
 //    the same for every linearisation of a penalty round, so DAQP keeps its factorisation
-//    and only the rows, gradient and bounds change (wreck 10.9 -> 8.8 ms median);
+//    and only the rows, gradient and bounds change (faster on wreck: scripts/plan --runs N);
 //  - qp_proxqp, QPs above qp_daqp_max_variables, or a QP DAQP gives up on: ProxQP's sparse
 //    backend with one slack per hinge, warm-started at dz = 0 / slacks = hinge values, then
 //    re-solved from the previous primal-dual solution for each shrink; finite tight bounds.

@@ -56,8 +56,8 @@ struct ConvexPolytope {
  * list: CollisionWorld::addPolytopes() and PathValidator share a process-wide cache keyed by
  * the exact vertices, holding the geometries weakly (alive while some world or validator uses
  * them). Online, each map snapshot differs from the previous one only in the blocks rebuilt, so
- * the planner's per-snapshot world and validator reuse the others (measured before the cache:
- * the planner thread spent most of its time in qhull, building both of every snapshot).
+ * the planner's per-snapshot world and validator reuse the others (without the cache the
+ * planner thread spent most of its time in qhull, building both of every snapshot).
  */
 struct ConvexCacheStats {
   std::size_t hits = 0;     ///< geometries reused since the process started [-]

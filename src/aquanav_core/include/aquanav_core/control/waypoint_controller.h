@@ -86,8 +86,8 @@ struct WaypointControllerConfig {
   /// A path neither replaced nor confirmed (refreshPath()) for longer than this is not followed:
   /// hold, state StalePath [s]; 0 = off (known map: one plan per goal). Online the planner
   /// replaces or confirms the path every replanning period (0.1 s), so silence this long means
-  /// it has stopped (measured in cluttered_online: with the planner silent, the vehicle followed
-  /// a 58 s old plan through the X-brace).
+  /// it has stopped (in cluttered_online, with the planner silent, the vehicle followed a long
+  /// outdated plan through the X-brace).
   double max_path_age_s = 0.0;
   /// Proportional gain of the heave PD law on the depth error [1/s].
   double kp_depth = 1.0;

@@ -93,9 +93,9 @@ struct ConvexHullMapConfig {
   int rebuild_min_changed_voxels = 10;
   /// update(): a deferred block is rebuilt anyway after this many further update() calls
   /// (bounds the latency of small changes: 1 = 0.4 s at 5 Hz). A moving obstacle changes few
-  /// voxels per cloud, so its hull lags by up to this latency times its speed: with 5 (1 s) the
-  /// diver's stale hull reached the vehicle's body on the map and pool_diver at real time
-  /// (scripts/sim --rate 1) reached 2 of 4 runs; with 1, 3 of 3 (map median 23-25 ms) [-].
+  /// voxels per cloud, so its hull lags by up to this latency times its speed; 1 keeps a
+  /// diver's hull current (checked with `scripts/sim scenes/dynamic/pool_diver.yaml --mode
+  /// online --rate 1`) [-].
   int rebuild_max_deferred_updates = 1;
   /// update(): a block changed by any number of voxels, all of whose new voxels lie inside the
   /// block's current polytopes grown by rebuild_covered_tolerance_factor (removals do not matter:
@@ -104,26 +104,20 @@ struct ConvexHullMapConfig {
   /// of a surface then no longer rebuild the block every frame; new voxels beyond the tolerance
   /// (newly seen surface, a mover's edge once it moved more than the tolerance) still do at once,
   /// so the map lags the occupied voxels by at most the tolerance in distance, and freed space
-  /// stays blocked for at most this many updates (5 = 1 s at 5 Hz). 0 = off.
-  /// aquanav_map_bench --only swim --covered-deferral N, dense camera, update wall ms median / p90
-  /// and blocks rebuilt per cloud (2026-12-17, normal host):
-  ///   N = 0: pool_diver 30.4 / 38.9 (24), wreck 33.7 / 52.2 (20);
-  ///   N = 3: pool_diver 16.4 / 24.5 (12), wreck 20.8 / 36.1 (11);
-  ///   N = 6: pool_diver 15.5 / 19.4 (12), wreck 16.0 / 27.0 (10);
-  ///   N = 5 (default): pool_diver 14.8 / 19.1 (12) [-].
+  /// stays blocked for at most this many updates (5 = 1 s at 5 Hz). 0 = off. Tuned with
+  /// `aquanav_map_bench --only swim --covered-deferral N` (update time, blocks rebuilt) [-].
   int rebuild_covered_max_deferred_updates = 5;
   /// The coverage test's tolerance, times resolution_m. 0.6 takes as covered the voxels next to
   /// a hull's face (their centres lie half a voxel beyond the hull, which is grown by half a
   /// voxel), not the voxels one further: the map then lags the occupied voxels by at most about
-  /// one voxel. Most rebuilds are that creep: with 0, pool_diver above (N = 5) takes 20.4 / 26.2 ms
-  /// and rebuilds 17 blocks per cloud, not 12 [-].
+  /// one voxel. Most rebuilds are that creep, so 0 rebuilds noticeably more blocks per cloud
+  /// (`aquanav_map_bench --only swim`) [-].
   double rebuild_covered_tolerance_factor = 0.6;
   /// update(): blocks are reconstructed and decomposed on up to this many threads (the calling
   /// one and rebuild_threads - 1 helpers started per update); the result does not depend on it.
-  /// 2 cuts the map update's wall time by ~30 % (aquanav_map_bench --threads), but in closed loop
-  /// on 2 cores it made the diver avoidance worse (pool_diver at rate 1, true clearance: 2
-  /// threads 0.02-0.27 m in 7 runs and one clean-clone CI run stuck beside the diver; 1 thread
-  /// 0.42-0.60 m in 3 runs right after), hence 1 until that is understood [-].
+  /// 2 cuts the map update's wall time (aquanav_map_bench --threads), but in closed loop on 2
+  /// cores it competes with the planner and made the diver avoidance worse (pool_diver online at
+  /// rate 1), hence 1 until that is understood [-].
   int rebuild_threads = 1;
 };
 

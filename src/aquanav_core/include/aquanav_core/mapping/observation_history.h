@@ -72,8 +72,8 @@ struct ObservationHistoryConfig {
   /// many voxel edges (times resolution_m) before its return (0 = any voxel the ray leaves
   /// before its return: exactly ClearOccupiedRayCast). 1 keeps range noise of a few cm from
   /// eroding the surface it hit, but leaves a trail behind a moving obstacle (the diver's
-  /// trailing voxels are seen through only within a voxel of its body): pool_diver at real
-  /// time (scripts/sim --rate 1) reached 0 of 3 runs with 1, 2 of 3 with 0 [-].
+  /// trailing voxels are seen through only within a voxel of its body), hence 0 (checked with
+  /// `scripts/sim scenes/dynamic/pool_diver.yaml --mode online --rate 1`) [-].
   double clear_margin_voxels = 0.0;
 };
 

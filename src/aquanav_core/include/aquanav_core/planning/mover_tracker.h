@@ -8,10 +8,9 @@
  * The convex-hull map has no notion of motion: a diver shows up as hulls that appear in front of
  * it and (once the camera has cleared the water behind it, see ObservationHistory) disappear
  * behind it. Planning on the snapshot alone goes round where the diver is, often round its
- * leading end, into the water it swims into next (measured in pool_diver: true clearance
- * 0.13-0.60 m in closed loop, one contact in CI).
+ * leading end, into the water it swims into next (seen in closed loop in pool_diver).
  *
- * What the map shows of a diver (measured with the simulated camera in pool_diver): its front
+ * What the map shows of a diver (the simulated camera in pool_diver): its front
  * advances at its speed, but its trail stays: the leading end cap sweeps every voxel of the
  * body's cross-section as it passes, and the camera, tilted 40 deg down, sees those voxels again
  * only while they stay in its rectangular field of view (|azimuth| shrinks towards the top of
@@ -88,17 +87,11 @@ struct MoverTrackerConfig {
   /// A mover whose front is not seen to advance any more (the map defers small changes for up
   /// to 1 s; the camera, looking ahead and down, loses a diver that comes alongside) stays a
   /// mover with its last velocity for this long, as long as its shape still qualifies; its
-  /// prediction then starts where it would be by now (measured in pool_diver: the diver's front
-  /// unseen for 1.2-5 s while the vehicle crossed its path; with no hold the prediction dropped
-  /// and the diver swam into the vehicle; on 2026-12-18, with the diver at the vehicle's depth
-  /// in the top 5 deg of the down-tilted camera's image, the map published no snapshot for
-  /// 2.5-3.8 s while it crossed in front of the vehicle and a 4 s hold expired just before it
-  /// was seen again: contacts -0.11 / -0.16 m; later the vehicle, routing round the diver's
-  /// front, turned nearly parallel to it and had it beside, out of view, for 6-10 s: 6 s
-  /// expired; then, waiting beside its predicted volume, the vehicle saw nothing new for 9-12 s
-  /// and a 10 s hold expired as the diver came back into view beside it: contacts -0.03 /
-  /// -0.05 m; gaps of 12-13 s in 2 of 57 runs with 15 s. Held movers are extrapolated at their
-  /// velocity, see predict()) [s].
+  /// prediction then starts where it would be by now. A diver beside the vehicle, or at its
+  /// depth in the top of the down-tilted camera's image, can stay unseen (and the map publish no
+  /// snapshot) for many seconds; shorter holds expired just before it was seen again and the
+  /// diver swam into the vehicle (pool_diver online, `scripts/sim --mode online`). Held movers
+  /// are extrapolated at their velocity, see predict() [s].
   double hold_s = 20.0;
   /// A slower front in the same direction (within ~45 deg) within this time of a faster one
   /// keeps the faster velocity (a stall being averaged into the window_s slope, plus the map's

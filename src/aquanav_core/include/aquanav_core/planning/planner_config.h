@@ -60,10 +60,9 @@ struct PlannerConfig {
   double trust_expand_ratio = 1.5;
   /// Converged when model improvement falls below this (absolute).
   double min_approx_improve = 1e-4;
-  /// Converged when model improvement falls below this fraction of the merit. (Trajopt leaves
-  /// it off; at 1e-3 the last iterations after a correction bought < 0.2 % of the path length:
-  /// window 5.0 -> 3.2 ms, wreck 26.6 -> 15.4 ms median at 1e-2, lengths +0.004 / +0.02 m,
-  /// `scripts/plan SCENE --runs 10 --param min_approx_improve_frac=V`, 2026-12-18.)
+  /// Converged when model improvement falls below this fraction of the merit. Trajopt leaves
+  /// it off; the last iterations after a correction buy almost no length, so stopping earlier
+  /// saves time (tuned with `scripts/plan SCENE --runs 10 --param min_approx_improve_frac=V`).
   double min_approx_improve_frac = 1e-2;
   /// Constraint violation tolerance [m].
   double cnt_tolerance = 1e-3;
@@ -84,10 +83,9 @@ struct PlannerConfig {
   /// DAQP active-set iterations per QP before it gives up and the QP goes to ProxQP. The
   /// optimiser's QPs take 3-70 on the bundled scenes; DAQP's own default is 10000.
   int qp_daqp_max_iterations = 1000;
-  /// QPs with more variables than this go to ProxQP even when qp_proxqp is false. DAQP is dense
-  /// (set-up ~ n^3): aquanav_optimizer_growth, 20 pillars, per QP: 40 waypoints (231 variables)
-  /// DAQP 4.7 ms vs ProxQP ~8 ms, 80 waypoints (471) DAQP 34 ms vs ProxQP ~12 ms. 300 variables
-  /// is about 51 waypoints, a 75 m query at the paper's spacing.
+  /// QPs with more variables than this go to ProxQP even when qp_proxqp is false: DAQP is dense
+  /// (set-up ~ n^3) and falls behind ProxQP on large QPs (the waypoint-count table of
+  /// aquanav_optimizer_growth). 300 variables is about 51 waypoints, a 75 m query.
   int qp_daqp_max_variables = 300;
   /// SQP iteration limit (all penalty rounds).
   int max_iterations = 60;
@@ -116,18 +114,17 @@ struct PlannerConfig {
   double virtual_obstacle_ratio = 1.0;
   /// BiT-RRT's tree extension range in corrections [m] (the baselines use ompl_range_m). Its
   /// motions are checked every correction_check_step_ratio x the correction clearance, far
-  /// coarser than the baselines' steps, so longer extensions stay cheap; wreck (41 runs): median
-  /// BiT-RRT time 6.8 ms at 1 m, 4.4 at 2 m, 3.4 at 3 m, 3.1 at 4 m.
+  /// coarser than the baselines' steps, so longer extensions stay cheap (tuned on wreck with
+  /// `scripts/plan scenes/wreck.yaml --runs N --param correction_range_m=V`).
   double correction_range_m = 3.0;
   /// Time budget of one BiT-RRT correction [s].
   double correction_time_s = 0.3;
   /// BiT-RRT motion-check step in corrections as a fraction of the correction clearance
   /// (correction_clearance_ratio * d_min; never below ompl_check_step_m): between two checks the
   /// body keeps >= (1 - ratio / 2) of that clearance, so it must be in [0, 2]. The path only
-  /// initialises the optimiser [-]. 1.0 (0.3 m at the defaults): wreck 47 -> 39 ms median
-  /// against 0.5, as it halves BiT-RRT's checks and doubles its tree connection range. 1.5
-  /// (0.45 m; 25 % of the clearance kept between checks): window 2.40 -> 2.15 ms median and
-  /// 2.36 -> 2.12 (two interleaved A/Bs of 110 plans each, 2026-12-19), wreck unchanged.
+  /// initialises the optimiser [-]. Coarser steps mean fewer checks and a longer tree
+  /// connection range; 1.5 keeps 25 % of the clearance between checks (tuned with
+  /// `scripts/plan` on window and wreck, `--param correction_check_step_ratio=V`).
   double correction_check_step_ratio = 1.5;
   /// Time budget of the local correction [s]: BiT-RRT only across the failed optimum's blocked
   /// stretch around its worst waypoint, in a box around it, spliced into the optimum
@@ -143,7 +140,7 @@ struct PlannerConfig {
   /// threshold (bitrrt_frontier_threshold_m; by default 1 % of the SE(3) space extent, 0.46 m on
   /// the wreck's site, at most half this range): shorter extensions all count as refinement,
   /// which T-RRT's expansion control caps at 10 % of the frontier nodes, so the trees stop
-  /// growing (wreck with 0.3 or 0.45 m: 0/20 solved; 0.45 m with a 0.2 m threshold: 5/5).
+  /// growing (seen on wreck with `scripts/plan --planner bitrrt --param ompl_range_m=0.3`).
   double ompl_range_m = 1.0;
   /// State validity / motion check resolution as a fraction of the space extent (upper bound:
   /// the effective resolution is also limited by ompl_check_step_m).
@@ -163,7 +160,8 @@ struct PlannerConfig {
   double bitrrt_frontier_threshold_m = 0.0;
   /// BiT-RRT plans on the clearance costmap 1/max(clearance, 0.01 m) (T-RRT transition test)
   /// instead of OMPL's default objective (constant state cost: every transition passes). Off by
-  /// default: on the bundled scenes it solved far fewer queries within 1 s (cluttered 1/6 vs 6/6).
+  /// default: it solves far fewer queries within 1 s (`scripts/plan scenes/cluttered.yaml
+  /// --planner bitrrt --runs 6 --param bitrrt_clearance_cost=true`).
   bool bitrrt_clearance_cost = false;
   /// BiT* samples per batch.
   int bitstar_samples_per_batch = 100;

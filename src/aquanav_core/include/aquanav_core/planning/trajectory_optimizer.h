@@ -72,7 +72,7 @@ struct OptimizerProblem {
   /// leaves a swept segment more than this deep inside an obstacle (collision hinge above
   /// d_min + this) [m], without finishing the round - for an initialisation that may run
   /// through walls (the straight line, the bulges), where a step that does not pull it out
-  /// leaves the SQP crawling (wreck: five iterations, 3 of a 7 ms plan) towards a failure;
+  /// leaves the SQP crawling (as on wreck) towards a failure;
   /// +inf = never.
   double abandon_penetration_m = std::numeric_limits<double>::infinity();
   /// Penalty rounds to skip: the first round starts at the weights of round skip (obstacle and
