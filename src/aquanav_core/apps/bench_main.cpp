@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "aquanav_core/common/log.h"
 #include "aquanav_core/planning/ompl_planners.h"
 #include "aquanav_core/planning/planner.h"
 #include "cli_common.h"
@@ -52,12 +53,13 @@ struct Options {
   long runs = 10;                          ///< runs per planner and scene
   double time_limit_s = 1.0;               ///< planning time limit per run [s]
   std::string log_dir = "bench-results";   ///< one OMPL log per scene
+  bool verbose = false;                    ///< the core's debug messages on stderr
   bool help = false;
 };
 
 void printUsage(std::ostream& os) {
   os << "usage: aquanav_bench [--scenes DIR] [--planners a,b,...] [--runs N] [--time-limit SEC]\n"
-        "                     [--log-dir DIR]\n"
+        "                     [--log-dir DIR] [--verbose]\n"
         "  --scenes DIR       directory of scene files *.yaml (default scenes/)\n"
         "  --planners LIST    comma-separated, default every planner:";
   for (const auto& n : aquanav::plannerNames()) os << " " << n;
@@ -65,7 +67,8 @@ void printUsage(std::ostream& os) {
         "  --runs N           runs per planner and scene (default 10)\n"
         "  --time-limit SEC   planning time limit per run [s] (default 1)\n"
         "  --log-dir DIR      OMPL benchmark logs DIR/<scene>.log (default bench-results/);\n"
-        "                     ompl_benchmark_statistics DIR/*.log -d DB makes a Planner Arena DB\n";
+        "                     ompl_benchmark_statistics DIR/*.log -d DB makes a Planner Arena DB\n"
+        "  --verbose          the core's debug messages (and OMPL's) on stderr\n";
 }
 
 Options parseArgs(int argc, char** argv) {
@@ -91,6 +94,8 @@ Options parseArgs(int argc, char** argv) {
       if (o.time_limit_s <= 0) throw InputError("--time-limit: must be > 0");
     } else if (a == "--log-dir") {
       o.log_dir = value(i, a);
+    } else if (a == "--verbose") {
+      o.verbose = true;
     } else {
       throw InputError("unknown option or argument '" + a + "' (see --help)");
     }
@@ -383,6 +388,7 @@ int run(int argc, char** argv) {
     printUsage(std::cout);
     return 0;
   }
+  if (o.verbose) aquanav::useStderrLogSink(aquanav::LogLevel::Debug);
   std::error_code ec;
   if (!fs::is_directory(o.scenes_dir, ec)) {
     throw InputError("--scenes: '" + o.scenes_dir + "' is not a directory");

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "aquanav_core/common/log.h"
 #include "aquanav_core/planning/ompl_planners.h"
 #include "aquanav_core/planning/planner.h"
 #include "cli_common.h"
@@ -27,12 +28,13 @@ struct Options {
   double time_limit_s = 1.0;        ///< planning time limit per run [s]
   std::vector<aquanav::cli::ParamOverride> params;
   std::string out_path;  ///< "" = no path file
+  bool verbose = false;  ///< the core's debug messages on stderr
   bool help = false;
 };
 
 void printUsage(std::ostream& os) {
   os << "usage: aquanav_plan SCENE.yaml [--planner NAME] [--runs N] [--seed S] [--time-limit SEC]\n"
-        "                    [--param NAME=VALUE ...] [--out PATH.yaml]\n"
+        "                    [--param NAME=VALUE ...] [--out PATH.yaml] [--verbose]\n"
         "  --planner NAME     one of:";
   for (const auto& n : aquanav::plannerNames()) os << " " << n;
   os << " (default aquanav)\n"
@@ -41,6 +43,7 @@ void printUsage(std::ostream& os) {
         "  --time-limit SEC   planning time limit per run [s] (default 1)\n"
         "  --param NAME=VALUE planner parameter (repeatable; after the scene's planner: block)\n"
         "  --out PATH.yaml    write the last run's path (docs/cli.md, scripts/plan)\n"
+        "  --verbose          the core's debug messages (and OMPL's) on stderr\n"
         "Prints one JSON object per run on stdout. Exit 0: all runs succeeded, 1: some failed,\n"
         "2: bad input.\n"
         "Planner parameters (name type default: doc):\n";
@@ -74,6 +77,8 @@ Options parseArgs(int argc, char** argv) {
       o.params.push_back(aquanav::cli::parseParamOverride(value(i, a)));
     } else if (a == "--out") {
       o.out_path = value(i, a);
+    } else if (a == "--verbose") {
+      o.verbose = true;
     } else if (a.size() > 1 && a[0] == '-') {
       throw InputError("unknown option '" + a + "' (see --help)");
     } else if (o.scene_path.empty()) {
@@ -98,6 +103,7 @@ int run(int argc, char** argv) {
     printUsage(std::cout);
     return 0;
   }
+  if (o.verbose) aquanav::useStderrLogSink(aquanav::LogLevel::Debug);
   aquanav::setOmplGlobalSeed(static_cast<unsigned long>(o.seed));
   const aquanav::cli::Problem problem = aquanav::cli::loadProblem(o.scene_path, o.params);
   std::ofstream out_file;

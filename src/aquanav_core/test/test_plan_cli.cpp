@@ -157,6 +157,21 @@ TEST_F(PlanCli, CloudObstacleIsAvoided) {
   EXPECT_GT(j["path_length_m"].get<double>(), 10.5);
 }
 
+TEST_F(PlanCli, VerboseRoutesTheCoreDebugMessagesToStderrOnly) {
+  // The core's log hook (common/log.h): --verbose lowers it to debug, which includes OMPL's
+  // messages; stdout keeps one JSON line per run either way.
+  const std::string args = data("cloud_wall.yaml") + " --planner rrtconnect";
+  const CliRun quiet = plan(args);
+  const CliRun verbose = plan(args + " --verbose");
+  ASSERT_EQ(quiet.status, 0) << quiet.stderr_text;
+  ASSERT_EQ(verbose.status, 0) << verbose.stderr_text;
+  EXPECT_EQ(quiet.stderr_text.find("[aquanav ompl debug]"), std::string::npos) << quiet.stderr_text;
+  EXPECT_NE(verbose.stderr_text.find("[aquanav ompl debug]"), std::string::npos)
+      << verbose.stderr_text;
+  ASSERT_EQ(verbose.stdout_lines.size(), 1u);
+  EXPECT_NO_THROW(nlohmann::json::parse(verbose.stdout_lines.at(0)));
+}
+
 TEST_F(PlanCli, NoPathExitsOne) {
   const std::string scene = writeScene("blocked.yaml", R"(name: blocked
 bounds: {min: [-1, -3, -4], max: [9, 3, 0]}

@@ -54,6 +54,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "aquanav_core/common/log.h"
 #include "planner_factories.h"
 
 namespace aquanav {
@@ -66,15 +67,16 @@ namespace og = ompl::geometric;
 constexpr double kMinCostClearanceM = 0.01;
 
 // ------------------------------------------------------------------------------ logging
-/// All OMPL messages go to stderr: stdout of the command-line tools carries JSON only.
-class StderrOutputHandler : public ompl::msg::OutputHandler {
+/// OMPL's messages go to the core's log hook (common/log.h), channel "ompl": never to stdout,
+/// which carries the command-line tools' JSON. OMPL's info and debug chatter is our debug level.
+class HookOutputHandler : public ompl::msg::OutputHandler {
  public:
   void log(const std::string& text, ompl::msg::LogLevel level, const char* /*filename*/,
            int /*line*/) override {
-    const char* tag = level >= ompl::msg::LOG_ERROR  ? "error"
-                      : level >= ompl::msg::LOG_WARN ? "warning"
-                                                     : "info";
-    std::fprintf(stderr, "[ompl %s] %s\n", tag, text.c_str());
+    const LogLevel ours = level >= ompl::msg::LOG_ERROR  ? LogLevel::Error
+                          : level >= ompl::msg::LOG_WARN ? LogLevel::Warn
+                                                         : LogLevel::Debug;
+    logMessage(ours, "ompl", text);
   }
 };
 
@@ -237,12 +239,11 @@ class OmplPlanner : public Planner {
 
 // ------------------------------------------------------------------------------ public API
 void configureOmplLogging() {
-  static StderrOutputHandler handler;
+  static HookOutputHandler handler;
   static std::once_flag once;
-  std::call_once(once, [] {
-    ompl::msg::useOutputHandler(&handler);
-    ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
-  });
+  std::call_once(once, [] { ompl::msg::useOutputHandler(&handler); });
+  // Follows the hook's level (a sink installed later, e.g. --verbose, takes effect at the next call).
+  ompl::msg::setLogLevel(logEnabled(LogLevel::Debug) ? ompl::msg::LOG_DEBUG : ompl::msg::LOG_WARN);
 }
 
 void setOmplGlobalSeed(unsigned long seed) {
