@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <string>
 #include <utility>
 
@@ -101,6 +102,34 @@ TEST(ResamplePath, EvenArcLength) {
     EXPECT_NEAR((out[i].translation() - out[i - 1].translation()).norm(), 1.0, 1e-9);
   }
   EXPECT_TRUE(out.back().isApprox(path.back()));
+}
+
+TEST(TrajectoryOptimizer, StatusCodeAndItsTextAgree) {
+  // OptimizerResult::code is what callers compare; status is its text.
+  PlannerConfig c;
+  const OptimizerResult ok = TrajectoryOptimizer(c).optimize(lineProblem({0, 0, -3}, {9, 0, -3}, 7));
+  EXPECT_EQ(ok.code, OptStatus::Converged);
+  EXPECT_TRUE(ok.converged);
+  EXPECT_EQ(ok.status, "converged");
+  OptimizerProblem one = lineProblem({0, 0, -3}, {9, 0, -3}, 7);
+  one.initial_map.resize(1);
+  const OptimizerResult bad = TrajectoryOptimizer(c).optimize(one);
+  EXPECT_EQ(bad.code, OptStatus::QpFailure);
+  EXPECT_FALSE(bad.converged);
+  EXPECT_EQ(bad.status.rfind(toString(OptStatus::QpFailure), 0), 0u) << bad.status;
+  c.max_iterations = 1;
+  OptimizerProblem zigzag = lineProblem({0, 0, -3}, {9, 0, -3}, 7);
+  for (size_t k = 1; k + 1 < zigzag.initial_map.size(); ++k) {
+    zigzag.initial_map[k].translation().y() = (k % 2 ? 1.0 : -1.0);
+  }
+  const OptimizerResult limited = TrajectoryOptimizer(c).optimize(zigzag);
+  EXPECT_EQ(limited.code, OptStatus::IterationLimit) << limited.status;
+  EXPECT_EQ(limited.status, "iteration limit");
+  const std::set<std::string> texts = {
+      toString(OptStatus::Converged), toString(OptStatus::ConstraintsViolated),
+      toString(OptStatus::StuckInCollision), toString(OptStatus::IterationLimit),
+      toString(OptStatus::TimeLimit), toString(OptStatus::QpFailure)};
+  EXPECT_EQ(texts.size(), 6u);
 }
 
 TEST(TrajectoryOptimizer, NoObstaclesGivesEvenlySpacedStraightLine) {

@@ -14,6 +14,7 @@
 #include "aquanav_core/collision/path_validator.h"
 #include "aquanav_core/planning/ompl_planners.h"
 #include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/common/log.h"
 #include "aquanav_core/common/timing.h"
 #include "planner_factories.h"
 
@@ -391,7 +392,7 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
   const auto t0 = Clock::now();
   const double cpu0_ms = threadCpuMs();
   PlanResult result;
-  // AQUANAV_PLAN_DEBUG time split [ms]
+  // time split for the debug log [ms]
   double debug_opt_ms = 0.0, debug_val_ms = 0.0, debug_rrt_ms = 0.0, debug_dist_ms = 0.0,
          debug_qp_ms = 0.0;
   auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
@@ -465,8 +466,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         if (opt.initialisation > 0) {
           // The turned re-initialisation below starts from the chosen one.
           problem.initial_map = problem.alternative_initial_map.at(opt.initialisation - 1);
-          if (std::getenv("AQUANAV_PLAN_DEBUG")) {
-            std::fprintf(stderr, "plan: started from bulged initialisation %d\n",
+          if (logEnabled(LogLevel::Debug)) {
+            logPrintf(LogLevel::Debug, "plan", "started from bulged initialisation %d\n",
                          opt.initialisation);
           }
         }
@@ -474,12 +475,12 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
         debug_opt_ms += msSince(t_opt);
         debug_dist_ms += opt.distance_ms;
         debug_qp_ms += opt.qp_ms;
-        if (std::getenv("AQUANAV_PLAN_DEBUG")) {
-          std::fprintf(stderr, "plan: optimiser %s after %d iterations (%.1f ms, QPs %.1f ms)\n",
+        if (logEnabled(LogLevel::Debug)) {
+          logPrintf(LogLevel::Debug, "plan", "optimiser %s after %d iterations (%.1f ms, QPs %.1f ms)",
                        opt.status.c_str(), opt.iterations, opt.time_ms, opt.qp_ms);
         }
         result.iterations += opt.iterations;
-        if (opt.status == "stuck in collision") {
+        if (opt.code == OptStatus::StuckInCollision) {
           // Swept hulls deeper than d_min / 2 in an obstacle: go straight to the next correction
           // without the validator (the costliest check on meshes; such a path cannot pass it
           // unless the hulls of large rotations were very loose). A returned path is always
@@ -495,7 +496,7 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
           debug_val_ms += msSince(t_val);
         }
       }
-      if (need_optimise && opt.status != "stuck in collision") {
+      if (need_optimise && opt.code != OptStatus::StuckInCollision) {
         if (unvalidated || val.valid || val.min_clearance_m > best_clearance_m || result.waypoints_map.empty()) {
           best_clearance_m = val.min_clearance_m;
           result.waypoints_map = opt.waypoints_map;
@@ -533,8 +534,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
               ? pinchDirection(world, opt.waypoints_map, worst, config.d_min)
               : Eigen::Vector3d::Zero();
       if (!across.isZero()) {
-        if (std::getenv("AQUANAV_PLAN_DEBUG")) {
-          std::fprintf(stderr, "plan: turned re-initialisation at waypoint %d (%s)\n", worst,
+        if (logEnabled(LogLevel::Debug)) {
+          logPrintf(LogLevel::Debug, "plan", "turned re-initialisation at waypoint %d (%s)", worst,
                        reason.c_str());
         }
         const double sign = (roll_seeds % 2 == 0) ? 1.0 : -1.0;
@@ -567,8 +568,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
               std::min({config.correction_local_time_s, config.correction_time_s, remainingS()}),
               seed);
         }
-        if (std::getenv("AQUANAV_PLAN_DEBUG")) {
-          std::fprintf(stderr, "plan: local correction window %d..%d of %zu: %s (%.1f ms)\n",
+        if (logEnabled(LogLevel::Debug)) {
+          logPrintf(LogLevel::Debug, "plan", "local correction window %d..%d of %zu: %s (%.1f ms)",
                        window.first, window.last, opt.waypoints_map.size(),
                        !window.valid() ? "no window" : step.ok ? "ok" : step.reason.c_str(),
                        msSince(t_rrt));
@@ -606,10 +607,10 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
   }
   result.path_length_m = pathLength(result.waypoints_map);
   result.time_ms = msSince(t0);
-  if (std::getenv("AQUANAV_PLAN_DEBUG")) {
-    std::fprintf(stderr, "plan cpu: %.2f ms\n", threadCpuMs() - cpu0_ms);
-    std::fprintf(stderr,
-                 "plan: %.1f ms, optimiser %.1f ms (distances %.1f, QPs %.1f, %d iterations), "
+  if (logEnabled(LogLevel::Debug)) {
+    logPrintf(LogLevel::Debug, "plan", "cpu: %.2f ms", threadCpuMs() - cpu0_ms);
+    logPrintf(LogLevel::Debug, "plan",
+                 "%.1f ms, optimiser %.1f ms (distances %.1f, QPs %.1f, %d iterations), "
                  "validator %.1f ms, BiT-RRT %.1f ms\n",
                  result.time_ms, debug_opt_ms, debug_dist_ms, debug_qp_ms, result.iterations,
                  debug_val_ms, debug_rrt_ms);

@@ -27,6 +27,7 @@
 //    backend with one slack per hinge, warm-started at dz = 0 / slacks = hinge values, then
 //    re-solved from the previous primal-dual solution for each shrink; finite tight bounds.
 #include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/common/log.h"
 #include "aquanav_core/common/timing.h"
 #include "daqp_qp.h"
 
@@ -40,6 +41,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -53,13 +55,9 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// tolerance with which the planners' PathValidator check accepts a clearance.
 constexpr double kCollisionToleranceM = 5e-3;
 
-/// Developer traces on stderr (AQUANAV_SQP_DEBUG: every trust-region trial; AQUANAV_QP_DEBUG:
-/// every ProxQP solve), read once per process.
-bool debugEnabled(const char* variable) {
-  static const bool sqp = std::getenv("AQUANAV_SQP_DEBUG") != nullptr;
-  static const bool qp = std::getenv("AQUANAV_QP_DEBUG") != nullptr;
-  return std::string(variable) == "AQUANAV_SQP_DEBUG" ? sqp : qp;
-}
+/// Developer traces (channel "sqp": every trust-region trial; "qp": every QP solve) go to the
+/// core's log hook at debug level (common/log.h: --verbose, ROS_DEBUG).
+bool debugEnabled(const char* /*channel*/) { return logEnabled(LogLevel::Debug); }
 
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
@@ -385,9 +383,9 @@ ConvexModel SqpSolver::convexify(const std::vector<Eigen::Isometry3d>& traj, con
     // Rotation: Log(Exp(-w_k) Exp(r) Exp(w_{k+1})) ~= r + Jr^-1(r) w_{k+1} - Jr^-1(r)^T w_k.
     // Exact gradient; the Hessian takes Jr^-1 ~= I (the Laplacian of the rotation increments,
     // exact at r = 0; consecutive attitudes differ by a few tenths of a rad), so that H is the
-    // same at every linearisation and DAQP keeps its factorisation (DaqpQp::setup). Measured
-    // with `AQUANAV_PLAN_DEBUG=1 scripts/plan SCENE --runs 11`: the SQP iterations per plan
-    // stayed the same on window, wreck, pool_a, pool_d and cluttered, pool_c 7 -> 9.
+    // same at every linearisation and DAQP keeps its factorisation (DaqpQp::setup). Checked
+    // with `scripts/plan SCENE --runs 11 --verbose`: the SQP iterations per plan stay about
+    // the same on the bundled scenes.
     const Eigen::Vector3d r = logSo3(traj[k].linear().transpose() * traj[k + 1].linear());
     const Eigen::Matrix3d Jinv = rightJacobianInverse(r);
     blocks.clear();
@@ -514,8 +512,8 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
     if (solveDaqp(model, model_changed, lbox_x, ubox_x, dz)) return true;
     // DAQP refused (e.g. cycling or its iteration limit): this QP goes to ProxQP instead.
     ++qp_fallbacks_;
-    if (debugEnabled("AQUANAV_QP_DEBUG"))
-      std::fprintf(stderr, "daqp exit %d: ProxQP fallback\n", daqp_.exitflag());
+    if (debugEnabled("qp"))
+      logPrintf(LogLevel::Debug, "qp", "daqp exit %d: ProxQP fallback\n", daqp_.exitflag());
     daqp_.release();
     model_changed = true;
   }
@@ -582,8 +580,8 @@ bool SqpSolver::solveQp(const std::vector<Eigen::Isometry3d>& traj, const Convex
   }
   ++qp_solves_;
   const auto status = qp_->results.info.status;
-  if (debugEnabled("AQUANAV_QP_DEBUG")) {
-    std::fprintf(stderr, "qp dim %d n_in %d status %d iter %d\n", dim, n_in,
+  if (debugEnabled("qp")) {
+    logPrintf(LogLevel::Debug, "qp", "qp dim %d n_in %d status %d iter %d\n", dim, n_in,
                  static_cast<int>(status), static_cast<int>(qp_->results.info.iter));
   }
   // Any finite answer is usable: the step is judged by the exact model value and the ratio test
@@ -617,8 +615,8 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
                                       c_.qp_soft_rho, c_.qp_daqp_max_iterations);
     dbg_setup_ms_ = msSince(t_setup);
     if (!setup_ok) {
-      if (debugEnabled("AQUANAV_QP_DEBUG"))
-        std::fprintf(stderr, "daqp setup failed: exit %d\n", daqp_.exitflag());
+      if (debugEnabled("qp"))
+        logPrintf(LogLevel::Debug, "qp", "daqp setup failed: exit %d\n", daqp_.exitflag());
       return false;
     }
   } else if (!daqp_.updateBox(lbox_x, ubox_x)) {
@@ -627,8 +625,9 @@ bool SqpSolver::solveDaqp(const ConvexModel& model, bool model_changed,
   const auto t_solve = Clock::now();
   const bool ok = daqp_.solve();
   const double dbg_solve_ms = msSince(t_solve);
-  if (debugEnabled("AQUANAV_QP_DEBUG")) {
-    std::fprintf(stderr, "daqp dim %d rows %d exit %d iter %d setup %.3f solve %.3f reused %d\n",
+  if (debugEnabled("qp")) {
+    logPrintf(LogLevel::Debug, "qp",
+              "daqp dim %d rows %d exit %d iter %d setup %.3f solve %.3f reused %d\n",
                  nv, nh, daqp_.exitflag(), daqp_.iterations(), dbg_setup_ms_, dbg_solve_ms,
                  daqp_.reused_setups());
   }
@@ -656,7 +655,8 @@ OptimizerResult SqpSolver::run() {
   t0_ = Clock::now();
   const int n = static_cast<int>(p_.initial_map.size());
   if (n < 2) {
-    result.status = "qp failure";
+    result.code = OptStatus::QpFailure;
+    result.status = toString(result.code);
     result.waypoints_map = p_.initial_map;
     return result;
   }
@@ -690,7 +690,7 @@ OptimizerResult SqpSolver::run() {
   double box_m = c_.trust_box_size_m;
   double box_rad = c_.trust_box_size_rad;
   const double min_box_m = c_.trust_box_size_m * c_.min_trust_box_ratio;
-  std::string status;
+  std::optional<OptStatus> status;  ///< set when the SQP stops
   int iterations = 0;
   int round = skip;
   result.merit_history.push_back(ev.merit(c_, w));
@@ -702,20 +702,20 @@ OptimizerResult SqpSolver::run() {
   };
 
   int rounds_without_step = 0;
-  while (status.empty()) {
+  while (!status) {
     bool round_converged = false;
     const size_t accepted_before = result.merit_history.size();
-    while (!round_converged && status.empty()) {
+    while (!round_converged && !status) {
       if (layout_.num_vars == 0) {
         round_converged = true;
         break;
       }
       if (iterations >= c_.max_iterations) {
-        status = "iteration limit";
+        status = OptStatus::IterationLimit;
         break;
       }
       if (timeUp()) {
-        status = "time limit";
+        status = OptStatus::TimeLimit;
         break;
       }
       ++iterations;
@@ -750,8 +750,8 @@ OptimizerResult SqpSolver::run() {
         Evaluation ev_new = evaluate(candidate, reachOfBox(box_m, box_rad));
         const double exact_improve = merit_old - ev_new.merit(c_, w);
         const double ratio = exact_improve / approx_improve;
-        if (debugEnabled("AQUANAV_SQP_DEBUG")) {
-          std::fprintf(stderr,
+        if (debugEnabled("sqp")) {
+          logPrintf(LogLevel::Debug, "sqp",
                        "round %d iter %d box %.4f merit %.4f approx %.4f exact %.4f ratio %.3f "
                        "hinge %.4f max %.4f viol %.4f hinges %zu\n",
                        round, iterations, box_m, merit_old, approx_improve, exact_improve, ratio,
@@ -766,7 +766,7 @@ OptimizerResult SqpSolver::run() {
             break;
           }
           if (timeUp()) {
-            status = "time limit";
+            status = OptStatus::TimeLimit;
             break;
           }
           continue;
@@ -778,30 +778,30 @@ OptimizerResult SqpSolver::run() {
         result.merit_history.push_back(ev.merit(c_, w));
         result.penalty_round_of_merit.push_back(round);
         if (ev.max_collision_hinge_m - c_.d_min > p_.abandon_penetration_m) {
-          status = "stuck in collision";
+          status = OptStatus::StuckInCollision;
           result.abandoned_deep = true;
         }
         break;
       }
     }
-    if (!status.empty()) break;
+    if (status) break;
     if (constraintsOk(ev)) {
-      status = "converged";
+      status = OptStatus::Converged;
       break;
     }
     if (round >= c_.max_merit_coeff_increases) {
-      status = "constraints violated";
+      status = OptStatus::ConstraintsViolated;
       break;
     }
     if (ev.max_collision_hinge_m > p_.abandon_hinge_m) {
-      status = "stuck in collision";
+      status = OptStatus::StuckInCollision;
       break;
     }
     // Two penalty rounds in a row without a single accepted step: the linearisation gives no
     // descent direction at any weight (e.g. a body straddling a wall), more rounds only rescale.
     rounds_without_step = result.merit_history.size() == accepted_before ? rounds_without_step + 1 : 0;
     if (rounds_without_step >= 2) {
-      status = "constraints violated";
+      status = OptStatus::ConstraintsViolated;
       break;
     }
     // Penalty increase (Trajopt): both the constraint penalty and the collision hinge weight,
@@ -818,8 +818,9 @@ OptimizerResult SqpSolver::run() {
     result.penalty_round_of_merit.push_back(round);
   }
 
-  result.status = status;
-  result.converged = status == "converged";
+  result.code = status.value_or(OptStatus::ConstraintsViolated);
+  result.status = toString(result.code);
+  result.converged = result.code == OptStatus::Converged;
   result.iterations = iterations;
   result.qp_solves = qp_solves_;
   result.qp_fallbacks = qp_fallbacks_;
@@ -854,6 +855,7 @@ OptimizerResult TrajectoryOptimizer::optimize(const OptimizerProblem& problem) c
     return solver.run();
   } catch (const std::exception& e) {
     OptimizerResult r;
+    r.code = OptStatus::QpFailure;
     r.status = std::string("qp failure: ") + e.what();
     r.waypoints_map = problem.initial_map;
     return r;
@@ -942,6 +944,18 @@ std::vector<Eigen::Isometry3d> resamplePath(const std::vector<Eigen::Isometry3d>
   out.front() = path_map.front();
   out.back() = path_map.back();
   return out;
+}
+
+const char* toString(OptStatus status) {
+  switch (status) {
+    case OptStatus::Converged: return "converged";
+    case OptStatus::ConstraintsViolated: return "constraints violated";
+    case OptStatus::StuckInCollision: return "stuck in collision";
+    case OptStatus::IterationLimit: return "iteration limit";
+    case OptStatus::TimeLimit: return "time limit";
+    case OptStatus::QpFailure: return "qp failure";
+  }
+  return "unknown";
 }
 
 }  // namespace aquanav

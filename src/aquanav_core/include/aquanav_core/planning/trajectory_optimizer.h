@@ -82,6 +82,20 @@ struct OptimizerProblem {
   int skip_penalty_rounds = 0;
 };
 
+/// How an optimisation ended (after Trajopt's OptStatus).
+enum class OptStatus {
+  Converged,            ///< converged with every constraint and hinge within cnt_tolerance
+  ConstraintsViolated,  ///< penalty rounds exhausted (or no descent) with violations left
+  StuckInCollision,     ///< abandoned deep in an obstacle (abandon_* of OptimizerProblem)
+  IterationLimit,       ///< max_iterations reached
+  TimeLimit,            ///< OptimizerProblem's time limit reached
+  QpFailure,            ///< no QP could be solved (or fewer than two waypoints)
+};
+
+/// "converged", "constraints violated", "stuck in collision", "iteration limit", "time limit",
+/// "qp failure".
+const char* toString(OptStatus status);
+
 /// Outcome of one optimisation.
 struct OptimizerResult {
   /// Optimised waypoints (same count as the initial trajectory).
@@ -89,8 +103,9 @@ struct OptimizerResult {
   /// True iff the SQP converged (model improvement below tolerance or trust region collapsed)
   /// with every constraint and collision hinge within cnt_tolerance.
   bool converged = false;
-  /// "converged", "constraints violated", "stuck in collision", "iteration limit", "time limit",
-  /// "qp failure".
+  /// How the SQP stopped; compare this, not the text.
+  OptStatus code = OptStatus::QpFailure;
+  /// toString(code), for reports and logs.
   std::string status;
   int iterations = 0;      ///< convexifications (SQP iterations), all penalty rounds
   int qp_solves = 0;       ///< QPs solved (trust-region trials included)
