@@ -135,6 +135,31 @@ TEST(CliDocs, EveryJsonFieldOfPlanIsDocumented) {
   EXPECT_GE(fields, 11) << "no JSON fields parsed from: " << out;
 }
 
+TEST(CliDocs, EveryJsonFieldOfSimIsDocumented) {
+  // scripts/sim's JSON line is built by the run monitor (its result dict) and the runner.
+  const std::string section = cliSection("sim");
+  ASSERT_FALSE(section.empty()) << "docs/cli.md has no section ## `scripts/sim`";
+  const std::string tools = kRepo + "/src/aquanav_tools";
+  const std::string monitor = readFile(tools + "/src/aquanav_tools/monitor.py");
+  const std::string runner = readFile(tools + "/scripts/sim_runner");
+  std::set<std::string> fields;
+  const std::regex entry("\\n\\s+\"([a-z_0-9]+)\":");           // a dict entry on its own line
+  const std::regex key("[{,] ?\"([a-z_0-9]+)\":|result\\[\"([a-z_0-9]+)\"\\]");  // {"k": , "k": result["k"]
+  for (auto it = std::sregex_iterator(monitor.begin(), monitor.end(), entry);
+       it != std::sregex_iterator(); ++it) {
+    fields.insert((*it)[1].str());
+  }
+  for (auto it = std::sregex_iterator(runner.begin(), runner.end(), key);
+       it != std::sregex_iterator(); ++it) {
+    fields.insert((*it)[1].matched ? (*it)[1].str() : (*it)[2].str());
+  }
+  EXPECT_GE(fields.size(), 11u) << "no JSON fields parsed from monitor.py / sim_runner";
+  for (const std::string& name : fields) {
+    EXPECT_NE(section.find("`" + name + "`"), std::string::npos)
+        << "scripts/sim prints the JSON field '" << name << "', docs/cli.md does not document it";
+  }
+}
+
 TEST(CliDocs, EveryOptionOfPlanAndBenchIsDocumented) {
   for (const std::string tool : {"plan", "bench"}) {
     std::string help;
