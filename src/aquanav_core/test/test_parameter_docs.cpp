@@ -182,6 +182,43 @@ TEST(CliDocs, EveryOptionOfPlanAndBenchIsDocumented) {
   }
 }
 
+TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet) {
+  // A misspelt <param> is silently ignored by the nodelet: each name a launch file gives a
+  // nodelet must be in that nodelet's section of docs/parameters.md (or the planner table).
+  const std::string doc = readFile(kRepo + "/docs/parameters.md");
+  auto section = [&](const std::string& heading) {
+    const size_t begin = doc.find("\n## " + heading);
+    if (begin == std::string::npos) return std::string();
+    const size_t end = doc.find("\n## ", begin + 4);
+    return doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+  };
+  const std::string planner_table = section("Planner (");
+  const std::string frames = section("Frames");
+  const std::regex node("<node[^>]*args=\"load aquanav_ros/(\\w+)[^\"]*\"[^>]*>([\\s\\S]*?)</node>");
+  const std::regex param("<param[^>]*name=\"(\\w+)\"");
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(kRepo + "/launch")) {
+    if (entry.path().extension() != ".launch") continue;
+    const std::string text = readFile(entry.path().string());
+    for (auto n = std::sregex_iterator(text.begin(), text.end(), node); n != std::sregex_iterator();
+         ++n) {
+      const std::string nodelet = (*n)[1].str(), body = (*n)[2].str();
+      const std::string own = section(nodelet + " ");
+      ASSERT_FALSE(own.empty()) << "docs/parameters.md has no section for " << nodelet;
+      for (auto q = std::sregex_iterator(body.begin(), body.end(), param);
+           q != std::sregex_iterator(); ++q, ++checked) {
+        const std::string row = "| `" + (*q)[1].str() + "` |";
+        const bool known = own.find(row) != std::string::npos ||
+                           frames.find(row) != std::string::npos ||
+                           (nodelet == "PlannerNodelet" && planner_table.find(row) != std::string::npos);
+        EXPECT_TRUE(known) << entry.path().filename().string() << " sets '" << (*q)[1].str()
+                           << "' on " << nodelet << ", which docs/parameters.md does not list for it";
+      }
+    }
+  }
+  EXPECT_GE(checked, 10) << "no <param> of an aquanav nodelet parsed from launch/";
+}
+
 TEST(RosApiDocs, EveryTopicOfTheNodeletsIsInTheReadme) {
   const std::string readme = readFile(kRepo + "/README.md");
   const std::regex topic(
