@@ -37,7 +37,6 @@
   <node pkg="nodelet" type="nodelet" name="controller" output="screen"
         args="load aquanav_ros/ControllerNodelet $(arg manager) --no-bond">
     <param name="odom_topic" value="$(arg odom_topic)"/>
-    <param name="rate_hz" value="15.0"/>
     <param name="max_path_age_s" value="$(arg max_path_age_s)"/>
   </node>
 
