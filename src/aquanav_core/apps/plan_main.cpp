@@ -48,7 +48,9 @@ void printUsage(std::ostream& os) {
         "2: bad input.\n"
         "Planner parameters (name type default: doc):\n";
   for (const auto& p : aquanav::plannerParamInfo()) {
-    os << "  " << p.name << " " << p.type << " " << p.default_value << ": " << p.doc << "\n";
+    os << "  " << p.name << " " << p.type << " " << p.default_value << ": " << p.doc;
+    if (!p.range.empty()) os << " (allowed: " << p.range << ")";
+    os << "\n";
   }
 }
 

@@ -70,7 +70,7 @@ bool sameValue(const std::string& a, const std::string& b) {
 TEST(ParameterDocs, ParametersDocListsEveryPlannerParameterWithItsDefault) {
   const std::string doc = readFile(kRepo + "/docs/parameters.md");
   for (const ParamInfo& p : plannerParamInfo()) {
-    const std::regex row("\\| `" + p.name + "` \\| " + p.type + " \\| ([^|]+) \\|");
+    const std::regex row("\\| `" + p.name + "` \\| " + p.type + " \\| ([^|]+) \\| ([^|]+) \\|");
     std::smatch m;
     ASSERT_TRUE(std::regex_search(doc, m, row))
         << "docs/parameters.md has no row for '" << p.name << "' (scripts/param_table --write)";
@@ -79,7 +79,53 @@ TEST(ParameterDocs, ParametersDocListsEveryPlannerParameterWithItsDefault) {
     EXPECT_TRUE(sameValue(value, p.default_value))
         << p.name << ": docs/parameters.md says " << value << ", PlannerConfig says "
         << p.default_value;
+    std::string allowed = m[2].str();
+    allowed.erase(allowed.find_last_not_of(' ') + 1);
+    EXPECT_EQ(allowed, p.range.empty() ? "any" : p.range) << p.name << ": allowed values";
   }
+}
+
+TEST(ParameterDocs, PlannerRangesRejectWhatTheyExclude) {
+  // The range printed in the table is the check setPlannerParam applies.
+  PlannerConfig c;
+  EXPECT_THROW(setPlannerParam(c, "d_min", "0"), std::invalid_argument);
+  EXPECT_NO_THROW(setPlannerParam(c, "d_min", "0.01"));
+  EXPECT_THROW(setPlannerParam(c, "correction_check_step_ratio", "2.5"), std::invalid_argument);
+  EXPECT_NO_THROW(setPlannerParam(c, "correction_check_step_ratio", "2"));
+  try {
+    setPlannerParam(c, "init_bulge_directions", "3");
+    ADD_FAILURE() << "init_bulge_directions 3 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "parameter 'init_bulge_directions': must be 0, 4 or 8");
+  }
+  for (const ParamInfo& p : plannerParamInfo()) {
+    if (p.name == "d_min") EXPECT_EQ(p.range, "> 0");
+    if (p.name == "min_waypoints") EXPECT_EQ(p.range, ">= 2");
+    if (p.name == "correction_check_step_ratio") EXPECT_EQ(p.range, "in [0, 2]");
+    if (p.name == "length_coeff") EXPECT_EQ(p.range, "");
+  }
+}
+
+TEST(ParameterDocs, DynamicReconfigureRangesLieInsideThePlannerRanges) {
+  // A slider end that setPlannerParam rejects would be a value the GUI offers but the planner
+  // refuses.
+  const std::string cfg = readFile(kRepo + "/src/aquanav_ros/cfg/PlannerReconfigure.cfg");
+  const std::regex add(
+      "gen\\.add\\(\"([a-z_0-9]+)\",\\s*(double_t|int_t),\\s*\\d+,\\s*\"[^\"]*\",\\s*[^,]+,\\s*([^,]+),\\s*([^,\\)]+)\\)");
+  int checked = 0;
+  for (auto it = std::sregex_iterator(cfg.begin(), cfg.end(), add); it != std::sregex_iterator();
+       ++it, ++checked) {
+    const std::string name = (*it)[1].str();
+    for (int k = 3; k <= 4; ++k) {
+      std::string bound = (*it)[k].str();
+      bound.erase(0, bound.find_first_not_of(' '));
+      bound.erase(bound.find_last_not_of(' ') + 1);
+      PlannerConfig c;
+      EXPECT_NO_THROW(setPlannerParam(c, name, bound))
+          << "PlannerReconfigure.cfg: " << name << " slider bound " << bound;
+    }
+  }
+  EXPECT_GE(checked, 5) << "no numeric gen.add(...) with min and max parsed";
 }
 
 TEST(ParameterDocs, ParametersDocIsTheGeneratorsOutput) {

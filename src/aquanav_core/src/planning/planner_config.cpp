@@ -1,5 +1,6 @@
 #include "aquanav_core/planning/planner_config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -11,20 +12,44 @@ namespace {
 
 using Member = std::variant<double PlannerConfig::*, int PlannerConfig::*, bool PlannerConfig::*>;
 
+/// Allowed values of a parameter, as OMPL's declareParam range: checked by setPlannerParam and
+/// printed in the parameter table. Default: any finite value of the type.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false;       ///< lo itself excluded
+  std::vector<double> only;   ///< a discrete set instead of an interval, if not empty
+
+  bool contains(double v) const {
+    if (!only.empty()) return std::find(only.begin(), only.end(), v) != only.end();
+    return (lo_open ? v > lo : v >= lo) && v <= hi;
+  }
+};
+
+Range above(double lo) { return Range{lo, std::numeric_limits<double>::infinity(), true, {}}; }
+Range atLeast(double lo) { return Range{lo, std::numeric_limits<double>::infinity(), false, {}}; }
+Range between(double lo, double hi) { return Range{lo, hi, false, {}}; }
+Range oneOf(std::vector<double> values) {
+  Range r;
+  r.only = std::move(values);
+  return r;
+}
+
 struct Entry {
   const char* name;
   Member member;
   const char* doc;
+  Range range = Range();
 };
 
 // The one table of parameter names. Keep docs in sync with planner_config.h field comments.
 const std::vector<Entry>& table() {
   static const std::vector<Entry> entries = {
-      {"d_min", &PlannerConfig::d_min, "required clearance D_min [m] (paper 0.6; window 1.0)"},
+      {"d_min", &PlannerConfig::d_min, "required clearance D_min [m] (paper 0.6; window 1.0)", above(0)},
       {"seed_offset", &PlannerConfig::seed_offset, "added to the per-run seed"},
       {"waypoint_spacing_m", &PlannerConfig::waypoint_spacing_m,
-       "one waypoint per this straight-line distance [m] (paper 1.5)"},
-      {"min_waypoints", &PlannerConfig::min_waypoints, "smallest waypoint count (start, goal incl.)"},
+       "one waypoint per this straight-line distance [m] (paper 1.5)", above(0)},
+      {"min_waypoints", &PlannerConfig::min_waypoints, "smallest waypoint count (start, goal incl.)", atLeast(2)},
       {"max_waypoints", &PlannerConfig::max_waypoints, "largest waypoint count"},
       {"length_coeff", &PlannerConfig::length_coeff, "path-length cost weight (paper 100)"},
       {"rotation_coeff", &PlannerConfig::rotation_coeff, "attitude-change cost weight [1/rad^2]"},
@@ -60,18 +85,18 @@ const std::vector<Entry>& table() {
       {"qp_proxqp", &PlannerConfig::qp_proxqp,
        "solve the SQP's QPs with ProxQP (sparse, slack variables) instead of DAQP"},
       {"qp_soft_rho", &PlannerConfig::qp_soft_rho,
-       "DAQP soft-row reciprocal quadratic weight (large = exact l1 hinge)"},
+       "DAQP soft-row reciprocal quadratic weight (large = exact l1 hinge)", above(0)},
       {"qp_daqp_max_iterations", &PlannerConfig::qp_daqp_max_iterations,
-       "DAQP iterations per QP before that QP falls back to ProxQP"},
+       "DAQP iterations per QP before that QP falls back to ProxQP", atLeast(1)},
       {"qp_daqp_max_variables", &PlannerConfig::qp_daqp_max_variables,
-       "QPs with more variables go to ProxQP (DAQP's dense set-up grows as n^3)"},
+       "QPs with more variables go to ProxQP (DAQP's dense set-up grows as n^3)", atLeast(0)},
       {"max_iterations", &PlannerConfig::max_iterations, "SQP iteration limit"},
       {"max_hull_rotation_rad", &PlannerConfig::max_hull_rotation_rad,
        "subdivide swept hulls above this rotation [rad]"},
       {"init_bulge_directions", &PlannerConfig::init_bulge_directions,
-       "bulged initialisations beside the straight line: 0, 4 or 8 directions"},
+       "bulged initialisations beside the straight line: 0, 4 or 8 directions", oneOf({0, 4, 8})},
       {"init_bulge_m", &PlannerConfig::init_bulge_m,
-       "amplitude of the bulged initialisations at mid-path [m]"},
+       "amplitude of the bulged initialisations at mid-path [m]", above(0)},
       {"max_corrections", &PlannerConfig::max_corrections,
        "BiT-RRT corrections K (paper III-C); 0 = optimiser alone"},
       {"correction_clearance_ratio", &PlannerConfig::correction_clearance_ratio,
@@ -81,19 +106,19 @@ const std::vector<Entry>& table() {
       {"virtual_obstacle_ratio", &PlannerConfig::virtual_obstacle_ratio,
        "virtual obstacle radius, fraction of d_min"},
       {"correction_range_m", &PlannerConfig::correction_range_m,
-       "BiT-RRT extension range in corrections [m]"},
+       "BiT-RRT extension range in corrections [m]", above(0)},
       {"correction_time_s", &PlannerConfig::correction_time_s, "time budget of one correction [s]"},
       {"correction_check_step_ratio", &PlannerConfig::correction_check_step_ratio,
-       "BiT-RRT motion-check step in corrections, fraction of their clearance"},
+       "BiT-RRT motion-check step in corrections, fraction of their clearance", between(0, 2)},
       {"correction_local_time_s", &PlannerConfig::correction_local_time_s,
-       "budget of the local correction around the blocked stretch before the full query [s], 0 = off"},
+       "budget of the local correction around the blocked stretch before the full query [s], 0 = off", atLeast(0)},
       {"correction_local_margin_m", &PlannerConfig::correction_local_margin_m,
-       "margin of the local correction's sampling box around the blocked stretch [m]"},
+       "margin of the local correction's sampling box around the blocked stretch [m]", above(0)},
       {"ompl_range_m", &PlannerConfig::ompl_range_m, "RRT-family extension range [m]"},
       {"ompl_motion_resolution", &PlannerConfig::ompl_motion_resolution,
        "motion check resolution, fraction of the space extent (upper bound)"},
       {"ompl_check_step_m", &PlannerConfig::ompl_check_step_m,
-       "largest body-point displacement between OMPL motion checks [m]"},
+       "largest body-point displacement between OMPL motion checks [m]", above(0)},
       {"ompl_goal_bias", &PlannerConfig::ompl_goal_bias, "RRT-family goal bias"},
       {"bitrrt_temp_change_factor", &PlannerConfig::bitrrt_temp_change_factor,
        "BiT-RRT temperature change factor"},
@@ -123,6 +148,24 @@ std::string format(double v) {
   return os.str();
 }
 
+/// "> 0", ">= 2", "in [0, 2]", "0, 4 or 8"; "" for any value.
+std::string rangeText(const Range& r) {
+  if (!r.only.empty()) {
+    std::string text;
+    for (size_t k = 0; k < r.only.size(); ++k) {
+      text += (k == 0 ? "" : k + 1 == r.only.size() ? " or " : ", ") + format(r.only[k]);
+    }
+    return text;
+  }
+  const bool has_lo = std::isfinite(r.lo), has_hi = std::isfinite(r.hi);
+  if (has_lo && has_hi) {
+    return std::string("in ") + (r.lo_open ? "(" : "[") + format(r.lo) + ", " + format(r.hi) + "]";
+  }
+  if (has_lo) return (r.lo_open ? "> " : ">= ") + format(r.lo);
+  if (has_hi) return "<= " + format(r.hi);
+  return "";
+}
+
 }  // namespace
 
 std::vector<ParamInfo> plannerParamInfo() {
@@ -132,6 +175,7 @@ std::vector<ParamInfo> plannerParamInfo() {
     ParamInfo info;
     info.name = e.name;
     info.doc = e.doc;
+    info.range = rangeText(e.range);
     info.default_value = getPlannerParam(defaults, e.name);
     info.type = std::holds_alternative<double PlannerConfig::*>(e.member)  ? "double"
                 : std::holds_alternative<int PlannerConfig::*>(e.member) ? "int"
@@ -183,35 +227,15 @@ void parseAndCheckParam(PlannerConfig& config, const std::string& name, const st
       throw std::invalid_argument(where + "'" + value + "' is not true/false");
     }
   }
-  if (name == "d_min" && config.d_min <= 0) throw std::invalid_argument(where + "must be > 0");
-  if (name == "waypoint_spacing_m" && config.waypoint_spacing_m <= 0)
-    throw std::invalid_argument(where + "must be > 0");
-  if (name == "ompl_check_step_m" && config.ompl_check_step_m <= 0)
-    throw std::invalid_argument(where + "must be > 0");
-  if (name == "min_waypoints" && config.min_waypoints < 2)
-    throw std::invalid_argument(where + "must be >= 2");
-  // Between checks the seed keeps (1 - ratio / 2) of the correction clearance: > 2 keeps nothing.
-  if (name == "correction_check_step_ratio" &&
-      !(config.correction_check_step_ratio >= 0.0 && config.correction_check_step_ratio <= 2.0))
-    throw std::invalid_argument(where + "must be in [0, 2]");
-  if (name == "correction_local_time_s" && !(config.correction_local_time_s >= 0.0))
-    throw std::invalid_argument(where + "must be >= 0");
-  if (name == "qp_daqp_max_iterations" && config.qp_daqp_max_iterations < 1)
-    throw std::invalid_argument(where + "must be >= 1");
-  if (name == "qp_daqp_max_variables" && config.qp_daqp_max_variables < 0)
-    throw std::invalid_argument(where + "must be >= 0");
-  if (name == "qp_soft_rho" && !(config.qp_soft_rho > 0.0))
-    throw std::invalid_argument(where + "must be > 0");
-  if (name == "correction_local_margin_m" && !(config.correction_local_margin_m > 0.0))
-    throw std::invalid_argument(where + "must be > 0");
-  if (name == "init_bulge_directions" && config.init_bulge_directions != 0 &&
-      config.init_bulge_directions != 4 && config.init_bulge_directions != 8)
-    throw std::invalid_argument(where + "must be 0, 4 or 8");
-  if (name == "init_bulge_m" && !(config.init_bulge_m > 0.0))
-    throw std::invalid_argument(where + "must be > 0");
-  if (name == "correction_range_m" &&
-      !(config.correction_range_m > 0.0 && std::isfinite(config.correction_range_m)))
-    throw std::invalid_argument(where + "must be > 0 and finite");
+  double v = 0.0;
+  if (auto d = std::get_if<double PlannerConfig::*>(&e.member)) {
+    v = config.*(*d);
+  } else if (auto i = std::get_if<int PlannerConfig::*>(&e.member)) {
+    v = config.*(*i);
+  } else {
+    return;  // bool: any
+  }
+  if (!e.range.contains(v)) throw std::invalid_argument(where + "must be " + rangeText(e.range));
 }
 
 }  // namespace

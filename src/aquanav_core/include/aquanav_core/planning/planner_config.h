@@ -174,7 +174,8 @@ struct ParamInfo {
   std::string name;
   std::string type;  ///< "double", "int" or "bool"
   std::string default_value;
-  std::string doc;
+  std::string doc;    ///< meaning, with the unit in brackets
+  std::string range;  ///< allowed values checked by setPlannerParam ("> 0", "in [0, 2]"); "" = any
 };
 
 /// All parameters in declaration order, with defaults taken from a default PlannerConfig.
