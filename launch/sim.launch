@@ -15,7 +15,7 @@
   <arg name="bag" default="/tmp/aquanav_sim.bag" doc="bag file when record:=true"/>
   <arg name="rviz" default="false" doc="also start RViz"/>
   <arg name="map_known_floor_scene" default="$(arg scene)" doc="online: scene whose known floor the map does not map (online.launch); empty = map the floor (roslaunch drops an empty value on its command line: use map_known_floor_band_m:=0 there)"/>
-  <arg name="map_known_floor_band_m" default="0.15" doc="online: hits less than this above the known floor are not mapped; 0 = map the floor [m]"/>
+  <arg name="map_known_floor_band_m" default="" doc="online: hits less than this above the known floor are not mapped; 0 = map the floor; empty = MapNodelet's default (known_floor_band_m) [m]"/>
   <arg name="manager" default="aquanav_manager"/>
 
   <param name="/use_sim_time" value="true"/>
