@@ -6,11 +6,11 @@
   <arg name="scene" doc="scene file (docs/scene-format.md)"/>
   <arg name="mode" default="known" doc="known | online"/>
   <arg name="rate" default="1.0" doc="simulated seconds per wall second"/>
-  <arg name="planner" default="aquanav"/>
+  <arg name="planner" default="" doc="empty = the planner nodelet's default (aquanav)"/>
   <arg name="odom_source" default="ground_truth" doc="ground_truth | estimator: odometry the controller follows"/>
   <arg name="planner_params" default="" doc="YAML file of planner parameters"/>
-  <arg name="plan_on_start" default="false" doc="plan to the scene goal without an action goal"/>
-  <arg name="time_limit_s" default="1.0"/>
+  <arg name="plan_on_start" default="" doc="plan to the scene goal without an action goal (empty = the default, false)"/>
+  <arg name="time_limit_s" default="" doc="planning time limit [s] (empty = the default, 1 s)"/>
   <arg name="record" default="false" doc="record a bag"/>
   <arg name="bag" default="/tmp/aquanav_sim.bag" doc="bag file when record:=true"/>
   <arg name="rviz" default="false" doc="also start RViz"/>
@@ -44,7 +44,7 @@
     <arg name="time_limit_s" value="$(arg time_limit_s)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
-    <arg name="max_path_age_s" value="$(eval 1.0 if arg('mode') == 'online' else 0.0)"/>
+    <arg name="max_path_age_s" value="$(eval '1.0' if arg('mode') == 'online' else '')"/>
   </include>
 
   <node if="$(arg record)" pkg="rosbag" type="record" name="recorder" output="log"

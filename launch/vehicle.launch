@@ -6,14 +6,14 @@
      base_link -> camera from the vehicle's description / camera driver. -->
 <launch>
   <arg name="scene" doc="scene file of the known map (docs/scene-format.md)"/>
-  <arg name="planner" default="aquanav" doc="aquanav | trajopt | bitrrt | rrtconnect | rrtstar | bitstar"/>
+  <arg name="planner" default="" doc="aquanav | trajopt | bitrrt | rrtconnect | rrtstar | bitstar; empty = PlannerNodelet's default (aquanav)"/>
   <arg name="odom_topic" default="estimator/odom" doc="odometry the controller follows"/>
   <arg name="estimator" default="true" doc="run the primitive estimator"/>
   <arg name="estimator_tf" default="true" doc="the estimator publishes tf odom -> base_link"/>
   <arg name="planner_params" default="" doc="YAML file of planner parameters (PlannerConfig names)"/>
-  <arg name="plan_on_start" default="false" doc="plan to the scene goal once the scene is loaded"/>
-  <arg name="time_limit_s" default="1.0" doc="planning time limit [s]"/>
-  <arg name="max_path_age_s" default="0.0" doc="controller holds when the plan is neither replaced nor confirmed (plan_status) for this long [s]; 0 = off; 1.0 when replanning online"/>
+  <arg name="plan_on_start" default="" doc="plan to the scene goal once the scene is loaded (empty = the default, false)"/>
+  <arg name="time_limit_s" default="" doc="planning time limit [s] (empty = the default, 1 s)"/>
+  <arg name="max_path_age_s" default="" doc="controller holds when the plan is neither replaced nor confirmed (plan_status) for this long [s]; 0 = off (the default when empty); 1.0 when replanning online"/>
   <arg name="manager" default="aquanav_manager"/>
   <arg name="start_manager" default="true" doc="false when an enclosing launch file starts it"/>
 
@@ -28,16 +28,16 @@
   <node pkg="nodelet" type="nodelet" name="planner" output="screen"
         args="load aquanav_ros/PlannerNodelet $(arg manager) --no-bond">
     <param name="scene_file" value="$(arg scene)"/>
-    <param name="planner" value="$(arg planner)"/>
-    <param name="plan_on_start" value="$(arg plan_on_start)"/>
-    <param name="time_limit_s" value="$(arg time_limit_s)"/>
+    <param if="$(eval arg('planner') != '')" name="planner" value="$(arg planner)"/>
+    <param if="$(eval arg('plan_on_start') != '')" name="plan_on_start" value="$(arg plan_on_start)"/>
+    <param if="$(eval arg('time_limit_s') != '')" name="time_limit_s" value="$(arg time_limit_s)"/>
     <rosparam if="$(eval arg('planner_params') != '')" command="load" file="$(arg planner_params)"/>
   </node>
 
   <node pkg="nodelet" type="nodelet" name="controller" output="screen"
         args="load aquanav_ros/ControllerNodelet $(arg manager) --no-bond">
     <param name="odom_topic" value="$(arg odom_topic)"/>
-    <param name="max_path_age_s" value="$(arg max_path_age_s)"/>
+    <param if="$(eval arg('max_path_age_s') != '')" name="max_path_age_s" value="$(arg max_path_age_s)"/>
   </node>
 
   <node if="$(arg estimator)" pkg="nodelet" type="nodelet" name="estimator" output="screen"
