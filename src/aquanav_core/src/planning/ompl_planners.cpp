@@ -292,6 +292,126 @@ std::optional<Eigen::Quaterniond> chooseGoalOrientation(const OmplQuery& query) 
   return std::nullopt;
 }
 
+namespace {
+
+/// The query's end poses are valid (the goal in the attitude chosen for it); else the cause.
+std::string checkQueryEnds(const OmplQuery& query, std::optional<Eigen::Quaterniond>* goal_q) {
+  if (!query.is_valid(query.start_map)) return "start pose invalid (clearance, bounds or surface)";
+  *goal_q = chooseGoalOrientation(query);
+  if (!*goal_q) return "goal: no valid level attitude (clearance, bounds or surface)";
+  Eigen::Isometry3d T_goal = Eigen::Isometry3d::Identity();
+  T_goal.translation() = query.goal_position_map;
+  T_goal.linear() = (*goal_q)->toRotationMatrix();
+  if (!query.is_valid(T_goal)) return "goal pose invalid (clearance, bounds or surface)";
+  return "";
+}
+
+/// R^3 inside the scene bounds x SO(3), each allocated sampler with its own seeded stream (the
+/// counter is shared by both subspaces).
+std::shared_ptr<ob::SE3StateSpace> makeSeededSpace(const Scene& scene, unsigned long seed) {
+  auto space = std::make_shared<ob::SE3StateSpace>();
+  ob::RealVectorBounds bounds(3);
+  for (int i = 0; i < 3; ++i) {
+    bounds.setLow(i, scene.bounds.min()(i));
+    bounds.setHigh(i, scene.bounds.max()(i));
+  }
+  space->setBounds(bounds);
+  auto sampler_count = std::make_shared<std::atomic<std::uint64_t>>(0);
+  space->getSubspace(0)->setStateSamplerAllocator(
+      [seed, sampler_count](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+        return std::make_shared<SeededSampler<ob::RealVectorStateSampler>>(
+            s, mixSeed(seed, 100 + (*sampler_count)++));
+      });
+  space->getSubspace(1)->setStateSamplerAllocator(
+      [seed, sampler_count](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+        return std::make_shared<SeededSampler<ob::SO3StateSampler>>(
+            s, mixSeed(seed, 100 + (*sampler_count)++));
+      });
+  return space;
+}
+
+/// Motion checks: SE(3) distance = translation [m] + quaternion half-angle [rad]; a body point
+/// at radius r moves at most translation + 2 r * half-angle, so a state-space step of
+/// check_step / max(1, 2 r) moves no body point more than check_step. OMPL checks a motion in
+/// validSegmentCountFactor pieces per "longest valid segment"; BiT-RRT derives its tree
+/// connection range from that segment (10 x), so the segment is kept near kSegmentM and split
+/// into k checks rather than made tiny.
+void configureMotionChecks(ob::SE3StateSpace& space, ob::SpaceInformation& si, const Scene& scene,
+                           const PlannerConfig& config) {
+  const double extent = space.getMaximumExtent();
+  const double body_factor = std::max(1.0, 2.0 * bodyCircumradius(scene.vehicle_size_m));
+  const double step_state =
+      std::min(config.ompl_motion_resolution * extent, config.ompl_check_step_m / body_factor);
+  constexpr double kSegmentM = 0.1;
+  const unsigned int k = static_cast<unsigned int>(std::max(1.0, std::floor(kSegmentM / step_state)));
+  si.setStateValidityCheckingResolution(k * step_state / extent);
+  space.setValidSegmentCountFactor(k);
+}
+
+/// The named OMPL planner with its parameters set explicitly from config (BiT-RRT optionally on
+/// the clearance costmap of the query, set on `setup`).
+ob::PlannerPtr makeOmplPlanner(const std::string& planner_name, const PlannerConfig& config,
+                               const OmplQuery& query, unsigned long seed,
+                               og::SimpleSetup& setup) {
+  const ob::SpaceInformationPtr& si = setup.getSpaceInformation();
+  if (planner_name == "bitrrt") {
+    auto p = std::make_shared<og::BiTRRT>(si);
+    p->setRange(config.ompl_range_m);
+    p->setTempChangeFactor(config.bitrrt_temp_change_factor);
+    p->setInitTemperature(config.bitrrt_init_temperature);
+    // 0 = OMPL's own default, 1 % of the space extent, set here explicitly, but at most half
+    // the range: OMPL pairs it with a range of 20 % of the extent, and with our fixed range a
+    // large site would make every extension a refinement, which T-RRT's expansion control
+    // caps, so the trees stopped growing (aquanav_optimizer_growth's large field shows it).
+    p->setFrontierThreshold(config.bitrrt_frontier_threshold_m > 0.0
+                                ? config.bitrrt_frontier_threshold_m
+                                : std::min(0.01 * si->getStateSpace()->getMaximumExtent(),
+                                           0.5 * config.ompl_range_m));
+    if (query.clearance_m) {
+      setup.setOptimizationObjective(std::make_shared<ClearanceCostObjective>(
+          si, [&query](const ob::State* s) { return query.clearance_m(toIsometry(s)); }));
+    }
+    return p;
+  }
+  if (planner_name == "rrtconnect") {
+    auto p = std::make_shared<SeededRng<og::RRTConnect>>(mixSeed(seed, 1), si, false);
+    p->setRange(config.ompl_range_m);
+    return p;
+  }
+  if (planner_name == "rrtstar") {
+    // Path-length objective with OMPL's default threshold: never satisfied, so RRT* refines
+    // until the time limit.
+    auto p = std::make_shared<SeededRng<og::RRTstar>>(mixSeed(seed, 1), si);
+    p->setRange(config.ompl_range_m);
+    p->setGoalBias(config.ompl_goal_bias);
+    return p;
+  }
+  auto p = std::make_shared<og::BITstar>(si);  // bitstar
+  p->setSamplesPerBatch(static_cast<unsigned int>(std::max(1, config.bitstar_samples_per_batch)));
+  return p;
+}
+
+/// Shortcuts the solution for length, whatever objective the planner optimised (BiT-RRT:
+/// costmap): OMPL's full simplify(), or one pass each of its building blocks (quick_simplify).
+void simplifySolution(og::PathGeometric& path, og::SimpleSetup& setup, const OmplQuery& query,
+                      unsigned long seed) {
+  const ob::SpaceInformationPtr& si = setup.getSpaceInformation();
+  SeededRng<og::PathSimplifier> simplifier(mixSeed(seed, 2), si, setup.getGoal(),
+                                           std::make_shared<ob::PathLengthOptimizationObjective>(si));
+  if (query.quick_simplify) {
+    simplifier.reduceVertices(path);
+    simplifier.shortcutPath(path);
+  } else {
+    simplifier.simplify(path, query.time_limit_s);
+  }
+}
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
 OmplResult solveOmpl(const std::string& planner_name, const Scene& scene,
                      const PlannerConfig& config, const OmplQuery& query) {
   const auto names = omplPlannerNames();
@@ -306,109 +426,23 @@ OmplResult solveOmpl(const std::string& planner_name, const Scene& scene,
   configureOmplLogging();
 
   OmplResult result;
-  if (!query.is_valid(query.start_map)) {
-    result.reason = "start pose invalid (clearance, bounds or surface)";
-    return result;
-  }
-  const std::optional<Eigen::Quaterniond> goal_q = chooseGoalOrientation(query);
-  if (!goal_q) {
-    result.reason = "goal: no valid level attitude (clearance, bounds or surface)";
-    return result;
-  }
-  {
-    Eigen::Isometry3d T_goal = Eigen::Isometry3d::Identity();
-    T_goal.translation() = query.goal_position_map;
-    T_goal.linear() = goal_q->toRotationMatrix();
-    if (!query.is_valid(T_goal)) {
-      result.reason = "goal pose invalid (clearance, bounds or surface)";
-      return result;
-    }
-  }
+  std::optional<Eigen::Quaterniond> goal_q;
+  result.reason = checkQueryEnds(query, &goal_q);
+  if (!result.reason.empty()) return result;
 
-  // ---- state space: R^3 inside the scene bounds x SO(3), seeded samplers
-  auto space = std::make_shared<ob::SE3StateSpace>();
-  ob::RealVectorBounds bounds(3);
-  for (int i = 0; i < 3; ++i) {
-    bounds.setLow(i, scene.bounds.min()(i));
-    bounds.setHigh(i, scene.bounds.max()(i));
-  }
-  space->setBounds(bounds);
-  // Each allocated sampler gets its own stream; the counter is shared by both subspaces.
-  auto sampler_count = std::make_shared<std::atomic<std::uint64_t>>(0);
   const unsigned long seed = query.seed;
-  space->getSubspace(0)->setStateSamplerAllocator(
-      [seed, sampler_count](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-        return std::make_shared<SeededSampler<ob::RealVectorStateSampler>>(
-            s, mixSeed(seed, 100 + (*sampler_count)++));
-      });
-  space->getSubspace(1)->setStateSamplerAllocator(
-      [seed, sampler_count](const ob::StateSpace* s) -> ob::StateSamplerPtr {
-        return std::make_shared<SeededSampler<ob::SO3StateSampler>>(
-            s, mixSeed(seed, 100 + (*sampler_count)++));
-      });
-
+  const auto space = makeSeededSpace(scene, seed);
   og::SimpleSetup setup(space);
   const ob::SpaceInformationPtr& si = setup.getSpaceInformation();
   setup.setStateValidityChecker(
       [&query](const ob::State* s) { return query.is_valid(toIsometry(s)); });
-  // Motion checks: SE(3) distance = translation [m] + quaternion half-angle [rad]; a body point
-  // at radius r moves at most translation + 2 r * half-angle, so a state-space step of
-  // check_step / max(1, 2 r) moves no body point more than check_step. OMPL checks a motion in
-  // validSegmentCountFactor pieces per "longest valid segment"; BiT-RRT derives its tree
-  // connection range from that segment (10 x), so the segment is kept near kSegmentM and split
-  // into k checks rather than made tiny.
-  const double extent = space->getMaximumExtent();
-  const double body_factor = std::max(1.0, 2.0 * bodyCircumradius(scene.vehicle_size_m));
-  const double step_state =
-      std::min(config.ompl_motion_resolution * extent, config.ompl_check_step_m / body_factor);
-  constexpr double kSegmentM = 0.1;
-  const unsigned int k = static_cast<unsigned int>(std::max(1.0, std::floor(kSegmentM / step_state)));
-  si->setStateValidityCheckingResolution(k * step_state / extent);
-  space->setValidSegmentCountFactor(k);
-
+  configureMotionChecks(*space, *si, scene, config);
   ob::ScopedState<ob::SE3StateSpace> start(space), goal(space);
   fromPose(query.start_map.translation(), Eigen::Quaterniond(query.start_map.linear()),
            start.get());
   fromPose(query.goal_position_map, *goal_q, goal.get());
   setup.setStartAndGoalStates(start, goal);
-
-  // ---- planner, parameters set explicitly
-  ob::PlannerPtr planner;
-  if (planner_name == "bitrrt") {
-    auto p = std::make_shared<og::BiTRRT>(si);
-    p->setRange(config.ompl_range_m);
-    p->setTempChangeFactor(config.bitrrt_temp_change_factor);
-    p->setInitTemperature(config.bitrrt_init_temperature);
-    // 0 = OMPL's own default, 1 % of the space extent, set here explicitly, but at most half
-    // the range: OMPL pairs it with a range of 20 % of the extent, and with our fixed range a
-    // large site (100 x 60 m: 1.17 m > 1 m) would make every extension a refinement, which
-    // T-RRT's expansion control caps, so the trees stopped growing (0/5 within 5 s in an
-    // almost empty field; aquanav_optimizer_growth's large field).
-    p->setFrontierThreshold(config.bitrrt_frontier_threshold_m > 0.0
-                                ? config.bitrrt_frontier_threshold_m
-                                : std::min(0.01 * extent, 0.5 * config.ompl_range_m));
-    if (query.clearance_m) {
-      setup.setOptimizationObjective(std::make_shared<ClearanceCostObjective>(
-          si, [&query](const ob::State* s) { return query.clearance_m(toIsometry(s)); }));
-    }
-    planner = p;
-  } else if (planner_name == "rrtconnect") {
-    auto p = std::make_shared<SeededRng<og::RRTConnect>>(mixSeed(seed, 1), si, false);
-    p->setRange(config.ompl_range_m);
-    planner = p;
-  } else if (planner_name == "rrtstar") {
-    // Path-length objective with OMPL's default threshold: never satisfied, so RRT* refines
-    // until the time limit.
-    auto p = std::make_shared<SeededRng<og::RRTstar>>(mixSeed(seed, 1), si);
-    p->setRange(config.ompl_range_m);
-    p->setGoalBias(config.ompl_goal_bias);
-    planner = p;
-  } else {  // bitstar
-    auto p = std::make_shared<og::BITstar>(si);
-    p->setSamplesPerBatch(static_cast<unsigned int>(std::max(1, config.bitstar_samples_per_batch)));
-    planner = p;
-  }
-  setup.setPlanner(planner);
+  setup.setPlanner(makeOmplPlanner(planner_name, config, query, seed, setup));
 
   const auto t0 = std::chrono::steady_clock::now();
   ob::PlannerStatus status;
@@ -420,29 +454,14 @@ OmplResult solveOmpl(const std::string& planner_name, const Scene& scene,
     return result;
   }
   if (status != ob::PlannerStatus::EXACT_SOLUTION || !setup.haveExactSolutionPath()) {
-    result.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    result.time_ms = msSince(t0);
     result.reason = "no exact solution within " + formatSeconds(query.time_limit_s) + " s (" +
                     status.asString() + ")";
     return result;
   }
   og::PathGeometric path = setup.getSolutionPath();
-  if (query.simplify) {
-    // Shortcut for length, whatever objective the planner optimised (BiT-RRT: costmap).
-    SeededRng<og::PathSimplifier> simplifier(
-        mixSeed(seed, 2), si, setup.getGoal(),
-        std::make_shared<ob::PathLengthOptimizationObjective>(si));
-    if (query.quick_simplify) {
-      // One pass of each: drop redundant vertices, then random shortcuts (OMPL's building
-      // blocks of simplify()).
-      simplifier.reduceVertices(path);
-      simplifier.shortcutPath(path);
-    } else {
-      simplifier.simplify(path, query.time_limit_s);
-    }
-  }
-  result.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (query.simplify) simplifySolution(path, setup, query, seed);
+  result.time_ms = msSince(t0);
   for (std::size_t i = 0; i < path.getStateCount(); ++i) {
     result.path_map.push_back(toIsometry(path.getState(i)));
   }
