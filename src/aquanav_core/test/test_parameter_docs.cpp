@@ -265,6 +265,36 @@ TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet
   EXPECT_GE(checked, 10) << "no <param> of an aquanav nodelet parsed from launch/";
 }
 
+TEST(RosApiDocs, ControllerReconfigureUsesTheControllersParametersAndDefaults) {
+  // cfg/ControllerReconfigure.cfg against the controller's section of docs/parameters.md, which
+  // is generated from WaypointControllerConfig (ParametersDocIsTheGeneratorsOutput).
+  const std::string doc = readFile(kRepo + "/docs/parameters.md");
+  const size_t begin = doc.find("\n## ControllerNodelet");
+  ASSERT_NE(begin, std::string::npos) << "docs/parameters.md has no ControllerNodelet section";
+  const std::string controller = doc.substr(begin, doc.find("\n## ", begin + 4) - begin);
+  const std::string cfg = readFile(kRepo + "/src/aquanav_ros/cfg/ControllerReconfigure.cfg");
+  const std::regex add("gen\\.add\\(\"([a-z_0-9]+)\",\\s*\\w+,\\s*\\d+,\\s*\"[^\"]*\",\\s*([^,\\)]+)");
+  int checked = 0;
+  for (auto it = std::sregex_iterator(cfg.begin(), cfg.end(), add); it != std::sregex_iterator();
+       ++it, ++checked) {
+    const std::string name = (*it)[1].str();
+    std::string value = (*it)[2].str();
+    value.erase(0, value.find_first_not_of(' '));
+    const std::regex row("\\| `" + name + "` \\| \\w+ \\| ([^|]+) \\|");
+    std::smatch m;
+    if (!std::regex_search(controller, m, row)) {
+      ADD_FAILURE() << "ControllerReconfigure.cfg: '" << name << "' is not a controller parameter";
+      continue;
+    }
+    std::string documented = m[1].str();
+    documented.erase(documented.find_last_not_of(' ') + 1);
+    EXPECT_TRUE(sameValue(value, documented))
+        << "ControllerReconfigure.cfg default of " << name << " is " << value
+        << ", WaypointControllerConfig's is " << documented;
+  }
+  EXPECT_GE(checked, 5) << "no gen.add(...) entries parsed from ControllerReconfigure.cfg";
+}
+
 TEST(RosApiDocs, EveryTopicOfTheNodeletsIsInTheReadme) {
   const std::string readme = readFile(kRepo + "/README.md");
   const std::regex topic(
