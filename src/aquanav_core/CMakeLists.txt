@@ -37,7 +37,7 @@ find_package(nlohmann_json 3 REQUIRED)  # JSON lines of aquanav_plan (Debian nlo
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES aquanav_scene aquanav_collision aquanav_planning aquanav_mapping aquanav_control
-            aquanav_estimation aquanav_sim
+            aquanav_estimation aquanav_sim aquanav_navigation aquanav_closed_loop
   DEPENDS EIGEN3
 )
 
@@ -100,6 +100,8 @@ target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_L
 aquanav_library(aquanav_mapping
   src/mapping/convex_hull_map.cpp
   src/mapping/observation_history.cpp
+  src/mapping/free_space_map.cpp
+  src/mapping/online_map.cpp
 )
 target_include_directories(aquanav_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(aquanav_mapping PUBLIC aquanav_collision PRIVATE
@@ -113,6 +115,14 @@ aquanav_library(aquanav_estimation src/estimation/primitive_estimator.cpp)
 target_link_libraries(aquanav_estimation PRIVATE mrpt::poses)
 aquanav_library(aquanav_sim src/sim/swimmer_model.cpp src/sim/camera_model.cpp)
 target_link_libraries(aquanav_sim PUBLIC aquanav_scene)
+
+# The online policy (ROS-free; the planner nodelet and the campaign runner both use it).
+aquanav_library(aquanav_navigation src/navigation/online_navigator.cpp)
+target_link_libraries(aquanav_navigation PUBLIC aquanav_planning aquanav_mapping)
+
+# The vehicle's whole online loop in one process (camera, map, policy, controller, swimmer).
+aquanav_library(aquanav_closed_loop src/sim/closed_loop.cpp)
+target_link_libraries(aquanav_closed_loop PUBLIC aquanav_navigation aquanav_sim aquanav_control)
 
 # ---------------------------------------------------------------- command-line tools (no ROS)
 add_executable(aquanav_plan apps/plan_main.cpp apps/cli_common.cpp)
@@ -128,10 +138,13 @@ target_compile_options(aquanav_map_bench PRIVATE ${AQUANAV_WARNINGS})
 target_link_libraries(aquanav_map_bench aquanav_mapping aquanav_sim)
 target_compile_definitions(aquanav_map_bench PRIVATE
   AQUANAV_SCENES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../../scenes")
+add_executable(aquanav_campaign apps/campaign_main.cpp apps/cli_common.cpp)
+target_compile_options(aquanav_campaign PRIVATE ${AQUANAV_WARNINGS})
+target_link_libraries(aquanav_campaign aquanav_closed_loop nlohmann_json::nlohmann_json yaml-cpp)
 add_executable(aquanav_optimizer_growth apps/optimizer_growth_main.cpp)
 target_compile_options(aquanav_optimizer_growth PRIVATE ${AQUANAV_WARNINGS})
 target_link_libraries(aquanav_optimizer_growth aquanav_planning)
-set_target_properties(aquanav_plan aquanav_bench aquanav_map_bench aquanav_optimizer_growth PROPERTIES
+set_target_properties(aquanav_plan aquanav_bench aquanav_map_bench aquanav_optimizer_growth aquanav_campaign PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # ---------------------------------------------------------------- tests: one gtest file per class
@@ -172,7 +185,7 @@ endif()
 
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(TARGETS aquanav_scene aquanav_collision aquanav_planning aquanav_mapping aquanav_control
-                aquanav_estimation aquanav_sim
+                aquanav_estimation aquanav_sim aquanav_navigation aquanav_closed_loop
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(TARGETS aquanav_plan aquanav_bench aquanav_map_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS aquanav_plan aquanav_bench aquanav_map_bench aquanav_campaign RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

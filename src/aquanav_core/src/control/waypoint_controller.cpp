@@ -89,6 +89,12 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
   auto hold = [&](ControllerState s) {
     if (!hold_latched_) {
       hold_command_ = holdCommand(state.T_map_body);
+      if (s == ControllerState::GoalReached && config_.hold_path_end_attitude &&
+          !waypoints_.empty()) {
+        // Hover in the attitude the path ends in: a look on the spot (online navigation turns
+        // the camera towards unobserved water this way), the goal's attitude.
+        hold_command_.orientation_map = Eigen::Quaterniond(waypoints_.back().rotation()).normalized();
+      }
       hold_latched_ = true;
     }
     out.command = hold_command_;

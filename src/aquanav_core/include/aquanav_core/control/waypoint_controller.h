@@ -101,6 +101,9 @@ struct WaypointControllerConfig {
   /// straight above/below, erratic a few cm away); the yaw then faces the first later waypoint
   /// beyond it, or comes from the path attitude when none is [m].
   double min_bearing_distance_m = 0.3;
+  /// At the end of the path (goal reached) hover in the attitude of its last waypoint instead of
+  /// the attitude the body has on arrival: a two-pose path at one position is a turn on the spot.
+  bool hold_path_end_attitude = true;
 };
 
 /// Pose and velocity of the vehicle as the controller sees it (odometry).

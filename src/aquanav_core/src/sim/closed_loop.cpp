@@ -1,0 +1,272 @@
+#include "aquanav_core/sim/closed_loop.h"
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/collision/path_validator.h"
+#include "aquanav_core/planning/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+namespace aquanav {
+
+namespace {
+
+double wallNowS() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+/// Ground truth: the scene's static obstacles and floor, and each mover in a world of its own
+/// (the body expressed in the mover's frame, as the swimmer nodelet does).
+class GroundTruth {
+ public:
+  explicit GroundTruth(const Scene& scene) : scene_(scene), world_(scene) {
+    for (const auto& m : scene.movers) {
+      Obstacle shape = m.shape;
+      shape.T_map_obstacle = Eigen::Isometry3d::Identity();
+      auto w = std::make_unique<CollisionWorld>(scene.vehicle_size_m);
+      w->addObstacle(shape);
+      mover_worlds_.push_back(std::move(w));
+    }
+  }
+  std::vector<Eigen::Isometry3d> moverPoses(double t_s) const {
+    std::vector<Eigen::Isometry3d> poses;
+    for (const auto& m : scene_.movers) {
+      Eigen::Isometry3d T = m.shape.T_map_obstacle;
+      T.translation() = moverPositionAt(m, t_s);
+      poses.push_back(T);
+    }
+    return poses;
+  }
+  double clearance(const Eigen::Isometry3d& T_map_body, double t_s) const {
+    double d = world_.bodyDistance(T_map_body).distance_m;
+    const auto poses = moverPoses(t_s);
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      d = std::min(d, mover_worlds_[i]->bodyDistance(poses[i].inverse() * T_map_body).distance_m);
+    }
+    return d;
+  }
+
+ private:
+  const Scene& scene_;
+  CollisionWorld world_;
+  std::vector<std::unique_ptr<CollisionWorld>> mover_worlds_;
+};
+
+Eigen::Isometry3d startPose(const Scene& scene, const Eigen::Vector3d& offset_m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = scene.start.position_map + offset_m;
+  if (scene.start.orientation_map) T.linear() = scene.start.orientation_map->toRotationMatrix();
+  return T;
+}
+
+}  // namespace
+
+ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& config) {
+  if (config.mode != "online" && config.mode != "known") {
+    throw std::invalid_argument("closed loop: mode must be online or known (got '" + config.mode +
+                                "')");
+  }
+  if (!(config.control_period_s > 0.0) || !(config.camera_period_s > 0.0) ||
+      !(config.timeout_s > 0.0) || !(config.compute_speed > 0.0)) {
+    throw std::invalid_argument(
+        "closed loop: control_period_s, camera_period_s, timeout_s, compute_speed must be > 0");
+  }
+  const double wall0 = wallNowS();
+  Scene scene = scene_in;
+  for (auto& m : scene.movers) m.start_time_s = std::max(0.0, m.start_time_s + config.mover_start_shift_s);
+  const GroundTruth truth(scene);
+  ClosedLoopResult out;
+  out.min_clearance_m = std::numeric_limits<double>::infinity();
+
+  SwimmerModel swimmer(config.swimmer);
+  swimmer.reset(startPose(scene, config.start_offset_m));
+  WaypointControllerConfig controller_config = config.controller;
+  controller_config.max_path_age_s = 0.0;  // the planner runs in this loop: it cannot die
+  WaypointController controller(controller_config);
+  const double dt = config.control_period_s;
+  const int camera_every = std::max(1, static_cast<int>(std::lround(config.camera_period_s / dt)));
+
+  // Known mode: one plan on the whole scene, followed to the goal.
+  std::unique_ptr<OnlineNavigator> navigator;
+  std::unique_ptr<OnlineMap> map;
+  std::unique_ptr<CameraModel> camera;
+  if (config.mode == "known") {
+    auto shared = std::make_shared<Scene>(scene);
+    PlanningContext context{shared, std::make_shared<CollisionWorld>(*shared),
+                            std::make_shared<PathValidator>(*shared)};
+    PlanRequest request;
+    request.start_map = swimmer.state().T_map_body;
+    request.goal_position_map = scene.goal.position_map;
+    request.goal_orientation_map = scene.goal.orientation_map;
+    request.time_limit_s = config.known_time_limit_s;
+    const PlanResult plan = makePlanner(config.known_planner, context, config.planner)->plan(request);
+    out.replans = 1;
+    out.plan_ms.push_back(plan.time_ms);
+    if (!plan.success) {
+      out.stopped = true;
+      out.reason = "known-map plan failed: " + plan.reason;
+      out.min_clearance_m = truth.clearance(swimmer.state().T_map_body, 0.0);
+      out.wall_time_s = wallNowS() - wall0;
+      return out;
+    }
+    controller.setPath(plan.waypoints_map, 0.0);
+  } else {
+    OnlineMapConfig map_config = config.map;
+    map_config.surface_z_m = scene.surface_z;
+    map_config.known_floor_z_m = scene.floor_z;
+    map = std::make_unique<OnlineMap>(map_config);
+    camera = std::make_unique<CameraModel>(scene, config.camera);
+    OnlineNavigatorConfig nav_config = config.navigator;
+    nav_config.goal_tolerance_m = controller_config.goal_tolerance_m;
+    navigator = std::make_unique<OnlineNavigator>(scene, config.planner, nav_config, config.movers);
+    navigator->setGoal(scene.goal.position_map, scene.goal.orientation_map);
+  }
+
+  struct PendingMap {
+    double ready_s;
+    double observed_s;
+    OnlineMapSnapshot snapshot;
+  };
+  struct PendingPath {
+    double ready_s;
+    std::vector<Eigen::Isometry3d> path;
+  };
+  std::deque<PendingMap> pending_maps;
+  std::deque<PendingPath> pending_paths;
+  double map_observed_s = 0.0;  // capture time of the snapshot the navigator has
+  bool have_map = false;
+  Eigen::Vector3d last_p = swimmer.state().T_map_body.translation();
+
+  for (long step = 0;; ++step) {
+    const double t = step * dt;
+    const SwimmerState& s = swimmer.state();
+    const Eigen::Isometry3d T = s.T_map_body;
+    // Ground truth.
+    const double clearance = truth.clearance(T, t);
+    if (clearance < out.min_clearance_m) {
+      out.min_clearance_m = clearance;
+      out.min_clearance_position_m = T.translation();
+      out.min_clearance_t_s = t;
+    }
+    if (clearance <= 0.0) {
+      out.contact = true;
+      if (config.stop_on_contact) {
+        out.reason = "contact";
+        out.sim_time_s = t;
+        break;
+      }
+    }
+    out.path_length_m += (T.translation() - last_p).norm();
+    last_p = T.translation();
+    if ((T.translation() - scene.goal.position_map).norm() < controller_config.goal_tolerance_m) {
+      out.reached = true;
+      out.sim_time_s = t;
+      break;
+    }
+    if (t > config.timeout_s) {
+      out.stopped = true;
+      out.reason = "timeout";
+      out.sim_time_s = t;
+      break;
+    }
+
+    if (navigator) {
+      // Camera and map.
+      if (step % camera_every == 0) {
+        const CameraFrame frame = camera->capture(T, truth.moverPoses(t));
+        const Eigen::Isometry3d T_map_camera = T * frame.T_body_camera;
+        map->addBody(T, scene.vehicle_size_m);
+        const OnlineMapUpdate update =
+            map->integrate(frame.points_camera, T_map_camera, frame.no_return_camera);
+        const auto t0 = std::chrono::steady_clock::now();
+        OnlineMapSnapshot snapshot = map->snapshot();
+        const double snapshot_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        const double map_ms = update.time_ms + snapshot_ms;
+        if (config.verbose && step % (camera_every * 10) == 0) {
+          std::fprintf(stderr, "t %.2f map %.1f ms: history %.1f, hulls %.1f (%zu blocks), free %.1f, "
+                       "snapshot %.1f\n", t, map_ms, update.insert.time_ms, update.hulls.time_ms,
+                       update.hulls.blocks_rebuilt, update.free.time_ms, snapshot_ms);
+        }
+        out.map_ms.push_back(map_ms);
+        pending_maps.push_back({t + map_ms / 1000.0 / config.compute_speed, t, std::move(snapshot)});
+      }
+      while (!pending_maps.empty() && pending_maps.front().ready_s <= t) {
+        const PendingMap& m = pending_maps.front();
+        // Every frame adds observed-free water, so every snapshot goes to the navigator.
+        navigator->setMap(m.snapshot.hulls ? m.snapshot.hulls->polytopes
+                                           : std::vector<ConvexPolytope>{},
+                          m.snapshot.free, m.observed_s, T);
+        map_observed_s = m.observed_s;
+        have_map = true;
+        pending_maps.pop_front();
+      }
+      if (have_map) {
+        const NavDecision d = navigator->step(T, t);
+        out.mode_steps[toString(d.mode)] += 1;
+        if (d.planned) {
+          ++out.replans;
+          out.plan_ms.push_back(d.plan.time_ms);
+          out.replan_latency_ms.push_back((t - map_observed_s) * 1000.0 + d.plan.time_ms);
+        }
+        if (d.mode == NavMode::Stopped) {
+          out.stopped = true;
+          out.reason = d.reason;
+          out.sim_time_s = t;
+          break;
+        }
+        if (d.path_changed) {
+          if (d.mode == NavMode::Look) ++out.looks;
+          if (config.verbose) {
+            const Eigen::Vector3d p = T.translation();
+            std::fprintf(stderr,
+                         "t %.2f at (%.2f %.2f %.2f) clearance %.2f: %s, committed %.2f m of "
+                         "%.2f m%s%s\n",
+                         t, p.x(), p.y(), p.z(), clearance, toString(d.mode), d.committed_length_m,
+                         pathLength(d.optimistic_map), d.reason.empty() ? "" : ": ",
+                         d.reason.c_str());
+          }
+          const double latency_s = (d.planned ? d.plan.time_ms : 0.0) / 1000.0 / config.compute_speed;
+          pending_paths.push_back({t + latency_s, d.committed_map});
+        }
+      }
+      while (!pending_paths.empty() && pending_paths.front().ready_s <= t) {
+        if (pending_paths.front().path.size() >= 2) {
+          controller.setPath(pending_paths.front().path, t);
+        } else {
+          controller.clearPath();
+        }
+        pending_paths.pop_front();
+      }
+    }
+
+    VehicleState state;
+    state.T_map_body = T;
+    state.velocity_map = s.velocity_map;
+    state.stamp_s = t;
+    const ControlOutput control = controller.update(state, t);
+    out.max_tracking_error_m = std::max(out.max_tracking_error_m, control.tracking_error_m);
+    if (!navigator && control.state == ControllerState::GoalReached) {
+      // Known mode: the controller holds at the end of its one path.
+      const double to_goal = (T.translation() - scene.goal.position_map).norm();
+      if (to_goal >= controller_config.goal_tolerance_m) {
+        out.stopped = true;
+        out.reason = "path ended short of the goal";
+        out.sim_time_s = t;
+        break;
+      }
+    }
+    swimmer.step(control.command, dt);
+  }
+  out.wall_time_s = wallNowS() - wall0;
+  return out;
+}
+
+}  // namespace aquanav
