@@ -41,6 +41,7 @@ struct Options {
   int jobs = 0;
   double timeout_s = 0.0;  // 0: from the scene (see timeoutFor)
   double compute_speed = 1.0;
+  bool measured_latency = false;
   std::vector<aquanav::cli::ParamOverride> params;
   std::string runs_out;    // per-run JSON lines
   bool verbose = false;    // decisions of every run on stderr
@@ -49,9 +50,12 @@ struct Options {
 void usage(std::ostream& out) {
   out << "usage: campaign SCENE.yaml [SCENE.yaml ...] [--mode online|known] [--runs N] [--seed S]\n"
          "                [--jobs J] [--param NAME=VALUE ...] [--timeout SIM_SEC]\n"
-         "                [--compute-speed X] [--runs-out FILE.jsonl] [--verbose]\n"
+         "                [--measured-latency] [--compute-speed X] [--runs-out FILE.jsonl]\n"
+         "                [--verbose]\n"
          "Closed-loop batches without ROS (camera, map, online planner, controller, swimmer in\n"
-         "one process per job). Defaults: online, 200 runs, seed 0, one job per core. --param\n"
+         "one process per job), deterministic per seed: a snapshot and a plan take effect 50 ms\n"
+         "after their input (--measured-latency: after the wall time they took, / --compute-speed).\n"
+         "Defaults: online, 200 runs, seed 0, one job per core. --param\n"
          "takes planner parameters and online navigator parameters:\n";
   for (const auto& p : aquanav::onlineNavigatorParamInfo()) {
     out << "  " << p.name << " (" << p.type << ", default " << p.default_value << "): " << p.doc
@@ -88,9 +92,12 @@ Options parse(int argc, char** argv) {
     } else if (a == "--timeout") {
       o.timeout_s = aquanav::cli::parseDouble(a, value());
       if (!(o.timeout_s > 0.0)) throw InputError("--timeout: must be > 0");
+    } else if (a == "--measured-latency") {
+      o.measured_latency = true;
     } else if (a == "--compute-speed") {
       o.compute_speed = aquanav::cli::parseDouble(a, value());
       if (!(o.compute_speed > 0.0)) throw InputError("--compute-speed: must be > 0");
+      o.measured_latency = true;
     } else if (a == "--param") {
       o.params.push_back(aquanav::cli::parseParamOverride(value()));
     } else if (a == "--verbose") {
@@ -114,6 +121,7 @@ aquanav::ClosedLoopConfig baseConfig(const aquanav::Scene& scene, const Options&
   aquanav::ClosedLoopConfig c;
   c.mode = o.mode;
   c.compute_speed = o.compute_speed;
+  c.measured_latency = o.measured_latency;
   c.verbose = o.verbose;
   for (const auto& [name, value] : scene.planner_params) {
     try {
@@ -280,7 +288,11 @@ int run(int argc, char** argv) {
     const std::string query_error = aquanav::checkQuery(query, world);
     if (!query_error.empty()) throw InputError(path + ": " + query_error);
     bases.push_back(baseConfig(scene, o));
-    aquanav::OnlineNavigator probe(scene, bases.back().planner, bases.back().navigator);  // throws
+    try {
+      aquanav::OnlineNavigator probe(scene, bases.back().planner, bases.back().navigator);
+    } catch (const std::exception& e) {
+      throw InputError(path + ": " + e.what());
+    }
     scenes.push_back(std::move(scene));
   }
   bool any_contact = false;

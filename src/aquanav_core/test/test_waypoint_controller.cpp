@@ -206,3 +206,34 @@ TEST(WaypointController, StalePathHoldsUntilReplacedOrConfirmed) {
 
 }  // namespace
 }  // namespace aquanav
+
+namespace aquanav {
+namespace {
+
+TEST(WaypointController, ATurnOnTheSpotHoversInTheAttitudeThePathEndsIn) {
+  // A look of online navigation: the same position, the body pitched nose up and yawed.
+  const Eigen::Isometry3d start = at(1, 2, -3, 0.0);
+  Eigen::Isometry3d look = start;
+  look.linear() = (Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitY()))
+                      .toRotationMatrix();
+  WaypointController controller;
+  controller.setPath({start, look}, 0.0);
+  const ControlOutput out = controller.update(stateAt(start, 0.0), 0.0);
+  EXPECT_EQ(out.state, ControllerState::GoalReached);
+  EXPECT_TRUE(out.command.hold);
+  EXPECT_EQ(out.command.forward_speed_mps, 0.0);
+  EXPECT_NEAR(out.command.depth_z_m, -3.0, 1e-9);
+  EXPECT_LT(out.command.orientation_map.angularDistance(Eigen::Quaterniond(look.rotation())), 1e-9);
+  // Without the option it holds the attitude it has.
+  WaypointControllerConfig c;
+  c.hold_path_end_attitude = false;
+  WaypointController plain(c);
+  plain.setPath({start, look}, 0.0);
+  EXPECT_LT(plain.update(stateAt(start, 0.0), 0.0)
+                .command.orientation_map.angularDistance(Eigen::Quaterniond::Identity()),
+            1e-9);
+}
+
+}  // namespace
+}  // namespace aquanav

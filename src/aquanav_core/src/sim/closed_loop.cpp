@@ -74,9 +74,11 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
                                 "')");
   }
   if (!(config.control_period_s > 0.0) || !(config.camera_period_s > 0.0) ||
-      !(config.timeout_s > 0.0) || !(config.compute_speed > 0.0)) {
+      !(config.timeout_s > 0.0) || !(config.compute_speed > 0.0) ||
+      !(config.map_latency_s >= 0.0) || !(config.plan_latency_s >= 0.0)) {
     throw std::invalid_argument(
-        "closed loop: control_period_s, camera_period_s, timeout_s, compute_speed must be > 0");
+        "closed loop: control_period_s, camera_period_s, timeout_s, compute_speed must be > 0, "
+        "latencies >= 0");
   }
   const double wall0 = wallNowS();
   Scene scene = scene_in;
@@ -196,7 +198,9 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
                        update.hulls.blocks_rebuilt, update.free.time_ms, snapshot_ms);
         }
         out.map_ms.push_back(map_ms);
-        pending_maps.push_back({t + map_ms / 1000.0 / config.compute_speed, t, std::move(snapshot)});
+        const double latency_s =
+            config.measured_latency ? map_ms / 1000.0 / config.compute_speed : config.map_latency_s;
+        pending_maps.push_back({t + latency_s, t, std::move(snapshot)});
       }
       while (!pending_maps.empty() && pending_maps.front().ready_s <= t) {
         const PendingMap& m = pending_maps.front();
@@ -214,7 +218,10 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
         if (d.planned) {
           ++out.replans;
           out.plan_ms.push_back(d.plan.time_ms);
-          out.replan_latency_ms.push_back((t - map_observed_s) * 1000.0 + d.plan.time_ms);
+          out.replan_latency_ms.push_back(
+              (t - map_observed_s) * 1000.0 +
+              (config.measured_latency ? d.plan.time_ms / config.compute_speed
+                                       : 1000.0 * config.plan_latency_s));
         }
         if (d.mode == NavMode::Stopped) {
           out.stopped = true;
@@ -233,7 +240,10 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
                          pathLength(d.optimistic_map), d.reason.empty() ? "" : ": ",
                          d.reason.c_str());
           }
-          const double latency_s = (d.planned ? d.plan.time_ms : 0.0) / 1000.0 / config.compute_speed;
+          const double latency_s =
+              config.measured_latency
+                  ? (d.planned ? d.plan.time_ms : 0.0) / 1000.0 / config.compute_speed
+                  : (d.planned ? config.plan_latency_s : 0.0);
           pending_paths.push_back({t + latency_s, d.committed_map});
         }
       }

@@ -3,9 +3,10 @@
  * @brief The vehicle's whole online loop in one process, without ROS: ray-cast camera
  * (CameraModel), map (OnlineMap), online policy (OnlineNavigator), waypoint controller and
  * kinematic swimmer, against the ground-truth scene and its movers. Deterministic for a given
- * configuration, and faster than real time: simulated time advances in fixed steps, and the
- * measured wall time of each map update and plan is applied as simulated latency (a snapshot
- * or plan takes effect that much later, as at real time on this machine).
+ * configuration, and faster than real time: simulated time advances in fixed steps; a snapshot
+ * or plan takes effect a fixed latency after its input (map_latency_s, plan_latency_s), or, with
+ * measured_latency, after the wall time it really took (as at real time on this machine; not
+ * deterministic then).
  *
  * This is what `scripts/campaign` runs in batches (ROS-free, like `scripts/plan`), so the policy
  * measured there is the one the planner nodelet runs.
@@ -43,8 +44,14 @@ struct ClosedLoopConfig {
   Eigen::Vector3d start_offset_m = Eigen::Vector3d::Zero();
   /// Added to every mover's start time [s] (at least 0 after it).
   double mover_start_shift_s = 0.0;
-  /// Simulated seconds per wall second of computation: measured latencies are divided by it
-  /// before they delay a snapshot or plan (1 = this machine at real time).
+  /// Latency of a map snapshot after its camera frame [s] (about the p90 map update at real
+  /// time, see docs/benchmarks.md).
+  double map_latency_s = 0.05;
+  /// Latency of a plan after the decision to plan [s].
+  double plan_latency_s = 0.05;
+  /// Use the measured wall time of each map update and plan instead (divided by compute_speed).
+  bool measured_latency = false;
+  /// Simulated seconds per wall second of computation with measured_latency [-].
   double compute_speed = 1.0;
   PlannerConfig planner;
   OnlineNavigatorConfig navigator;
