@@ -92,6 +92,7 @@ aquanav_library(aquanav_planning
   src/planning/corrector.cpp
   src/planning/replanner.cpp
   src/planning/mover_tracker.cpp
+  src/planning/plan_query.cpp
 )
 target_include_directories(aquanav_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_LIBRARIES} proxsuite::proxsuite aquanav_daqp)

@@ -36,6 +36,8 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
 add_library(aquanav_ros_nodelets
   src/params.cpp
   src/planner_nodelet.cpp
+  src/markers.cpp
+  src/planner_reconfigure.cpp
   src/controller_nodelet.cpp
   src/swimmer_nodelet.cpp
   src/estimator_nodelet.cpp

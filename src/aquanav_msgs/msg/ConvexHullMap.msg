@@ -11,3 +11,8 @@ Polytope[] polytopes
 float64 update_ms
 # clouds integrated into the map so far
 uint32 clouds_integrated
+# observed-free water (aquanav::FreeSpaceSnapshot::toBinary: 8 x 8 x 8-voxel bit chunks of the free
+# voxels and of the voxels holding returns); empty when the map keeps none
+uint8[] free_space
+# voxel edge of free_space [m]
+float64 free_space_resolution_m

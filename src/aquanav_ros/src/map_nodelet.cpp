@@ -32,6 +32,7 @@
  * rebuild_covered_tolerance_factor, rebuild_threads (ConvexHullMapConfig). resolution_m / block_size_m set both.
  */
 #include <aquanav_msgs/ConvexHullMap.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
 #include <pcl/filters/voxel_grid.h>
@@ -61,6 +62,7 @@
 #include "aquanav_core/common/timing.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_core/mapping/online_map.h"
 #include "aquanav_core/scene/scene.h"
 #include "aquanav_ros/guarded_nodelet.h"
 #include "aquanav_ros/params.h"
@@ -146,16 +148,26 @@ class MapNodelet : public GuardedNodelet {
     params_ = loadMapNodeParams(pnh_);
     const aquanav::ObservationHistoryConfig history_config = loadObservationHistoryConfig(pnh_);
     const aquanav::ConvexHullMapConfig hull_config = loadConvexHullMapConfig(pnh_, history_config);
-    history_ = std::make_unique<aquanav::ObservationHistory>(history_config);  // validates
-    hulls_ = std::make_unique<aquanav::ConvexHullMap>(hull_config);
-    if (!params_.scene_file.empty() && params_.known_floor_band_m > 0.0) {
+    aquanav::OnlineMapConfig map_config;
+    map_config.history = history_config;
+    map_config.hulls = hull_config;
+    map_config.free = loadFreeSpaceMapConfig(pnh_, history_config);
+    map_config.voxel_leaf_m = params_.voxel_leaf_m;
+    map_config.known_floor_band_m = params_.known_floor_band_m;
+    pnh_.param("start_free_margin_m", map_config.start_free_margin_m, map_config.start_free_margin_m);
+    if (!params_.scene_file.empty()) {
       try {
-        known_floor_z_ = aquanav::loadScene(params_.scene_file).floor_z;
+        const aquanav::Scene scene = aquanav::loadScene(params_.scene_file);
+        if (params_.known_floor_band_m > 0.0) known_floor_z_ = scene.floor_z;
+        map_config.surface_z_m = scene.surface_z;
+        body_size_m_ = scene.vehicle_size_m;
       } catch (const std::exception& e) {
         NODELET_ERROR("map: ~scene_file: %s: the floor is mapped like any other surface",
                       e.what());
       }
     }
+    map_config.known_floor_z_m = known_floor_z_;
+    map_ = std::make_unique<aquanav::OnlineMap>(map_config);  // validates
 
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
@@ -289,18 +301,9 @@ class MapNodelet : public GuardedNodelet {
         if (!no_return || no_return->width * no_return->height == 0) return;
       }
     }
-    // Voxel filter (PCL), sensor frame.
-    pcl::PointCloud<pcl::PointXYZ> filtered;
-    if (!raw->empty()) {
-      pcl::VoxelGrid<pcl::PointXYZ> grid;
-      grid.setInputCloud(raw);
-      const float leaf = static_cast<float>(params_.voxel_leaf_m);
-      grid.setLeafSize(leaf, leaf, leaf);
-      grid.filter(filtered);
-    }
     std::vector<Eigen::Vector3d> points_sensor;
-    points_sensor.reserve(filtered.size());
-    for (const auto& p : filtered) points_sensor.emplace_back(p.x, p.y, p.z);
+    points_sensor.reserve(raw->size());
+    for (const auto& p : *raw) points_sensor.emplace_back(p.x, p.y, p.z);
     std::vector<Eigen::Vector3d> free_sensor;
     if (no_return) {
       pcl::PointCloud<pcl::PointXYZ> free_points;
@@ -312,24 +315,22 @@ class MapNodelet : public GuardedNodelet {
         for (const auto& p : free_points) free_sensor.emplace_back(p.x, p.y, p.z);
       }
     }
-    std::size_t on_floor = 0;
-    if (known_floor_z_) {
-      // Hits on the known floor: free-space evidence up to them, not obstacles to map.
-      const double z_max = *known_floor_z_ + params_.known_floor_band_m;
-      std::size_t kept = 0;
-      for (std::size_t i = 0; i < points_sensor.size(); ++i) {
-        if ((T_map_sensor * points_sensor[i]).z() < z_max) {
-          free_sensor.push_back(points_sensor[i]);
-        } else {
-          points_sensor[kept++] = points_sensor[i];
-        }
-      }
-      on_floor = points_sensor.size() - kept;
-      points_sensor.resize(kept);
+    // The water the body is in is observed free (the first pose's neighbourhood too).
+    try {
+      map_->addBody(tf2::transformToEigen(tf_buffer_->lookupTransform(
+                        params_.frames.map_frame, params_.frames.base_frame, cloud.header.stamp)),
+                    body_size_m_);
+    } catch (const tf2::TransformException&) {
+      // No body pose at this stamp (an external cloud source): the rays alone.
     }
-    const aquanav::InsertStats insert = history_->insert(points_sensor, T_map_sensor, free_sensor);
-    const aquanav::HullMapUpdateStats update = hulls_->update(*history_, insert.changed_blocks);
-    const std::shared_ptr<const aquanav::MapSnapshot> snapshot = hulls_->snapshot();
+    // Voxel filter, known floor, octomap history, hull map and free space (aquanav::OnlineMap,
+    // the same pipeline as the campaign runner's).
+    const aquanav::OnlineMapUpdate result = map_->integrate(points_sensor, T_map_sensor, free_sensor);
+    const aquanav::InsertStats& insert = result.insert;
+    const aquanav::HullMapUpdateStats& update = result.hulls;
+    const std::size_t on_floor = result.points_on_floor;
+    const aquanav::OnlineMapSnapshot both = map_->snapshot();
+    const std::shared_ptr<const aquanav::MapSnapshot> snapshot = both.hulls;
     const double update_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     // CPU time of this thread over the same span, plus the map's block-rebuild helper threads
@@ -337,10 +338,11 @@ class MapNodelet : public GuardedNodelet {
     const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms + update.helper_cpu_ms;
     // Map size for the diagnostics, outside the lock: the occupied count is O(1); octomap's
     // memoryUsage() traverses the tree, so it is refreshed at most once per second.
-    const std::size_t occupied_voxels = history_->numIndexedVoxels();
+    const std::size_t occupied_voxels = map_->history().numIndexedVoxels();
     if (last_memory_.isZero() || (ros::WallTime::now() - last_memory_).toSec() >= 1.0) {
       last_memory_ = ros::WallTime::now();
-      octree_bytes_now_ = history_->memoryBytes();
+      octree_bytes_now_ = map_->history().memoryBytes();
+      free_bytes_now_ = map_->free().memoryBytes();
     }
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -353,7 +355,9 @@ class MapNodelet : public GuardedNodelet {
       last_blocks_rebuilt_ = update.blocks_rebuilt;
       last_blocks_deferred_ = update.blocks_deferred;
       last_blocks_deferred_covered_ = update.blocks_deferred_covered;
-      last_points_ = points_sensor.size();
+      last_points_ = result.points_filtered;
+      last_free_ms_ = result.free.time_ms;
+      free_bytes_ = free_bytes_now_;
       points_on_known_floor_ += on_floor;
       polytopes_ = snapshot->polytopes.size();
       occupied_voxels_ = occupied_voxels;
@@ -364,11 +368,8 @@ class MapNodelet : public GuardedNodelet {
     update_ms_pub_.publish(ms);
     ms.data = update_cpu_ms;
     update_cpu_ms_pub_.publish(ms);
-    if (snapshot->version != published_version_ || !published_once_) {
-      published_version_ = snapshot->version;
-      published_once_ = true;
-      publishSnapshot(*snapshot, cloud.header.stamp, update_ms);
-    }
+    // Every cloud adds observed-free water, so every cloud publishes a snapshot.
+    publishSnapshot(*snapshot, *both.free, cloud.header.stamp, update_ms);
     if (markers_pub_.getNumSubscribers() > 0 &&
         (ros::WallTime::now() - last_markers_).toSec() >= params_.markers_period_s &&
         snapshot->version != markers_version_) {
@@ -378,7 +379,8 @@ class MapNodelet : public GuardedNodelet {
     }
   }
 
-  void publishSnapshot(const aquanav::MapSnapshot& snapshot, const ros::Time& stamp,
+  void publishSnapshot(const aquanav::MapSnapshot& snapshot,
+                       const aquanav::FreeSpaceSnapshot& free, const ros::Time& stamp,
                        double update_ms) {
     aquanav_msgs::ConvexHullMapPtr msg(new aquanav_msgs::ConvexHullMap);
     msg->header.stamp = stamp;
@@ -386,6 +388,9 @@ class MapNodelet : public GuardedNodelet {
     msg->version = snapshot.version;
     msg->update_ms = update_ms;
     msg->clouds_integrated = static_cast<uint32_t>(clouds_integrated_);
+    const std::string free_bytes = free.toBinary();
+    msg->free_space.assign(free_bytes.begin(), free_bytes.end());
+    msg->free_space_resolution_m = free.resolution();
     msg->polytopes.resize(snapshot.polytopes.size());
     for (std::size_t i = 0; i < snapshot.polytopes.size(); ++i) {
       const auto& src = snapshot.polytopes[i];
@@ -482,6 +487,8 @@ class MapNodelet : public GuardedNodelet {
     stat.add("polytopes", polytopes_);
     stat.add("occupied voxels", occupied_voxels_);
     stat.add("octree bytes", octree_bytes_);
+    stat.add("free space bytes", free_bytes_);
+    stat.add("last free_ms", last_free_ms_);
   }
 
   ros::NodeHandle nh_, pnh_;
@@ -494,10 +501,9 @@ class MapNodelet : public GuardedNodelet {
   diagnostic_updater::Updater diagnostics_;
 
   /// Owned by the worker thread only.
-  std::unique_ptr<aquanav::ObservationHistory> history_;
-  std::unique_ptr<aquanav::ConvexHullMap> hulls_;
-  std::uint64_t published_version_ = 0;
-  bool published_once_ = false;
+  std::unique_ptr<aquanav::OnlineMap> map_;
+  Eigen::Vector3d body_size_m_{0.65, 0.45, 0.13};  ///< the scene's vehicle (Aqua2 default)
+  std::size_t free_bytes_now_ = 0;
   std::uint64_t markers_version_ = ~std::uint64_t(0);
   ros::WallTime last_markers_;
   ros::WallTime last_memory_;          ///< last refresh of octree_bytes_now_
@@ -517,6 +523,8 @@ class MapNodelet : public GuardedNodelet {
   double last_update_cpu_ms_ = 0.0;  ///< thread CPU time of the last update [ms]
   double last_update_ms_ = 0.0, last_insert_ms_ = 0.0, last_hull_ms_ = 0.0;
   std::size_t last_points_ = 0, polytopes_ = 0, octree_bytes_ = 0, occupied_voxels_ = 0;
+  std::size_t free_bytes_ = 0;     ///< free-space grid memory [byte]
+  double last_free_ms_ = 0.0;      ///< free-space insertion of the last cloud [ms]
   unsigned long points_on_known_floor_ = 0;  ///< hits used as free rays (known floor); mutex_
   std::optional<double> known_floor_z_;       ///< the scene's floor, if ~scene_file gives one
   std::size_t last_blocks_rebuilt_ = 0, last_blocks_deferred_ = 0, last_blocks_deferred_covered_ = 0;

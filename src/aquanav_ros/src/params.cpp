@@ -60,41 +60,17 @@ OnlinePlannerParams loadOnlinePlannerParams(const ros::NodeHandle& nh,
   nh.param<std::string>("/aquanav/mode", mode, "known");
   p.online = mode == "online";
   get(pnh, "online", p.online);
-  get(pnh, "replan_time_limit_s", p.replan_time_limit_s);
-  get(pnh, "max_look_pitch_deg", p.max_look_pitch_deg);
-  get(pnh, "leave_out_enclosing_hulls", p.leave_out_enclosing_hulls);
-  get(pnh, "shadow_height_m", p.shadow_height_m);
-  if (!(p.replan_time_limit_s > 0.0)) {
-    throw std::invalid_argument("parameter 'replan_time_limit_s' must be > 0");
-  }
-  if (!(p.max_look_pitch_deg >= 0.0 && p.max_look_pitch_deg < 90.0)) {
-    throw std::invalid_argument("parameter 'max_look_pitch_deg' must be in [0, 90)");
-  }
-  if (!(p.shadow_height_m >= 0.0)) {
-    throw std::invalid_argument("parameter 'shadow_height_m' must be >= 0");
-  }
+  get(pnh, "max_pose_age_s", p.max_pose_age_s);
+  if (!(p.max_pose_age_s > 0.0)) throw std::invalid_argument("parameter 'max_pose_age_s' must be > 0");
   return p;
 }
 
-aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh) {
-  aquanav::ReplannerConfig c;
-  double rate_hz = 1.0 / c.replan_period_s;
-  get(nh, "replan_rate_hz", rate_hz);
-  if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
-    throw std::invalid_argument("parameter 'replan_rate_hz' must be > 0");
+aquanav::OnlineNavigatorConfig loadOnlineNavigatorConfig(const ros::NodeHandle& nh) {
+  aquanav::OnlineNavigatorConfig c;
+  for (const auto& info : aquanav::onlineNavigatorParamInfo()) {
+    const std::string text = paramText(nh, info.name);
+    if (!text.empty()) aquanav::setOnlineNavigatorParam(c, info.name, text);  // names the field
   }
-  c.replan_period_s = 1.0 / rate_hz;
-  get(nh, "goal_hold_distance_m", c.goal_hold_distance_m);
-  get(nh, "escape_margin_m", c.escape_margin_m);
-  get(nh, "escape_dip_length_m", c.escape_dip_length_m);
-  get(nh, "min_escape_clearance_m", c.min_escape_clearance_m);
-  get(nh, "escape_heave_m", c.escape_heave_m);
-  get(nh, "escape_min_gain_m", c.escape_min_gain_m);
-  get(nh, "escape_swim_m", c.escape_swim_m);
-  get(nh, "escape_max_corrections", c.escape_max_corrections);
-  get(nh, "give_way_to_movers", c.give_way_to_movers);
-  get(nh, "give_way_margin_m", c.give_way_margin_m);
-  get(nh, "give_way_max_heave_m", c.give_way_max_heave_m);
   return c;
 }
 
@@ -115,18 +91,6 @@ aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh) {
   get(nh, "mover_max_sweep_m", c.max_sweep_m);
   get(nh, "mover_unseen_spread", c.unseen_spread);
   get(nh, "mover_max_unseen_margin_m", c.max_unseen_margin_m);
-  return c;
-}
-
-aquanav::ObservedSpaceConfig loadObservedSpaceConfig(const ros::NodeHandle& nh) {
-  aquanav::ObservedSpaceConfig c;
-  double hfov_deg = c.hfov_rad * 180.0 / M_PI, vfov_deg = c.vfov_rad * 180.0 / M_PI;
-  get(nh, "observed_voxel_m", c.voxel_m);
-  get(nh, "observed_range_m", c.range_m);
-  get(nh, "camera_hfov_deg", hfov_deg);
-  get(nh, "camera_vfov_deg", vfov_deg);
-  c.hfov_rad = hfov_deg * M_PI / 180.0;
-  c.vfov_rad = vfov_deg * M_PI / 180.0;
   return c;
 }
 
@@ -315,6 +279,21 @@ aquanav::ConvexHullMapConfig loadConvexHullMapConfig(const ros::NodeHandle& nh,
   get(nh, "rebuild_covered_max_deferred_updates", c.rebuild_covered_max_deferred_updates);
   get(nh, "rebuild_covered_tolerance_factor", c.rebuild_covered_tolerance_factor);
   get(nh, "rebuild_threads", c.rebuild_threads);
+  return c;
+}
+
+}  // namespace aquanav_ros
+
+namespace aquanav_ros {
+
+aquanav::FreeSpaceMapConfig loadFreeSpaceMapConfig(const ros::NodeHandle& nh,
+                                                   const aquanav::ObservationHistoryConfig& history) {
+  aquanav::FreeSpaceMapConfig c;
+  c.max_range_m = history.max_range_m;
+  get(nh, "free_resolution_m", c.resolution_m);
+  if (!(c.resolution_m > 0.0) || !std::isfinite(c.resolution_m)) {
+    throw std::invalid_argument("parameter 'free_resolution_m' must be > 0");
+  }
   return c;
 }
 

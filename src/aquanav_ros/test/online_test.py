@@ -96,6 +96,11 @@ class OnlineTest(unittest.TestCase):
         rospy.loginfo("result: %s", r)
         self.assertTrue(r["reached"], "goal not reached: %s" % r["reason"])
         self.assertFalse(r["collided"], "touched an obstacle: min clearance %s" % r["min_clearance_m"])
+        # Safety: the true clearance keeps d_min less the controller's tracking allowance.
+        self.assertGreaterEqual(r["min_clearance_m"], r["d_min_m"] - 0.15,
+                                "true clearance %.3f m < d_min %.2f - 0.15 m at %s (t %s s)" %
+                                (r["min_clearance_m"], r["d_min_m"], r["min_clearance_position_m"],
+                                 r["min_clearance_t_s"]))
         self.assertGreaterEqual(r["replans"], self.min_replans, "the planner did not replan")
         self.assertIsNotNone(r["map_ms_median"], "no map update was reported")
         self.assertGreater(self.counter("clouds integrated"), 0)

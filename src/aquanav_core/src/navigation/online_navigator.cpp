@@ -133,6 +133,7 @@ OnlineNavigator::OnlineNavigator(const Scene& base, const PlannerConfig& planner
   requirePositive(config.look_settle_rad, "look_settle_rad");
   requirePositive(config.look_timeout_s, "look_timeout_s");
   requirePositive(config.goal_tolerance_m, "goal_tolerance_m");
+  requirePositive(config.max_hold_s, "max_hold_s");
   if (!(config.commit_min_m >= 0.0) || config.commit_min_m > config.commit_max_m) {
     throw std::invalid_argument("online navigator: commit_min_m must be in [0, commit_max_m] (got " +
                                 std::to_string(config.commit_min_m) + ")");
@@ -157,8 +158,16 @@ OnlineNavigator::OnlineNavigator(const Scene& base, const PlannerConfig& planner
   makePlanner(config.planner, context_, planner_config_);  // throws on an unknown name
 }
 
-void OnlineNavigator::setGoal(const Eigen::Vector3d& goal_position_map,
-                              const std::optional<Eigen::Quaterniond>& goal_orientation_map) {
+std::string OnlineNavigator::setGoal(const Eigen::Vector3d& goal_position_map,
+                                     const std::optional<Eigen::Quaterniond>& goal_orientation_map) {
+  if (!goal_position_map.allFinite()) return "goal: position is not finite";
+  Scene query = *base_;
+  query.start.position_map = goal_position_map;  // the start is checked when planning
+  query.start.orientation_map = Eigen::Quaterniond::Identity();
+  query.goal.position_map = goal_position_map;
+  query.goal.orientation_map = goal_orientation_map;
+  const std::string error = checkQuery(query, *context_.world);
+  if (!error.empty()) return error;
   goal_ = goal_position_map;
   goal_orientation_ = goal_orientation_map;
   committed_map_.clear();
@@ -166,6 +175,13 @@ void OnlineNavigator::setGoal(const Eigen::Vector3d& goal_position_map,
   mode_ = NavMode::Hold;
   replan_now_ = true;
   looks_in_a_row_ = 0;
+  hold_since_s_ = std::numeric_limits<double>::quiet_NaN();
+  return "";
+}
+
+void OnlineNavigator::setPlannerConfig(const PlannerConfig& planner_config) {
+  makePlanner(config_.planner, context_, planner_config);  // throws on a bad one
+  planner_config_ = planner_config;
 }
 
 void OnlineNavigator::clearGoal() {
@@ -188,7 +204,9 @@ void OnlineNavigator::setMap(const std::vector<ConvexPolytope>& polytopes,
     w->addPolytopes(p);
     return w;
   };
+  counters_.movers = movers_.moverCount();
   if (movers_.sweptMoverCount() > 0 && movers_.config().horizon_s > 0.0) {
+    ++counters_.mover_snapshots;
     // Movers swept along their velocity; shortened where the body is already inside the
     // prediction (the mover heads for it), so that there is a start to move away from.
     for (double scale : {1.0, 0.5, 0.25}) {
@@ -318,13 +336,21 @@ NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double 
     } else {
       committed_map_.clear();
       const bool changed = mode_ != NavMode::Hold;
+      if (changed || std::isnan(hold_since_s_)) hold_since_s_ = now_s;
       mode_ = NavMode::Hold;
       out = decision(NavMode::Hold, changed, "no plan: " + result.reason);
+      if (now_s - hold_since_s_ > config_.max_hold_s) {
+        mode_ = NavMode::Stopped;
+        out = decision(NavMode::Stopped, true,
+                       "no plan for " + std::to_string(static_cast<int>(config_.max_hold_s)) +
+                           " s: " + result.reason);
+      }
     }
     out.planned = true;
     out.plan = result;
     return out;
   }
+  hold_since_s_ = std::numeric_limits<double>::quiet_NaN();
   optimistic_map_ = result.waypoints_map;
   const CommitResult commit = committedPrefix(
       optimistic_map_, config_.commit_observed_free ? free_.get() : nullptr,
@@ -496,6 +522,8 @@ const std::vector<NavParam>& navParams() {
          }
          c.max_looks = static_cast<int>(v);
        }},
+      dbl("max_hold_s", "hovering without a valid plan this long stops for good [s]",
+          &C::max_hold_s),
       dbl("goal_tolerance_m", "goal reached within this distance [m]", &C::goal_tolerance_m),
       dbl("validator_tolerance_m", "the validator's tolerance on d_min [m]",
           &C::validator_tolerance_m),

@@ -17,6 +17,8 @@
 #include "aquanav_core/control/waypoint_controller.h"
 #include "aquanav_core/estimation/primitive_estimator.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
+#include "aquanav_core/mapping/free_space_map.h"
+#include "aquanav_core/navigation/online_navigator.h"
 #include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_core/planning/mover_tracker.h"
 #include "aquanav_core/planning/planner_config.h"
@@ -143,34 +145,23 @@ struct MapNodeParams {
   double known_floor_band_m = 0.15;
 };
 
-/// PlannerNodelet settings of online navigation (besides aquanav::ReplannerConfig and
-/// aquanav::ObservedSpaceConfig).
+/// PlannerNodelet settings of online navigation (besides aquanav::OnlineNavigatorConfig).
 struct OnlinePlannerParams {
   /// Online mode: plan on `map/snapshot` and replan; default: global /aquanav/mode is "online".
   bool online = false;
-  /// Planning time limit of one replan [s].
-  double replan_time_limit_s = 0.3;
-  /// Experimental: waypoints pitched along the path's slope up to this so the down-tilted camera
-  /// sees a climb [deg]; 0 = off.
-  double max_look_pitch_deg = 0.0;
-  /// Experimental: map hulls the body is inside are left out while it is in them.
-  bool leave_out_enclosing_hulls = false;
-  /// Experimental: map hulls are extended up over never-observed water by this [m]; 0 = off.
-  double shadow_height_m = 0.0;
+  /// The planner's pose (tf map -> base_link) older than this is stale: no replanning on it [s].
+  double max_pose_age_s = 0.5;
 };
 
 FrameParams loadFrameParams(const ros::NodeHandle& nh);
 /// @param nh the node's public handle (global /aquanav/mode); @param pnh its private handle.
 OnlinePlannerParams loadOnlinePlannerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh);
-/// ReplannerConfig fields by name, except replan_period_s, which is given as `replan_rate_hz`.
-/// @throws std::invalid_argument naming the parameter on a bad value.
-aquanav::ReplannerConfig loadReplannerConfig(const ros::NodeHandle& nh);
+/// OnlineNavigatorConfig fields by their aquanav::onlineNavigatorParamInfo() names (private
+/// parameters of the planner nodelet). @throws std::invalid_argument naming a bad one.
+aquanav::OnlineNavigatorConfig loadOnlineNavigatorConfig(const ros::NodeHandle& nh);
 /// MoverTrackerConfig fields by name with a `mover_` prefix (`mover_horizon_s`, ...).
 /// @throws std::invalid_argument (from aquanav::MoverTracker) naming the field on a bad value.
 aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh);
-/// ObservedSpaceConfig: `observed_voxel_m`, `observed_range_m`, `camera_hfov_deg`,
-/// `camera_vfov_deg`.
-aquanav::ObservedSpaceConfig loadObservedSpaceConfig(const ros::NodeHandle& nh);
 PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh);
 ControllerNodeParams loadControllerNodeParams(const ros::NodeHandle& nh);
 SwimmerNodeParams loadSwimmerNodeParams(const ros::NodeHandle& nh);
@@ -192,5 +183,9 @@ aquanav::ObservationHistoryConfig loadObservationHistoryConfig(const ros::NodeHa
 /// Hull map config; resolution and block size are the history's (they must match).
 aquanav::ConvexHullMapConfig loadConvexHullMapConfig(const ros::NodeHandle& nh,
                                                      const aquanav::ObservationHistoryConfig& history);
+/// Free-space map: `free_resolution_m`, `start_free_margin_m` (OnlineMapConfig), max range from
+/// the history's. @throws std::invalid_argument naming a bad one.
+aquanav::FreeSpaceMapConfig loadFreeSpaceMapConfig(const ros::NodeHandle& nh,
+                                                   const aquanav::ObservationHistoryConfig& history);
 
 }  // namespace aquanav_ros

@@ -81,6 +81,9 @@ struct OnlineNavigatorConfig {
   double look_timeout_s = 6.0;
   /// Looks in a row without a commit before the vehicle stops for good [-].
   int max_looks = 8;
+  /// Hovering without any valid plan for this long stops for good (a goal inside an obstacle
+  /// seen on the way, no way through) [s].
+  double max_hold_s = 20.0;
   /// Goal reached within this distance [m] (the controller's goal_tolerance_m).
   double goal_tolerance_m = 0.25;
   /// The independent validator's tolerance on D_min [m].
@@ -171,11 +174,19 @@ class OnlineNavigator {
                   const OnlineNavigatorConfig& config = OnlineNavigatorConfig(),
                   const MoverTrackerConfig& mover_config = MoverTrackerConfig());
 
-  /// A new goal (the current committed part is dropped; the next step plans).
-  void setGoal(const Eigen::Vector3d& goal_position_map,
-               const std::optional<Eigen::Quaterniond>& goal_orientation_map = std::nullopt);
+  /**
+   * @brief A new goal (the current committed part is dropped; the next step plans).
+   * @return "" when taken; else the one-line cause (not finite, out of bounds, above the surface,
+   * in the known floor: checkQuery's words) and the goal is not taken. Unknown obstacles cannot
+   * be checked yet: a goal found inside one later ends in Stopped with the reason.
+   */
+  std::string setGoal(const Eigen::Vector3d& goal_position_map,
+                      const std::optional<Eigen::Quaterniond>& goal_orientation_map = std::nullopt);
   void clearGoal();
   bool hasGoal() const { return goal_.has_value(); }
+  /// New planner parameters (dynamic reconfigure), used from the next plan on.
+  /// @throws std::invalid_argument on an unknown planner.
+  void setPlannerConfig(const PlannerConfig& planner_config);
 
   /**
    * @brief A new map: hull polytopes (map frame) and observed-free water, taken at stamp_s [s].
@@ -200,6 +211,8 @@ class OnlineNavigator {
   struct Counters {
     std::uint64_t plans = 0, plan_failures = 0, looks = 0, commits_refused = 0,
                   clearance_losses = 0;
+    std::uint64_t mover_snapshots = 0;  ///< maps in which a mover was swept
+    std::uint64_t movers = 0;           ///< movers in the latest map
   };
   const Counters& counters() const { return counters_; }
 
@@ -229,6 +242,7 @@ class OnlineNavigator {
   Eigen::Isometry3d look_pose_ = Eigen::Isometry3d::Identity();
   double look_start_s_ = 0.0;
   int looks_in_a_row_ = 0;
+  double hold_since_s_ = std::numeric_limits<double>::quiet_NaN();  ///< start of the present hold
   unsigned long seed_ = 0;
   Counters counters_;
 };

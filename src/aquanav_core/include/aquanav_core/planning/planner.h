@@ -67,6 +67,16 @@ std::vector<std::string> plannerNames();
 std::unique_ptr<Planner> makePlanner(const std::string& name, const PlanningContext& context,
                                      const PlannerConfig& config);
 
+/**
+ * @brief One plan on a known map as the planner nodelet makes it: the query checked first
+ * (checkQuery: start or goal in collision, out of bounds, above the surface; its one-line cause
+ * as the reason), then the planner, then the independent validator with validator_tolerance_m
+ * (a success it rejects becomes a failure). Never throws for a bad query or a planner error.
+ */
+PlanResult planQuery(const std::string& planner, const PlanningContext& context,
+                     const PlannerConfig& config, const PlanRequest& request,
+                     double validator_tolerance_m);
+
 /// Polyline length through waypoint positions [m].
 double pathLength(const std::vector<Eigen::Isometry3d>& waypoints_map);
 
