@@ -502,7 +502,8 @@ TEST(Mover, PositionAlongPolyline) {
 // ------------------------------------------------------------------ bundled scenes
 
 /// Lower bound [m] of the distance from point p to an obstacle (exact for spheres and boxes,
-/// capsule bound for cylinders, local bounding box for meshes, nearest point for clouds).
+/// capsule bound for cylinders, nearest triangle bounding box for meshes, nearest point for
+/// clouds).
 double distanceLowerBound(const Obstacle& ob, const Eigen::Vector3d& p_map) {
   const Eigen::Vector3d p = ob.T_map_obstacle.inverse() * p_map;
   auto boxDistance = [](const Eigen::Vector3d& q, const Eigen::Vector3d& lo,
@@ -519,9 +520,13 @@ double distanceLowerBound(const Obstacle& ob, const Eigen::Vector3d& p_map) {
       return (p - Eigen::Vector3d(0, 0, z)).norm() - ob.radius_m;
     }
     case Obstacle::Type::Mesh: {
-      Eigen::AlignedBox3d box;
-      for (const Eigen::Vector3d& v : ob.mesh_vertices_obstacle) box.extend(v);
-      return boxDistance(p, box.min(), box.max());
+      double d = 1e9;
+      for (const Eigen::Vector3i& t : ob.mesh_triangles) {
+        Eigen::AlignedBox3d box;
+        for (int k = 0; k < 3; ++k) box.extend(ob.mesh_vertices_obstacle[t[k]]);
+        d = std::min(d, boxDistance(p, box.min(), box.max()));
+      }
+      return d;
     }
     case Obstacle::Type::Cloud: {
       double d = 1e9;
@@ -546,7 +551,9 @@ TEST(BundledScenes, AllExpectedScenesExist) {
   std::vector<std::string> names;
   for (const std::string& p : bundledScenes()) names.push_back(std::filesystem::path(p).stem());
   for (const char* expected : {"window", "cluttered", "pool_a", "pool_b", "pool_c", "pool_d",
-                               "pool_online_two_cylinders", "wreck", "pool_diver"}) {
+                               "pool_online_two_cylinders", "wreck", "pool_diver",
+                               "terrain_fault", "terrain_wreck", "forest", "survey_line",
+                               "mixed_site"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
 }
@@ -562,8 +569,10 @@ TEST(BundledScenes, ParseAndQueryIsWellClear) {
     const double d_min =
         s.planner_params.count("d_min") ? std::stod(s.planner_params.at("d_min")) : 0.6;
     const double dist = (s.goal.position_map - s.start.position_map).norm();
-    EXPECT_GE(dist, 10.0);
-    EXPECT_LE(dist, 40.0);
+    // scenes/large/ holds the real-scale sites (40 m forest to 200 m survey line).
+    const bool large = std::filesystem::path(path).parent_path().filename() == "large";
+    EXPECT_GE(dist, large ? 40.0 : 10.0);
+    EXPECT_LE(dist, large ? 260.0 : 40.0);
     const double body_radius = 0.5 * s.vehicle_size_m.norm();
     for (const QueryPose* pose : {&s.start, &s.goal}) {
       const Eigen::Matrix3d R = pose->orientation_map.value_or(Eigen::Quaterniond::Identity())
