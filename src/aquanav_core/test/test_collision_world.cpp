@@ -301,6 +301,45 @@ TEST(CollisionWorld, MeshAndPolytopeMatchEquivalentBox) {
   EXPECT_GT(touching, 10);
 }
 
+// Bad mesh input with a documented fallback (scene_io.h): flipped normals change nothing (FCL's
+// mesh distance is unsigned), and an open mesh is the surface of its triangles.
+TEST(CollisionWorld, FlippedMeshGivesTheSameDistancesAndAnOpenMeshIsASurface) {
+  Obstacle flipped = meshCube("f", 0.8, Eigen::Vector3d::Zero());
+  for (Eigen::Vector3i& t : flipped.mesh_triangles) std::swap(t[1], t[2]);
+  Obstacle open = meshCube("o", 0.8, Eigen::Vector3d::Zero());
+  open.mesh_triangles.resize(10);  // the +x face (last quad) removed
+  CollisionWorld cube_world(kBodySize_m), flipped_world(kBodySize_m), open_world(kBodySize_m);
+  cube_world.addObstacle(meshCube("m", 0.8, Eigen::Vector3d::Zero()));
+  flipped_world.addObstacle(flipped);
+  open_world.addObstacle(open);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Isometry3d T = at(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng));
+    const Eigen::Isometry3d T1 = at(Eigen::Vector3d(u(rng), u(rng), u(rng)), randomRotation(rng));
+    // Separated: the same distance. In contact: both report penetration (the depth estimate
+    // depends on which triangles FCL meets first, so its value may differ).
+    const double pairs[2][2] = {
+        {flipped_world.bodyDistance(T).distance_m, cube_world.bodyDistance(T).distance_m},
+        {flipped_world.sweptDistance(T, T1).distance_m, cube_world.sweptDistance(T, T1).distance_m}};
+    for (const auto& d : pairs) {
+      if (d[1] > 1e-6) {
+        EXPECT_NEAR(d[0], d[1], 1e-9);
+      } else {
+        EXPECT_LE(d[0], 1e-6);
+      }
+    }
+  }
+  // Open cube: the missing +x face lets a body swim in without touching (a surface, not a
+  // solid), while the closed faces still block.
+  const Eigen::Isometry3d outside = at(Eigen::Vector3d(3.0, 0, 0), Eigen::Matrix3d::Identity());
+  const Eigen::Isometry3d inside = at(Eigen::Vector3d(0.05, 0, 0), Eigen::Matrix3d::Identity());
+  EXPECT_GT(open_world.sweptDistance(outside, inside).distance_m, 0.0);
+  EXPECT_LT(cube_world.sweptDistance(outside, inside).distance_m, 1e-3);
+  const Eigen::Isometry3d below = at(Eigen::Vector3d(0, 0, -3.0), Eigen::Matrix3d::Identity());
+  EXPECT_LT(open_world.sweptDistance(below, inside).distance_m, 1e-3);
+}
+
 // Radius queries (the optimiser's sweptDistances, bodyDistances) start a mesh's BVH traversal
 // with the radius as the best distance so far: what lies within the radius must come out exactly
 // as without it (value and normal, as against the equivalent box), what lies beyond not at all.

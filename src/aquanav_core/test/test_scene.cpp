@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -376,6 +379,103 @@ TEST(SceneErrors, BadMeshFiles) {
   // A directory is not a mesh file.
   expectError(baseWith(18, "  - {name: hull, type: mesh, file: .}"), 18, "obstacles[3] 'hull'.file",
               "unsupported mesh format");
+}
+
+/// Triangles as three corners each [m].
+using Facets = std::vector<std::array<Eigen::Vector3f, 3>>;
+
+/// Writes a binary STL with `facets` in a fresh temporary directory; `declared` overrides the
+/// header's triangle count (default: facets.size()). Returns its path.
+std::string writeBinaryStl(const std::string& name, const Facets& facets, long long declared = -1) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "aquanav_test_mesh";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream out(path, std::ios::binary);
+  const std::string header(80, 'x');
+  out.write(header.data(), 80);
+  const std::uint32_t count =
+      static_cast<std::uint32_t>(declared >= 0 ? declared : static_cast<long long>(facets.size()));
+  out.write(reinterpret_cast<const char*>(&count), 4);
+  for (const auto& f : facets) {
+    const float normal[3] = {0.f, 0.f, 0.f};
+    out.write(reinterpret_cast<const char*>(normal), 12);
+    for (const Eigen::Vector3f& v : f) out.write(reinterpret_cast<const char*>(v.data()), 12);
+    const std::uint16_t attr = 0;
+    out.write(reinterpret_cast<const char*>(&attr), 2);
+  }
+  return path;
+}
+
+/// Two triangles of a unit square in the z = 0 plane (an open surface).
+Facets unitSquare() {
+  return {{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(1, 1, 0)},
+          {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 0), Eigen::Vector3f(0, 1, 0)}};
+}
+
+std::string meshLine(const std::string& path) {
+  return "  - {name: hull, type: mesh, file: '" + path + "'}";
+}
+
+TEST(SceneErrors, MeshDeclaringTenMillionTrianglesIsRejectedBeforeParsing) {
+  // The header declares 10M triangles but the body holds two: rejected from the header alone.
+  const std::string path = writeBinaryStl("huge_declared.stl", unitSquare(), 10000000);
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "'" + path + "' declares 10000000 triangles, more than the limit of 2000000");
+}
+
+TEST(SceneErrors, MeshFileLargerThanTheLimitIsRejectedBeforeParsing) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "aquanav_test_mesh";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "huge.obj").string();
+  { std::ofstream(path) << "v 0 0 0\n"; }
+  std::filesystem::resize_file(path, (std::uintmax_t{1} << 30) + 1);  // sparse: no disk used
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "bytes, more than the limit of 1073741824");
+  std::filesystem::remove(path);
+}
+
+TEST(SceneErrors, MeshWithNonFiniteOrFarVertexIsRejected) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const float bad : {nan, inf, -inf}) {
+    Facets f = unitSquare();
+    f[1][2].x() = bad;
+    const std::string path = writeBinaryStl("non_finite.stl", f);
+    expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+                "'" + path + "' contains a non-finite vertex");
+  }
+  Facets far = unitSquare();
+  far[0][1].y() = 2.0e7f;
+  const std::string path = writeBinaryStl("far.stl", far);
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "has a vertex farther than 1000000 m");
+}
+
+TEST(SceneErrors, DegenerateMeshTrianglesAreDroppedAndAllDegenerateIsAnError) {
+  Facets f = unitSquare();
+  f.push_back({Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(1, 0, 0)});
+  f.push_back({Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 1), Eigen::Vector3f(2, 2, 2)});
+  const Scene s = parseScene(baseWith(18, meshLine(writeBinaryStl("some_degenerate.stl", f))),
+                             kLabel);
+  EXPECT_EQ(s.obstacles[3].mesh_triangles.size(), 2u) << "the two zero-area triangles dropped";
+  const Facets all_bad(f.begin() + 2, f.end());
+  const std::string path = writeBinaryStl("all_degenerate.stl", all_bad);
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "'" + path + "' contains only degenerate (zero-area) triangles");
+}
+
+TEST(SceneParse, OpenAndFlippedMeshesLoadAsSurfaces) {
+  // Not closed: an open square plate is a valid surface obstacle (a seabed is one).
+  const Scene open = parseScene(baseWith(18, meshLine(writeBinaryStl("open.stl", unitSquare()))),
+                                kLabel);
+  EXPECT_EQ(open.obstacles[3].mesh_triangles.size(), 2u);
+  // Flipped normals (reversed winding) keep every triangle: normals are not used.
+  Facets flipped = unitSquare();
+  for (auto& t : flipped) std::swap(t[1], t[2]);
+  const Scene s = parseScene(baseWith(18, meshLine(writeBinaryStl("flipped.stl", flipped))),
+                             kLabel);
+  EXPECT_EQ(s.obstacles[3].mesh_triangles.size(), 2u);
+  EXPECT_EQ(s.obstacles[3].mesh_vertices_obstacle.size(), 4u);
 }
 
 TEST(SceneErrors, BadCloudFiles) {

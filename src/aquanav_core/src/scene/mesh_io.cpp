@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -60,6 +62,27 @@ void collectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& T_
   }
 }
 
+/// Binary STL's declared triangle count, or -1 if `path` is not a binary STL. An STL is taken as
+/// binary when its header does not start with "solid" or its size matches the declared count
+/// (some exporters start binary headers with "solid" too).
+long long binaryStlTriangleCount(const std::string& path, std::uintmax_t file_size) {
+  if (file_size < 84) return -1;
+  std::ifstream in(path, std::ios::binary);
+  char header[84];
+  if (!in.read(header, sizeof header)) return -1;
+  std::uint32_t count = 0;
+  std::memcpy(&count, header + 80, sizeof count);
+  const bool ascii_header = std::string(header, 5) == "solid";
+  const bool size_matches = 84 + 50 * static_cast<std::uintmax_t>(count) == file_size;
+  return (!ascii_header || size_matches) ? static_cast<long long>(count) : -1;
+}
+
+/// Twice the area of triangle t [m^2].
+double doubleArea(const TriangleMesh& mesh, const Eigen::Vector3i& t) {
+  const Eigen::Vector3d& a = mesh.vertices[t[0]];
+  return (mesh.vertices[t[1]] - a).cross(mesh.vertices[t[2]] - a).norm();
+}
+
 }  // namespace
 
 TriangleMesh loadMesh(const std::string& path, double scale) {
@@ -75,8 +98,24 @@ TriangleMesh loadMesh(const std::string& path, double scale) {
   if (!std::ifstream(path).good()) {
     throw std::runtime_error("mesh file '" + path + "' is not readable");
   }
-  if (std::filesystem::file_size(path, ec) == 0) {
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (file_size == 0) {
     throw std::runtime_error("mesh file '" + path + "' is empty");
+  }
+  // Size limits before parsing, so that an absurdly large file fails at once instead of
+  // exhausting memory or time in assimp.
+  if (file_size > kMaxMeshFileBytes) {
+    throw std::runtime_error("mesh file '" + path + "' is " + std::to_string(file_size) +
+                             " bytes, more than the limit of " +
+                             std::to_string(kMaxMeshFileBytes));
+  }
+  if (ext == ".stl") {
+    const long long declared = binaryStlTriangleCount(path, file_size);
+    if (declared > static_cast<long long>(kMaxMeshTriangles)) {
+      throw std::runtime_error("mesh file '" + path + "' declares " + std::to_string(declared) +
+                               " triangles, more than the limit of " +
+                               std::to_string(kMaxMeshTriangles));
+    }
   }
 
   Assimp::Importer importer;
@@ -97,11 +136,35 @@ TriangleMesh loadMesh(const std::string& path, double scale) {
   if (mesh.triangles.empty()) {
     throw std::runtime_error("mesh file '" + path + "' contains no triangles");
   }
+  if (mesh.triangles.size() > kMaxMeshTriangles) {
+    throw std::runtime_error("mesh file '" + path + "' has " +
+                             std::to_string(mesh.triangles.size()) +
+                             " triangles, more than the limit of " +
+                             std::to_string(kMaxMeshTriangles));
+  }
   for (const Eigen::Vector3d& v : mesh.vertices) {
     if (!v.allFinite()) {
       throw std::runtime_error("mesh file '" + path + "' contains a non-finite vertex");
     }
+    if (v.cwiseAbs().maxCoeff() > kMaxMeshCoordinate_m) {
+      throw std::runtime_error("mesh file '" + path + "' has a vertex farther than " +
+                               std::to_string(static_cast<int>(kMaxMeshCoordinate_m)) +
+                               " m from its origin (after scaling)");
+    }
   }
+  // Degenerate triangles (repeated corners, zero area) have no surface to collide with and
+  // make FCL's contact normals undefined: dropped, an error only if nothing is left.
+  std::vector<Eigen::Vector3i> kept;
+  kept.reserve(mesh.triangles.size());
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    if (doubleArea(mesh, t) > 2.0 * kMinTriangleArea_m2) kept.push_back(t);
+  }
+  mesh.degenerate_dropped = mesh.triangles.size() - kept.size();
+  if (kept.empty()) {
+    throw std::runtime_error("mesh file '" + path + "' contains only degenerate (zero-area) " +
+                             "triangles");
+  }
+  mesh.triangles = std::move(kept);
   return mesh;
 }
 

@@ -9,16 +9,28 @@
 
 #include <Eigen/Geometry>
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace aquanav {
 namespace scene_io {
 
+/// Largest mesh file accepted [bytes] (checked before parsing).
+constexpr std::uintmax_t kMaxMeshFileBytes = std::uintmax_t{1} << 30;
+/// Most triangles accepted in one mesh (a binary STL's declared count is checked before parsing).
+constexpr std::size_t kMaxMeshTriangles = 2000000;
+/// Largest vertex coordinate accepted [m] after scaling (a site is at most kilometres wide).
+constexpr double kMaxMeshCoordinate_m = 1.0e6;
+/// Triangles of at most this area are degenerate and dropped [m^2].
+constexpr double kMinTriangleArea_m2 = 1.0e-12;
+
 /// A triangle mesh in its own (file) frame.
 struct TriangleMesh {
   std::vector<Eigen::Vector3d> vertices;    ///< [m] after scaling
-  std::vector<Eigen::Vector3i> triangles;   ///< indices into vertices
+  std::vector<Eigen::Vector3i> triangles;   ///< indices into vertices (degenerate ones dropped)
+  std::size_t degenerate_dropped = 0;       ///< zero-area triangles removed at load
 };
 
 /**
@@ -29,8 +41,15 @@ struct TriangleMesh {
  * is multiplied by `scale`. Non-triangle primitives (points, lines) are ignored.
  * @param path  absolute or cwd-relative file path
  * @param scale uniform scale factor (> 0) applied to the vertices [-]
- * @throws std::runtime_error (one line) if the file is missing, unreadable, has no triangles or
- *         contains non-finite vertices.
+ * Bad input (see scenes/README.md, "Mesh input"):
+ *  - open (not closed) meshes and any winding (flipped normals) are accepted: a mesh is a set of
+ *    triangle surfaces, distances are unsigned and normals are ignored;
+ *  - degenerate (zero-area) triangles are dropped;
+ *  - everything else below is a one-line error naming the file.
+ * @throws std::runtime_error (one line) if the file is missing, unreadable, larger than
+ *         kMaxMeshFileBytes, has (or, binary STL, declares) more than kMaxMeshTriangles
+ *         triangles, has no triangles or only degenerate ones, or has a non-finite vertex or
+ *         one beyond kMaxMeshCoordinate_m.
  */
 TriangleMesh loadMesh(const std::string& path, double scale);
 
