@@ -515,3 +515,68 @@ TEST(OptimizerPlanners, EnclosedGoalFailsCleanlyWithinTimeLimit) {
 
 }  // namespace
 }  // namespace aquanav
+
+namespace aquanav {
+namespace {
+
+/// A 90 m route (x 0 -> 90 at z = -4) in a 100 x 12 x 8 m volume: pillars every 10 m, 0.3 m
+/// off the line on alternating sides, and a 1 m ball on the line at x = 22.5, where the route's
+/// first via point (a quarter of the way) would be.
+Fixture longRouteFixture() {
+  Scene s = test::sceneWithQuery("long", {-5, -6, -8}, {95, 6, 0}, {0, 0, -4}, {90, 0, -4});
+  s.floor_z = -8.0;
+  for (int k = 1; k < 9; ++k) {
+    s.obstacles.push_back(test::cylinder("pillar_" + std::to_string(k), 0.2, 8.4,
+                                         Eigen::Vector3d(10.0 * k, k % 2 ? 0.3 : -0.3, -4.0)));
+  }
+  s.obstacles.push_back(test::sphere("ball", 1.0, {22.5, 0.0, -4.0}));
+  Fixture f = makeFixture(std::move(s));
+  f.request.time_limit_s = 10.0;
+  return f;
+}
+
+TEST(PlanRoute, LongRouteInSegmentsIsOneValidatedPathFromStartToGoal) {
+  Fixture f = longRouteFixture();
+  const PlanResult r = planRoute(f.context, f.config, f.request);
+  ASSERT_TRUE(r.success) << r.reason;
+  EXPECT_TRUE(r.waypoints_map.front().isApprox(f.request.start_map));
+  EXPECT_LT((r.waypoints_map.back().translation() - f.request.goal_position_map).norm(), 1e-9);
+  // Certified as a whole by the independent validator, like any other plan.
+  const ValidationResult val = f.context.validator->validate(r.waypoints_map, f.config.d_min, 0.01);
+  EXPECT_TRUE(val.valid) << val.reason;
+  EXPECT_NEAR(r.min_clearance_m, val.min_clearance_m, 1e-9);
+  EXPECT_LT(r.path_length_m, 95.0);
+  // Joined segments: no repeated pose at the joins.
+  for (size_t i = 1; i < r.waypoints_map.size(); ++i) {
+    EXPECT_GT((r.waypoints_map[i].translation() - r.waypoints_map[i - 1].translation()).norm(),
+              1e-6);
+  }
+}
+
+TEST(PlanRoute, ShortRouteOrInitialGuessIsPlannedInOnePiece) {
+  Fixture f = longRouteFixture();
+  RouteSegmentation one_piece;
+  one_piece.split_above_m = 1e9;
+  const PlanResult whole = planRoute(f.context, f.config, f.request, one_piece);
+  const PlanResult direct = planWithCorrections(f.context, f.config, f.request);
+  ASSERT_EQ(whole.waypoints_map.size(), direct.waypoints_map.size());
+  for (size_t i = 0; i < whole.waypoints_map.size(); ++i) {
+    EXPECT_TRUE(whole.waypoints_map[i].isApprox(direct.waypoints_map[i], 1e-12)) << i;
+  }
+  // With the default segmentation the same query is split: a different path.
+  const PlanResult split = planRoute(f.context, f.config, f.request);
+  ASSERT_TRUE(split.success) << split.reason;
+  EXPECT_NE(split.waypoints_map.size(), whole.waypoints_map.size());
+  // An initial guess (replanning) is never split.
+  PlanRequest warm = f.request;
+  warm.initial_guess_map = split.waypoints_map;
+  const PlanResult warm_route = planRoute(f.context, f.config, warm);
+  const PlanResult warm_direct = planWithCorrections(f.context, f.config, warm);
+  ASSERT_EQ(warm_route.waypoints_map.size(), warm_direct.waypoints_map.size());
+  for (size_t i = 0; i < warm_route.waypoints_map.size(); ++i) {
+    EXPECT_TRUE(warm_route.waypoints_map[i].isApprox(warm_direct.waypoints_map[i], 1e-12)) << i;
+  }
+}
+
+}  // namespace
+}  // namespace aquanav

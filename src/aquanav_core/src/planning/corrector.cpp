@@ -617,6 +617,133 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
   return result;
 }
 
+// ------------------------------------------------------------------ long routes in segments
+namespace {
+
+/// Level attitude heading along dir_map (its horizontal part; identity when vertical).
+Eigen::Matrix3d headingAlong(const Eigen::Vector3d& dir_map) {
+  const double yaw = std::atan2(dir_map.y(), dir_map.x());
+  return Eigen::AngleAxisd(std::hypot(dir_map.x(), dir_map.y()) > 1e-9 ? yaw : 0.0,
+                           Eigen::Vector3d::UnitZ())
+      .toRotationMatrix();
+}
+
+/// A via point near p_map where the level body heading along dir_map is in bounds, d_min below
+/// the surface and clearance_m clear of every obstacle (the floor included): p_map itself, else
+/// the first free one of rings of offsets up, sideways, up-and-sideways and down, 0.5 m apart
+/// up to search_m. Empty when there is none.
+std::optional<Eigen::Vector3d> freeViaPoint(const PlanningContext& context, double d_min,
+                                            const Eigen::Vector3d& p_map,
+                                            const Eigen::Vector3d& dir_map, double clearance_m,
+                                            double search_m) {
+  const Scene& scene = *context.scene;
+  const Eigen::Matrix3d R = headingAlong(dir_map);
+  const double half_height = 0.5 * context.world->bodySize().z();
+  auto free = [&](const Eigen::Vector3d& q) {
+    if (!scene.bounds.contains(q) || q.z() + half_height + d_min > scene.surface_z) return false;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R;
+    T.translation() = q;
+    return context.world->bodyClear(T, clearance_m);
+  };
+  if (free(p_map)) return p_map;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d side = R.col(1);
+  const Eigen::Vector3d offsets[] = {up,          side,         -side,        (up + side).normalized(),
+                                     (up - side).normalized(), -up};
+  for (double r = 0.5; r <= search_m + 1e-9; r += 0.5) {
+    for (const Eigen::Vector3d& o : offsets) {
+      const Eigen::Vector3d q = p_map + r * o;
+      if (free(q)) return q;
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
+                     const PlanRequest& request, const RouteSegmentation& segmentation) {
+  const Eigen::Vector3d start_map = request.start_map.translation();
+  const Eigen::Vector3d line_map = request.goal_position_map - start_map;
+  const double straight_m = line_map.norm();
+  if (request.initial_guess_map.size() >= 2 || !(straight_m > segmentation.split_above_m) ||
+      !(segmentation.segment_m > 0.0)) {
+    return planWithCorrections(context, config, request);
+  }
+  const auto t0 = Clock::now();
+  auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
+  PlanResult result;
+  const bool debug = std::getenv("AQUANAV_PLAN_DEBUG") != nullptr;
+  try {
+    // Coarse route: via points on the straight line, moved off obstacles.
+    const int parts = static_cast<int>(std::ceil(straight_m / segmentation.segment_m));
+    const Eigen::Vector3d dir_map = line_map / straight_m;
+    std::vector<Eigen::Vector3d> vias;
+    for (int k = 1; k < parts; ++k) {
+      const std::optional<Eigen::Vector3d> via = freeViaPoint(
+          context, config.d_min, start_map + (static_cast<double>(k) / parts) * line_map, dir_map,
+          segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
+      if (via) vias.push_back(*via);
+    }
+    vias.push_back(request.goal_position_map);
+
+    result.waypoints_map.push_back(request.start_map);
+    for (size_t k = 0; k < vias.size(); ++k) {
+      const bool last = k + 1 == vias.size();
+      PlanRequest part;
+      part.start_map = result.waypoints_map.back();
+      part.goal_position_map = vias[k];
+      if (last) part.goal_orientation_map = request.goal_orientation_map;
+      part.time_limit_s = std::max(1e-3, remainingS());
+      part.seed = request.seed + 7919ul * k;
+      PlanResult r = planWithCorrections(context, config, part);
+      if (!r.success) {
+        // The rest of the route in one piece, from where the joined path has got to.
+        if (debug) {
+          std::fprintf(stderr, "route: segment %zu of %zu failed (%s); the rest in one piece\n",
+                       k + 1, vias.size(), r.reason.c_str());
+        }
+        part.goal_position_map = request.goal_position_map;
+        part.goal_orientation_map = request.goal_orientation_map;
+        part.time_limit_s = std::max(1e-3, remainingS());
+        r = planWithCorrections(context, config, part);
+        k = vias.size();  // this was the last piece
+      }
+      result.corrections += r.corrections;
+      result.iterations += r.iterations;
+      for (const auto& v : r.virtual_obstacles_map) result.virtual_obstacles_map.push_back(v);
+      if (!r.success) {
+        result.reason = "segment from (" + std::to_string(part.start_map.translation().x()) +
+                        ", " + std::to_string(part.start_map.translation().y()) + "): " + r.reason;
+        result.waypoints_map.insert(result.waypoints_map.end(), r.waypoints_map.begin() + 1,
+                                    r.waypoints_map.end());
+        result.min_clearance_m = r.min_clearance_m;
+        break;
+      }
+      result.waypoints_map.insert(result.waypoints_map.end(), r.waypoints_map.begin() + 1,
+                                  r.waypoints_map.end());
+      if (debug) {
+        std::fprintf(stderr, "route: segment %zu of %zu: %zu waypoints, %.1f ms\n", k + 1,
+                     vias.size(), r.waypoints_map.size(), r.time_ms);
+      }
+    }
+    if (result.reason.empty()) {
+      // The certificate: the joined path as a whole, as for every other plan.
+      const ValidationResult val = context.validator->validate(result.waypoints_map, config.d_min, 0.01);
+      result.success = val.valid;
+      result.min_clearance_m = val.min_clearance_m;
+      if (!val.valid) result.reason = val.reason.empty() ? "joined path not valid" : val.reason;
+    }
+  } catch (const std::exception& e) {
+    result.success = false;
+    result.reason = std::string("optimiser error: ") + e.what();
+  }
+  result.path_length_m = pathLength(result.waypoints_map);
+  result.time_ms = msSince(t0);
+  return result;
+}
+
 // ------------------------------------------------------------------ the aquanav / trajopt planner
 namespace {
 
@@ -632,7 +759,8 @@ class OptimizerPlanner : public Planner {
   }
   std::string name() const override { return with_correction_ ? "aquanav" : "trajopt"; }
   PlanResult plan(const PlanRequest& request) override {
-    return planWithCorrections(context_, config_, request);
+    return with_correction_ ? planRoute(context_, config_, request)
+                            : planWithCorrections(context_, config_, request);
   }
 
  private:

@@ -170,4 +170,35 @@ class Corrector {
 PlanResult planWithCorrections(const PlanningContext& context, const PlannerConfig& config,
                                const PlanRequest& request);
 
+/**
+ * @brief Long routes in segments (coarse route, then one optimisation per segment), so that a
+ * query's cost grows linearly with the route instead of with the cube of one QP over every
+ * waypoint (a correction there re-plans the whole route).
+ *
+ * The coarse route is the straight start-goal line cut into equal parts no longer than
+ * segment_m; each interior cut point is a via point, moved to the nearest free place
+ * (via_clearance_ratio * d_min clear, searched up, sideways and down within via_search_m) when
+ * an obstacle or the seabed covers it, and dropped when there is none. planWithCorrections then
+ * plans each segment from the previous segment's final pose (attitude included) to the next via
+ * point (free attitude; the request's goal attitude on the last one). The joined path is
+ * validated once more as a whole by context.validator, the same check as every other plan.
+ * When a segment fails, the remaining route (from the current pose) is planned in one piece.
+ */
+struct RouteSegmentation {
+  /// Straight start-goal distance above which the route is planned in segments [m]
+  /// (above every bundled scene of scenes/*.yaml, so those plan in one piece).
+  double split_above_m = 40.0;
+  /// Longest segment [m]: the optimiser's QPs stay small (about 18 waypoints at 1.4 m).
+  double segment_m = 25.0;
+  /// Farthest a covered via point is moved to find a free place [m].
+  double via_search_m = 8.0;
+  /// Body clearance of a via point, as a multiple of d_min [-].
+  double via_clearance_ratio = 1.5;
+};
+
+/// The `aquanav` planner's query: planWithCorrections, in segments (RouteSegmentation) when
+/// there is no initial guess and the straight start-goal distance exceeds split_above_m.
+PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
+                     const PlanRequest& request, const RouteSegmentation& segmentation = {});
+
 }  // namespace aquanav
