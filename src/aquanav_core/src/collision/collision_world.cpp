@@ -450,8 +450,9 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
   const double max_rot = std::min(max_hull_rotation_rad, max_rot_error);
   int n_sub = 1;
   if (angle > max_rot) n_sub = static_cast<int>(std::ceil(angle / max_rot));
-  std::vector<DistanceResult> per_obstacle(obstacles.size());
-  for (auto& r : per_obstacle) r.distance_m = kInf;
+  // Per-obstacle minimum over the sub-hulls, only for the obstacles met (a few), so that a
+  // query's cost does not grow with the number of obstacles in the world.
+  std::vector<DistanceResult> per_obstacle;
 
   Eigen::Isometry3d Ta = T0;
   for (int k = 0; k < n_sub; ++k) {
@@ -514,8 +515,14 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
       r.t = s0 + t_local * (s1 - s0);
       const Eigen::Isometry3d Tt = interpolatePose(T0, T1, r.t);
       r.point_body_local = Tt.inverse() * r.point_body_map;
-      if (r.distance_m < per_obstacle[r.obstacle_index].distance_m) {
-        per_obstacle[r.obstacle_index] = r;
+      auto same = std::find_if(per_obstacle.begin(), per_obstacle.end(),
+                               [&r](const DistanceResult& o) {
+                                 return o.obstacle_index == r.obstacle_index;
+                               });
+      if (same == per_obstacle.end()) {
+        per_obstacle.push_back(r);
+      } else if (r.distance_m < same->distance_m) {
+        *same = r;
       }
     }
     Ta = Tb;
@@ -525,8 +532,10 @@ std::vector<DistanceResult> CollisionWorld::Impl::swept(const Eigen::Isometry3d&
   for (const auto& r : per_obstacle) {
     if (r.obstacle_index >= 0 && r.distance_m < kInf) out.push_back(r);
   }
-  std::sort(out.begin(), out.end(), [](const DistanceResult& a, const DistanceResult& b) {
-    return a.distance_m < b.distance_m;
+  // Ties in obstacle order, as when the minima were kept in an array indexed by obstacle.
+  std::stable_sort(out.begin(), out.end(), [](const DistanceResult& a, const DistanceResult& b) {
+    return a.distance_m < b.distance_m ||
+           (a.distance_m == b.distance_m && a.obstacle_index < b.obstacle_index);
   });
   if (nearest_only && out.size() > 1) out.resize(1);
   return out;
