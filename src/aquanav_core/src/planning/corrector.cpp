@@ -680,52 +680,63 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
     const int parts = static_cast<int>(std::ceil(straight_m / segmentation.segment_m));
     const Eigen::Vector3d dir_map = line_map / straight_m;
     std::vector<Eigen::Vector3d> vias;
+    const double part_m = straight_m / parts;
     for (int k = 1; k < parts; ++k) {
       const std::optional<Eigen::Vector3d> via = freeViaPoint(
-          context, config.d_min, start_map + (static_cast<double>(k) / parts) * line_map, dir_map,
+          context, config.d_min, start_map + (k * part_m) * dir_map, dir_map,
           segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
       if (via) vias.push_back(*via);
     }
     vias.push_back(request.goal_position_map);
 
+    // A segment gets at most segment_corrections corrections, with a short BiT-RRT: one that
+    // needs more usually ends at a via point pinned against a large obstacle (beside a wreck's
+    // side), which the next try skips.
+    PlannerConfig segment_config = config;
+    segment_config.max_corrections =
+        std::min(config.max_corrections, std::max(0, segmentation.segment_corrections));
+    segment_config.correction_time_s =
+        std::min(config.correction_time_s, segmentation.segment_correction_time_s);
     result.waypoints_map.push_back(request.start_map);
-    for (size_t k = 0; k < vias.size(); ++k) {
-      const bool last = k + 1 == vias.size();
+    size_t k = 0;
+    while (k < vias.size()) {
       PlanRequest part;
       part.start_map = result.waypoints_map.back();
-      part.goal_position_map = vias[k];
-      if (last) part.goal_orientation_map = request.goal_orientation_map;
-      part.time_limit_s = std::max(1e-3, remainingS());
-      part.seed = request.seed + 7919ul * k;
-      PlanResult r = planWithCorrections(context, config, part);
-      if (!r.success) {
-        // The rest of the route in one piece, from where the joined path has got to.
-        if (debug) {
-          std::fprintf(stderr, "route: segment %zu of %zu failed (%s); the rest in one piece\n",
-                       k + 1, vias.size(), r.reason.c_str());
-        }
-        part.goal_position_map = request.goal_position_map;
-        part.goal_orientation_map = request.goal_orientation_map;
+      PlanResult r;
+      // First the next via point; if that fails, the one after it (skipping the failed one);
+      // if that fails too, the rest of the route in one piece with the full configuration.
+      for (int attempt = 0; attempt < 3; ++attempt) {
+        const size_t target = attempt == 2 ? vias.size() - 1 : std::min(k + attempt, vias.size() - 1);
+        if (attempt > 0 && target == k && attempt < 2) continue;  // nothing to skip
+        const bool last = target + 1 == vias.size();
+        part.goal_position_map = vias[target];
+        part.goal_orientation_map =
+            last ? request.goal_orientation_map : std::optional<Eigen::Quaterniond>();
         part.time_limit_s = std::max(1e-3, remainingS());
-        r = planWithCorrections(context, config, part);
-        k = vias.size();  // this was the last piece
+        part.seed = request.seed + 7919ul * (k + 1) + static_cast<unsigned long>(attempt);
+        r = planWithCorrections(context, attempt == 2 ? config : segment_config, part);
+        result.corrections += r.corrections;
+        result.iterations += r.iterations;
+        for (const auto& v : r.virtual_obstacles_map) result.virtual_obstacles_map.push_back(v);
+        if (debug) {
+          std::fprintf(stderr, "route: segment to via %zu of %zu (try %d): %s, %zu waypoints, %.1f ms\n",
+                       target + 1, vias.size(), attempt + 1, r.success ? "ok" : r.reason.c_str(),
+                       r.waypoints_map.size(), r.time_ms);
+        }
+        if (r.success || remainingS() <= 0.0) {
+          k = target + 1;
+          break;
+        }
       }
-      result.corrections += r.corrections;
-      result.iterations += r.iterations;
-      for (const auto& v : r.virtual_obstacles_map) result.virtual_obstacles_map.push_back(v);
+      if (r.waypoints_map.size() >= 2) {
+        result.waypoints_map.insert(result.waypoints_map.end(), r.waypoints_map.begin() + 1,
+                                    r.waypoints_map.end());
+      }
       if (!r.success) {
         result.reason = "segment from (" + std::to_string(part.start_map.translation().x()) +
                         ", " + std::to_string(part.start_map.translation().y()) + "): " + r.reason;
-        result.waypoints_map.insert(result.waypoints_map.end(), r.waypoints_map.begin() + 1,
-                                    r.waypoints_map.end());
         result.min_clearance_m = r.min_clearance_m;
         break;
-      }
-      result.waypoints_map.insert(result.waypoints_map.end(), r.waypoints_map.begin() + 1,
-                                  r.waypoints_map.end());
-      if (debug) {
-        std::fprintf(stderr, "route: segment %zu of %zu: %zu waypoints, %.1f ms\n", k + 1,
-                     vias.size(), r.waypoints_map.size(), r.time_ms);
       }
     }
     if (result.reason.empty()) {

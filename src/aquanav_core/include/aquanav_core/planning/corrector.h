@@ -182,18 +182,27 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
  * plans each segment from the previous segment's final pose (attitude included) to the next via
  * point (free attitude; the request's goal attitude on the last one). The joined path is
  * validated once more as a whole by context.validator, the same check as every other plan.
- * When a segment fails, the remaining route (from the current pose) is planned in one piece.
+ * A segment that fails (within segment_corrections) is re-planned to the via point after its
+ * own; if that fails too, the rest of the route is planned in one piece.
  */
 struct RouteSegmentation {
   /// Straight start-goal distance above which the route is planned in segments [m]
   /// (above every bundled scene of scenes/*.yaml, so those plan in one piece).
   double split_above_m = 40.0;
-  /// Longest segment [m]: the optimiser's QPs stay small (about 18 waypoints at 1.4 m).
-  double segment_m = 25.0;
+  /// Longest segment [m]: the optimiser's QPs stay small (about 11 waypoints). On the scenes of
+  /// scenes/large/, 15 m planned faster than 12, 20 or 25 m; at 12 m a via point fell beside the
+  /// wreck's side in terrain_wreck.
+  double segment_m = 15.0;
   /// Farthest a covered via point is moved to find a free place [m].
   double via_search_m = 8.0;
   /// Body clearance of a via point, as a multiple of d_min [-].
   double via_clearance_ratio = 1.5;
+  /// Most corrections in one segment (at most max_corrections); a segment that fails with them
+  /// is re-planned to the via point after its own, and if that fails too, the rest of the route
+  /// is planned in one piece with max_corrections.
+  int segment_corrections = 2;
+  /// Time limit of a segment's start-to-goal correction (at most correction_time_s) [s].
+  double segment_correction_time_s = 0.1;
 };
 
 /// The `aquanav` planner's query: planWithCorrections, in segments (RouteSegmentation) when
