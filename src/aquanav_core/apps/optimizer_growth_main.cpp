@@ -1,15 +1,19 @@
 // aquanav_optimizer_growth: how the SE(3) optimiser's time grows with the number of waypoints
-// (10..80, via waypoint_spacing_m) and with the number of obstacles (10..1000 random vertical
+// (10..80, via waypoint_spacing_m), with the number of obstacles (10..1000 random vertical
 // pillars, in a 40 x 20 m field, where the density grows until the field is impassable, and in
-// a 100 x 60 m one, passable at every count), against the `bitrrt` baseline (with
-// simplification) on the same queries, and a per-scene profile (oracle / QP / validator split).
+// a 100 x 60 m one, passable at every count), with the triangles of one seabed mesh (1k..200k,
+// the same height field sampled finer) and with the route length (10..200 m along a pillar
+// corridor of constant density), against the `bitrrt` baseline (with simplification) on the
+// same queries, and a per-scene profile (oracle / QP / validator split).
 //
-//   aquanav_optimizer_growth [--runs N] [--seed S]        growth tables
+//   aquanav_optimizer_growth [--runs N] [--seed S] [--sweep NAME]   growth tables
+//       NAME: all (default), waypoints, pillars, triangles, length
 //   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)
 //
 // Tables go to stdout; nothing is written to disk.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -75,6 +79,91 @@ Scene pillarScene(int count, unsigned seed, double length_m = 40.0, double width
   return s;
 }
 
+/// Seabed height [m] of the growth tool's terrain site at (x, y): two swells and a ripple,
+/// 3.6 m peak to trough.
+double seabedZ(double x, double y) {
+  return -10.0 + 1.5 * std::sin(x / 6.0) * std::cos(y / 7.0) + 0.3 * std::sin(x / 2.3 + y / 3.1);
+}
+
+/// The same 60 x 60 m seabed site at every size: a height-field mesh of about `triangles`
+/// triangles (a square grid of 2 n^2 triangles) over x, y in [-30, 30], floor z = -14, and a
+/// 50 m query 1.5 m above the seabed at (-25, 0) and (25, 0), whose straight line runs into the
+/// swells in between.
+Scene terrainScene(int triangles) {
+  Scene s;
+  const int n = std::max(2, static_cast<int>(std::lround(std::sqrt(0.5 * triangles))));
+  s.name = "terrain_" + std::to_string(2 * n * n);
+  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-30, -30, -14), Eigen::Vector3d(30, 30, 0));
+  s.floor_z = -14.0;
+  Obstacle o;
+  o.type = Obstacle::Type::Mesh;
+  o.name = "seabed";
+  o.T_map_obstacle = Eigen::Isometry3d::Identity();
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) {
+      const double x = -30.0 + 60.0 * i / n, y = -30.0 + 60.0 * j / n;
+      o.mesh_vertices_obstacle.emplace_back(x, y, seabedZ(x, y));
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      o.mesh_triangles.emplace_back(a, b, d);
+      o.mesh_triangles.emplace_back(a, d, c);
+    }
+  }
+  s.obstacles.push_back(o);
+  // 1.5 m above the highest seabed within 2 m (the grid's own heights, not just seabedZ).
+  auto above = [](double x, double y) {
+    double top = -1e9;
+    for (double dx = -2.0; dx <= 2.0; dx += 0.25) {
+      for (double dy = -2.0; dy <= 2.0; dy += 0.25) top = std::max(top, seabedZ(x + dx, y + dy));
+    }
+    return top + 1.5;
+  };
+  s.start.position_map = Eigen::Vector3d(-25, 0, above(-25, 0));
+  s.start.orientation_map = Eigen::Quaterniond::Identity();
+  s.goal.position_map = Eigen::Vector3d(25, 0, above(25, 0));
+  s.goal.orientation_map = Eigen::Quaterniond::Identity();
+  return s;
+}
+
+/// A survey corridor 12 m wide (the bounds, |y| <= 6) and length_m + 10 long with one thin
+/// pillar (r 0.15 m, floor to surface) per 10 m^2: five staggered rows 2.4 m apart, 4 m
+/// spacing along x, each pillar then shifted at random by up to 0.15 m (seeded), so every
+/// surface gap is >= 2.3 m; none within 2 m of the start (0, 0, -5) or the goal (length_m, 0, -5).
+Scene corridorScene(double length_m, unsigned seed) {
+  Scene s;
+  s.name = "corridor_" + std::to_string(static_cast<int>(length_m));
+  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -6, -10), Eigen::Vector3d(length_m + 5, 6, 0));
+  s.floor_z = -10.0;
+  s.start.position_map = Eigen::Vector3d(0, 0, -5);
+  s.start.orientation_map = Eigen::Quaterniond::Identity();
+  s.goal.position_map = Eigen::Vector3d(length_m, 0, -5);
+  s.goal.orientation_map = Eigen::Quaterniond::Identity();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+  for (int row = 0; row < 5; ++row) {
+    const double y = -4.8 + 2.4 * row;
+    for (double x = -3.0 + 2.0 * (row % 2); x <= length_m + 3.0; x += 4.0) {
+      const Eigen::Vector3d c(x + jitter(rng), y + jitter(rng), -5.0);
+      if ((c - s.start.position_map).head<2>().norm() < 2.0 ||
+          (c - s.goal.position_map).head<2>().norm() < 2.0) {
+        continue;
+      }
+      Obstacle o;
+      o.type = Obstacle::Type::Cylinder;
+      o.name = "pillar_" + std::to_string(s.obstacles.size());
+      o.radius_m = 0.15;
+      o.length_m = 10.4;
+      o.T_map_obstacle = Eigen::Isometry3d::Identity();
+      o.T_map_obstacle.translation() = c;
+      s.obstacles.push_back(o);
+    }
+  }
+  return s;
+}
+
 struct Row {
   std::vector<double> plan_ms, plan_cpu_ms, corrections;
   int plan_successes = 0;
@@ -89,7 +178,8 @@ struct Row {
 /// Runs the `aquanav` planner (optimiser + corrections) and the `bitrrt` baseline, 5 s limit
 /// each, and, for the cost split, the optimiser alone from the straight line followed by the
 /// validator, `runs` times each.
-Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
+Row profile(const Scene& scene, const PlannerConfig& config, int runs,
+            bool optimiser_alone = true) {
   auto scene_ptr = std::make_shared<Scene>(scene);
   auto world_ptr = std::make_shared<CollisionWorld>(scene);
   auto validator_ptr = std::make_shared<PathValidator>(scene);
@@ -117,7 +207,7 @@ Row profile(const Scene& scene, const PlannerConfig& config, int runs) {
     row.bitrrt_ms.push_back(br.time_ms);
     if (br.success) ++row.bitrrt_successes;
   }
-  for (int r = 0; r < runs; ++r) {
+  for (int r = 0; optimiser_alone && r < runs; ++r) {
     const auto t0 = Clock::now();
     const double cpu0 = threadCpuMs();
     Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
@@ -178,17 +268,26 @@ int main(int argc, char** argv) {
   int runs = 5;
   unsigned seed = 1;
   std::string scene_file;
+  std::string sweep = "all";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--runs" && i + 1 < argc) {
       runs = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--seed" && i + 1 < argc) {
       seed = static_cast<unsigned>(std::atoi(argv[++i]));
+    } else if (a == "--sweep" && i + 1 < argc) {
+      sweep = argv[++i];
+      if (sweep != "all" && sweep != "waypoints" && sweep != "pillars" && sweep != "triangles" &&
+          sweep != "length") {
+        std::cerr << "aquanav_optimizer_growth: unknown sweep '" << sweep
+                  << "' (expected all, waypoints, pillars, triangles or length)\n";
+        return 2;
+      }
     } else if (a == "--scene" && i + 1 < argc) {
       scene_file = argv[++i];
     } else {
       std::cerr << "aquanav_optimizer_growth: unknown option '" << a
-                << "' (usage: [--runs N] [--seed S] [--scene FILE.yaml])\n";
+                << "' (usage: [--runs N] [--seed S] [--sweep NAME] [--scene FILE.yaml])\n";
       return 2;
     }
   }
@@ -203,6 +302,8 @@ int main(int argc, char** argv) {
       print(scene.name, profile(scene, config, runs), runs);
       return 0;
     }
+    const bool all = sweep == "all";
+    if (all || sweep == "waypoints") {
     std::printf("time vs waypoint count: 30 m, 20 pillars, d_min 0.6 m, median of %d runs\n", runs);
     header("waypoints");
     const Scene scene20 = pillarScene(20, seed);
@@ -212,6 +313,8 @@ int main(int argc, char** argv) {
       config.waypoint_spacing_m = 30.0 / (n - 1);
       print(std::to_string(n), profile(scene20, config, runs), runs);
     }
+    }
+    if (all || sweep == "pillars") {
     std::printf("\ntime vs obstacle count (fixed 40 x 20 m area, so the density grows: infeasible\n"
                 "beyond a few hundred): 30 m, 21 waypoints, d_min 0.6 m, median of %d runs\n",
                 runs);
@@ -231,6 +334,27 @@ int main(int argc, char** argv) {
       PlannerConfig config;
       print(std::to_string(count), profile(pillarScene(count, seed, 100.0, 60.0), config, runs),
             runs);
+    }
+    }
+    if (all || sweep == "triangles") {
+      std::printf("\ntime vs mesh triangles (the same 60 x 60 m seabed, 3.6 m relief, sampled finer):"
+                  " 50 m, 1.5 m above the seabed, d_min 0.6 m, median of %d runs\n", runs);
+      header("triangles");
+      for (int t : {1000, 3000, 10000, 30000, 100000, 200000}) {
+        const Scene scene = terrainScene(t);
+        print(std::to_string(scene.obstacles[0].mesh_triangles.size()),
+              profile(scene, PlannerConfig{}, runs), runs);
+      }
+    }
+    if (all || sweep == "length") {
+      std::printf("\ntime vs route length (a corridor 12 m wide, one thin pillar per 10 m^2, gaps "
+                  ">= 2.3 m): d_min 0.6 m, median of %d runs; the optimiser-alone columns are "
+                  "not run\n", runs);
+      header("route_m");
+      for (double length_m : {10.0, 25.0, 50.0, 100.0, 200.0}) {
+        print(std::to_string(static_cast<int>(length_m)),
+              profile(corridorScene(length_m, seed), PlannerConfig{}, runs, false), runs);
+      }
     }
   } catch (const std::exception& e) {
     std::cerr << "aquanav_optimizer_growth: " << e.what() << "\n";
