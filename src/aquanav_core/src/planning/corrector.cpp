@@ -686,6 +686,15 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
           context, config.d_min, start_map + (k * part_m) * dir_map, dir_map,
           segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
       if (via) vias.push_back(*via);
+      if (debug) {
+        const Eigen::Vector3d cut = start_map + (k * part_m) * dir_map;
+        std::fprintf(stderr, "route: via %d at (%.1f, %.1f, %.1f): %s\n", k, cut.x(), cut.y(),
+                     cut.z(),
+                     !via ? "no free place, dropped"
+                          : ((*via - cut).norm() < 1e-9
+                                 ? "free"
+                                 : ("moved " + std::to_string((*via - cut).norm()) + " m").c_str()));
+      }
     }
     vias.push_back(request.goal_position_map);
 
