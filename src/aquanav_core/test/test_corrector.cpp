@@ -520,8 +520,8 @@ namespace aquanav {
 namespace {
 
 /// A 90 m route (x 0 -> 90 at z = -4) in a 100 x 12 x 8 m volume: pillars every 10 m, 0.3 m
-/// off the line on alternating sides, and a 1 m ball on the line at x = 22.5, where the route's
-/// first via point (a quarter of the way) would be.
+/// off the line on alternating sides, and a 1 m ball on the line at x = 15, where the route's
+/// first via point (a sixth of the way, 15 m segments) would be.
 Fixture longRouteFixture() {
   Scene s = test::sceneWithQuery("long", {-5, -6, -8}, {95, 6, 0}, {0, 0, -4}, {90, 0, -4});
   s.floor_z = -8.0;
@@ -529,7 +529,7 @@ Fixture longRouteFixture() {
     s.obstacles.push_back(test::cylinder("pillar_" + std::to_string(k), 0.2, 8.4,
                                          Eigen::Vector3d(10.0 * k, k % 2 ? 0.3 : -0.3, -4.0)));
   }
-  s.obstacles.push_back(test::sphere("ball", 1.0, {22.5, 0.0, -4.0}));
+  s.obstacles.push_back(test::sphere("ball", 1.0, {15.0, 0.0, -4.0}));
   Fixture f = makeFixture(std::move(s));
   f.request.time_limit_s = 10.0;
   return f;
@@ -551,6 +551,20 @@ TEST(PlanRoute, LongRouteInSegmentsIsOneValidatedPathFromStartToGoal) {
     EXPECT_GT((r.waypoints_map[i].translation() - r.waypoints_map[i - 1].translation()).norm(),
               1e-6);
   }
+}
+
+TEST(PlanRoute, ReoptimisedJoinsAreNeverLonger) {
+  Fixture f = longRouteFixture();
+  RouteSegmentation plain;
+  plain.join_detour_m = 0.0;  // joins left as the segments end
+  const PlanResult joined = planRoute(f.context, f.config, f.request, plain);
+  const PlanResult smoothed = planRoute(f.context, f.config, f.request);
+  ASSERT_TRUE(joined.success) << joined.reason;
+  ASSERT_TRUE(smoothed.success) << smoothed.reason;
+  EXPECT_LE(smoothed.path_length_m, joined.path_length_m + 1e-9);
+  EXPECT_TRUE(f.context.validator->validate(smoothed.waypoints_map, f.config.d_min, 0.01).valid);
+  EXPECT_LT((smoothed.waypoints_map.back().translation() - f.request.goal_position_map).norm(),
+            1e-9);
 }
 
 TEST(PlanRoute, ShortRouteOrInitialGuessIsPlannedInOnePiece) {

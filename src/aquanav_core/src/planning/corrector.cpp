@@ -660,6 +660,52 @@ std::optional<Eigen::Vector3d> freeViaPoint(const PlanningContext& context, doub
   return std::nullopt;
 }
 
+/**
+ * Re-optimises the stretch around each join of a segmented path, from the middle of the
+ * segment before it to the middle of the segment after it, when that stretch is longer than
+ * its chord by more than detour_m (a via point just behind an obstacle makes both segments
+ * bend sharply there). The stretch is the initial guess; the result replaces it when it passes
+ * the validator and is shorter. Joins are taken in order; ends of the stretches stay fixed.
+ */
+template <typename Remaining>
+void smoothJoins(const PlanningContext& context, const PlannerConfig& config, double detour_m,
+                 std::vector<size_t> joins, unsigned long seed, const Remaining& remainingS,
+                 std::vector<Eigen::Isometry3d>* path_map) {
+  std::vector<Eigen::Isometry3d>& path = *path_map;
+  const bool debug = std::getenv("AQUANAV_PLAN_DEBUG") != nullptr;
+  for (size_t j = 1; j + 1 < joins.size(); ++j) {
+    if (remainingS() <= 0.0) return;
+    const size_t i0 = (joins[j - 1] + joins[j]) / 2, i1 = (joins[j] + joins[j + 1]) / 2;
+    if (i1 <= i0 + 1) continue;
+    const std::vector<Eigen::Isometry3d> stretch(path.begin() + i0, path.begin() + i1 + 1);
+    const double length_m = pathLength(stretch);
+    const double chord_m = (stretch.back().translation() - stretch.front().translation()).norm();
+    if (length_m - chord_m <= detour_m) continue;
+    PlanRequest window;
+    window.start_map = stretch.front();
+    window.goal_position_map = stretch.back().translation();
+    window.goal_orientation_map = Eigen::Quaterniond(stretch.back().linear());
+    window.initial_guess_map = stretch;
+    window.time_limit_s = std::max(1e-3, remainingS());
+    window.seed = seed + 104729ul * j;
+    const PlanResult r = planWithCorrections(context, config, window);
+    const bool better = r.success && r.path_length_m < length_m - 1e-3;
+    if (debug) {
+      std::fprintf(stderr, "route: join %zu: stretch %zu..%zu, %.2f m over a %.2f m chord -> %s\n",
+                   j, i0, i1, length_m, chord_m,
+                   better ? (std::to_string(r.path_length_m) + " m").c_str()
+                          : (r.success ? "not shorter" : r.reason.c_str()));
+    }
+    if (!better) continue;
+    const long shift = static_cast<long>(r.waypoints_map.size()) - static_cast<long>(stretch.size());
+    path.erase(path.begin() + i0, path.begin() + i1 + 1);
+    path.insert(path.begin() + i0, r.waypoints_map.begin(), r.waypoints_map.end());
+    for (size_t m = j; m < joins.size(); ++m) {
+      if (joins[m] > i0) joins[m] = static_cast<size_t>(static_cast<long>(joins[m]) + shift);
+    }
+  }
+}
+
 }  // namespace
 
 PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
@@ -707,6 +753,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
     segment_config.correction_time_s =
         std::min(config.correction_time_s, segmentation.segment_correction_time_s);
     result.waypoints_map.push_back(request.start_map);
+    std::vector<size_t> joins = {0};  // indices of the segments' ends in the joined path
     size_t k = 0;
     while (k < vias.size()) {
       PlanRequest part;
@@ -741,12 +788,17 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
         result.waypoints_map.insert(result.waypoints_map.end(), r.waypoints_map.begin() + 1,
                                     r.waypoints_map.end());
       }
+      if (r.success) joins.push_back(result.waypoints_map.size() - 1);
       if (!r.success) {
         result.reason = "segment from (" + std::to_string(part.start_map.translation().x()) +
                         ", " + std::to_string(part.start_map.translation().y()) + "): " + r.reason;
         result.min_clearance_m = r.min_clearance_m;
         break;
       }
+    }
+    if (result.reason.empty() && segmentation.join_detour_m > 0.0) {
+      smoothJoins(context, segment_config, segmentation.join_detour_m, joins, request.seed,
+                  remainingS, &result.waypoints_map);
     }
     if (result.reason.empty()) {
       // The certificate: the joined path as a whole, as for every other plan.

@@ -183,7 +183,9 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
  * point (free attitude; the request's goal attitude on the last one). The joined path is
  * validated once more as a whole by context.validator, the same check as every other plan.
  * A segment that fails (within segment_corrections) is re-planned to the via point after its
- * own; if that fails too, the rest of the route is planned in one piece.
+ * own; if that fails too, the rest of the route is planned in one piece. Joins where the path
+ * bends round an obstacle just before or after a via point are re-optimised over a window
+ * across them (join_detour_m), so a via point does not pin the route there.
  */
 struct RouteSegmentation {
   /// Straight start-goal distance above which the route is planned in segments [m]
@@ -203,6 +205,9 @@ struct RouteSegmentation {
   int segment_corrections = 2;
   /// Time limit of a segment's start-to-goal correction (at most correction_time_s) [s].
   double segment_correction_time_s = 0.1;
+  /// A join whose stretch (middle of the segment before it to the middle of the one after) is
+  /// longer than its chord by more than this is re-optimised from that stretch [m]; 0: never.
+  double join_detour_m = 0.3;
 };
 
 /// The `aquanav` planner's query: planWithCorrections, in segments (RouteSegmentation) when
