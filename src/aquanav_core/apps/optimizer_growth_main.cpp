@@ -1,13 +1,14 @@
 // aquanav_optimizer_growth: how the SE(3) optimiser's time grows with the number of waypoints
 // (10..80, via waypoint_spacing_m), with the number of obstacles (10..1000 random vertical
 // pillars, in a 40 x 20 m field, where the density grows until the field is impassable, and in
-// a 100 x 60 m one, passable at every count), with the triangles of one seabed mesh (1k..200k,
+// a 100 x 60 m one, passable at every count, and at constant density in a widening field of
+// thin pillars), with the triangles of one seabed mesh (1k..200k,
 // the same height field sampled finer) and with the route length (10..200 m along a pillar
 // corridor of constant density), against the `bitrrt` baseline (with simplification) on the
 // same queries, and a per-scene profile (oracle / QP / validator split).
 //
 //   aquanav_optimizer_growth [--runs N] [--seed S] [--sweep NAME]   growth tables
-//       NAME: all (default), waypoints, pillars, triangles, length
+//       NAME: all (default), waypoints, pillars, field, triangles, length
 //   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)
 //
 // Tables go to stdout; nothing is written to disk.
@@ -128,24 +129,29 @@ Scene terrainScene(int triangles) {
   return s;
 }
 
-/// A survey corridor 12 m wide (the bounds, |y| <= 6) and length_m + 10 long with one thin
-/// pillar (r 0.15 m, floor to surface) per 10 m^2: five staggered rows 2.4 m apart, 4 m
-/// spacing along x, each pillar then shifted at random by up to 0.15 m (seeded), so every
-/// surface gap is >= 2.3 m; none within 2 m of the start (0, 0, -5) or the goal (length_m, 0, -5).
-Scene corridorScene(double length_m, unsigned seed) {
+/// A survey corridor length_m + 10 long with one thin pillar (r 0.15 m, floor to surface) per
+/// 10 m^2 in `rows` staggered rows 2.4 m apart centred on the route (y = 0, +-2.4, ...), 4 m
+/// spacing along x, each pillar then shifted at random by up to 0.15 m, so every surface gap is
+/// >= 2.3 m; none within 2 m of the start (0, 0, -5) or the goal (length_m, 0, -5). The bounds
+/// are |y| <= max(6, the outer rows + 1.2 m). Each row has its own random stream (seed, row), so
+/// the rows near the route are the same whatever `rows` is.
+Scene corridorScene(double length_m, unsigned seed, int rows = 5) {
   Scene s;
-  s.name = "corridor_" + std::to_string(static_cast<int>(length_m));
-  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -6, -10), Eigen::Vector3d(length_m + 5, 6, 0));
+  s.name = "corridor_" + std::to_string(static_cast<int>(length_m)) + "_" + std::to_string(rows);
+  const int half_rows = rows / 2;
+  const double half_width = std::max(6.0, 2.4 * half_rows + 1.2);
+  s.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -half_width, -10),
+                                 Eigen::Vector3d(length_m + 5, half_width, 0));
   s.floor_z = -10.0;
   s.start.position_map = Eigen::Vector3d(0, 0, -5);
   s.start.orientation_map = Eigen::Quaterniond::Identity();
   s.goal.position_map = Eigen::Vector3d(length_m, 0, -5);
   s.goal.orientation_map = Eigen::Quaterniond::Identity();
-  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> jitter(-0.15, 0.15);
-  for (int row = 0; row < 5; ++row) {
-    const double y = -4.8 + 2.4 * row;
-    for (double x = -3.0 + 2.0 * (row % 2); x <= length_m + 3.0; x += 4.0) {
+  for (int row = -half_rows; row <= half_rows; ++row) {
+    std::mt19937 rng(seed * 1000003u + static_cast<unsigned>(row + 100000));
+    const double y = 2.4 * row;
+    for (double x = -3.0 + 2.0 * (std::abs(row) % 2); x <= length_m + 3.0; x += 4.0) {
       const Eigen::Vector3d c(x + jitter(rng), y + jitter(rng), -5.0);
       if ((c - s.start.position_map).head<2>().norm() < 2.0 ||
           (c - s.goal.position_map).head<2>().norm() < 2.0) {
@@ -277,10 +283,10 @@ int main(int argc, char** argv) {
       seed = static_cast<unsigned>(std::atoi(argv[++i]));
     } else if (a == "--sweep" && i + 1 < argc) {
       sweep = argv[++i];
-      if (sweep != "all" && sweep != "waypoints" && sweep != "pillars" && sweep != "triangles" &&
-          sweep != "length") {
+      if (sweep != "all" && sweep != "waypoints" && sweep != "pillars" && sweep != "field" &&
+          sweep != "triangles" && sweep != "length") {
         std::cerr << "aquanav_optimizer_growth: unknown sweep '" << sweep
-                  << "' (expected all, waypoints, pillars, triangles or length)\n";
+                  << "' (expected all, waypoints, pillars, field, triangles or length)\n";
         return 2;
       }
     } else if (a == "--scene" && i + 1 < argc) {
@@ -344,6 +350,16 @@ int main(int argc, char** argv) {
         const Scene scene = terrainScene(t);
         print(std::to_string(scene.obstacles[0].mesh_triangles.size()),
               profile(scene, PlannerConfig{}, runs), runs);
+      }
+    }
+    if (all || sweep == "field") {
+      std::printf("\ntime vs obstacle count at constant density (the corridor's field widened "
+                  "from 1 to 101 rows, one pillar per 10 m^2, gaps >= 2.3 m): 30 m, d_min 0.6 m, "
+                  "median of %d runs\n", runs);
+      header("pillars");
+      for (int rows : {1, 5, 15, 51, 101}) {
+        const Scene scene = corridorScene(30.0, seed, rows);
+        print(std::to_string(scene.obstacles.size()), profile(scene, PlannerConfig{}, runs), runs);
       }
     }
     if (all || sweep == "length") {
