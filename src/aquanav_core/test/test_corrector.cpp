@@ -567,7 +567,7 @@ TEST(PlanRoute, ReoptimisedJoinsAreNeverLonger) {
             1e-9);
 }
 
-TEST(PlanRoute, ShortRouteOrInitialGuessIsPlannedInOnePiece) {
+TEST(PlanRoute, ShortRouteIsPlannedInOnePieceALongGuessInSegments) {
   Fixture f = longRouteFixture();
   RouteSegmentation one_piece;
   one_piece.split_above_m = 1e9;
@@ -581,14 +581,22 @@ TEST(PlanRoute, ShortRouteOrInitialGuessIsPlannedInOnePiece) {
   const PlanResult split = planRoute(f.context, f.config, f.request);
   ASSERT_TRUE(split.success) << split.reason;
   EXPECT_NE(split.waypoints_map.size(), whole.waypoints_map.size());
-  // An initial guess (replanning) is never split.
+  // Replanning from the split plan (the guess): split along the guess, and valid.
   PlanRequest warm = f.request;
   warm.initial_guess_map = split.waypoints_map;
   const PlanResult warm_route = planRoute(f.context, f.config, warm);
-  const PlanResult warm_direct = planWithCorrections(f.context, f.config, warm);
-  ASSERT_EQ(warm_route.waypoints_map.size(), warm_direct.waypoints_map.size());
-  for (size_t i = 0; i < warm_route.waypoints_map.size(); ++i) {
-    EXPECT_TRUE(warm_route.waypoints_map[i].isApprox(warm_direct.waypoints_map[i], 1e-12)) << i;
+  ASSERT_TRUE(warm_route.success) << warm_route.reason;
+  EXPECT_TRUE(f.context.validator->validate(warm_route.waypoints_map, f.config.d_min, 0.01).valid);
+  EXPECT_LT(warm_route.path_length_m, split.path_length_m + 0.5);
+  // A guess no longer than split_above_m is planned in one piece.
+  PlanRequest short_warm = f.request;
+  short_warm.goal_position_map = Eigen::Vector3d(30.0, 0.0, -4.0);
+  short_warm.initial_guess_map = {f.request.start_map, test::at({30.0, 0.0, -4.0})};
+  const PlanResult short_route = planRoute(f.context, f.config, short_warm);
+  const PlanResult short_direct = planWithCorrections(f.context, f.config, short_warm);
+  ASSERT_EQ(short_route.waypoints_map.size(), short_direct.waypoints_map.size());
+  for (size_t i = 0; i < short_route.waypoints_map.size(); ++i) {
+    EXPECT_TRUE(short_route.waypoints_map[i].isApprox(short_direct.waypoints_map[i], 1e-12)) << i;
   }
 }
 

@@ -710,30 +710,77 @@ void smoothJoins(const PlanningContext& context, const PlannerConfig& config, do
 
 PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
                      const PlanRequest& request, const RouteSegmentation& segmentation) {
-  const Eigen::Vector3d start_map = request.start_map.translation();
-  const Eigen::Vector3d line_map = request.goal_position_map - start_map;
-  const double straight_m = line_map.norm();
-  if (request.initial_guess_map.size() >= 2 || !(straight_m > segmentation.split_above_m) ||
-      !(segmentation.segment_m > 0.0)) {
+  // The coarse route: the caller's guess (replanning; its ends replaced by the query's, as
+  // planWithCorrections does) or the straight line.
+  const bool guided = request.initial_guess_map.size() >= 2;
+  std::vector<Eigen::Isometry3d> route;
+  if (guided) {
+    route = request.initial_guess_map;
+    route.front() = request.start_map;
+    route.back().translation() = request.goal_position_map;
+    if (request.goal_orientation_map) {
+      route.back().linear() = request.goal_orientation_map->normalized().toRotationMatrix();
+    }
+  } else {
+    Eigen::Isometry3d goal = request.start_map;
+    goal.translation() = request.goal_position_map;
+    route = {request.start_map, goal};
+  }
+  std::vector<double> arc_m = {0.0};  // arc length at each route pose
+  for (size_t i = 1; i < route.size(); ++i) {
+    arc_m.push_back(arc_m.back() + (route[i].translation() - route[i - 1].translation()).norm());
+  }
+  const double route_m = arc_m.back();
+  if (!(route_m > segmentation.split_above_m) || !(segmentation.segment_m > 0.0)) {
     return planWithCorrections(context, config, request);
   }
   const auto t0 = Clock::now();
   auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
   PlanResult result;
   const bool debug = std::getenv("AQUANAV_PLAN_DEBUG") != nullptr;
+  // Pose on the route at arc length a_m (linear position, slerped attitude).
+  auto routeAt = [&](double a_m, Eigen::Vector3d* tangent_map) {
+    size_t i = 1;
+    while (i + 1 < route.size() && arc_m[i] < a_m) ++i;
+    const double span_m = arc_m[i] - arc_m[i - 1];
+    const double u = span_m > 1e-12 ? std::clamp((a_m - arc_m[i - 1]) / span_m, 0.0, 1.0) : 1.0;
+    if (tangent_map) {
+      const Eigen::Vector3d d = route[i].translation() - route[i - 1].translation();
+      *tangent_map = d.norm() > 1e-12 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::UnitX();
+    }
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(route[i - 1].linear())
+                     .slerp(u, Eigen::Quaterniond(route[i].linear()))
+                     .toRotationMatrix();
+    T.translation() = (1.0 - u) * route[i - 1].translation() + u * route[i].translation();
+    return T;
+  };
+  // The route's poses from arc a_m to b_m, both ends interpolated: a segment's initial guess.
+  auto routeStretch = [&](double a_m, double b_m) {
+    std::vector<Eigen::Isometry3d> out = {routeAt(a_m, nullptr)};
+    for (size_t i = 0; i < route.size(); ++i) {
+      if (arc_m[i] > a_m + 1e-9 && arc_m[i] < b_m - 1e-9) out.push_back(route[i]);
+    }
+    out.push_back(routeAt(b_m, nullptr));
+    return out;
+  };
   try {
-    // Coarse route: via points on the straight line, moved off obstacles.
-    const int parts = static_cast<int>(std::ceil(straight_m / segmentation.segment_m));
-    const Eigen::Vector3d dir_map = line_map / straight_m;
+    // Via points on the coarse route, moved off obstacles.
+    const int parts = static_cast<int>(std::ceil(route_m / segmentation.segment_m));
+    const double part_m = route_m / parts;
     std::vector<Eigen::Vector3d> vias;
-    const double part_m = straight_m / parts;
+    std::vector<double> via_arc_m;
     for (int k = 1; k < parts; ++k) {
-      const std::optional<Eigen::Vector3d> via = freeViaPoint(
-          context, config.d_min, start_map + (k * part_m) * dir_map, dir_map,
-          segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
-      if (via) vias.push_back(*via);
+      Eigen::Vector3d dir_map;
+      const Eigen::Vector3d cut = routeAt(k * part_m, &dir_map).translation();
+      const std::optional<Eigen::Vector3d> via =
+          freeViaPoint(context, config.d_min, cut, dir_map,
+                       segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
+      if (via) {
+        vias.push_back(*via);
+        via_arc_m.push_back(k * part_m);
+      }
       if (debug) {
-        const Eigen::Vector3d cut = start_map + (k * part_m) * dir_map;
         std::fprintf(stderr, "route: via %d at (%.1f, %.1f, %.1f): %s\n", k, cut.x(), cut.y(),
                      cut.z(),
                      !via ? "no free place, dropped"
@@ -743,6 +790,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
       }
     }
     vias.push_back(request.goal_position_map);
+    via_arc_m.push_back(route_m);
 
     // A segment gets at most segment_corrections corrections, with a short BiT-RRT: one that
     // needs more usually ends at a via point pinned against a large obstacle (beside a wreck's
@@ -770,6 +818,8 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
             last ? request.goal_orientation_map : std::optional<Eigen::Quaterniond>();
         part.time_limit_s = std::max(1e-3, remainingS());
         part.seed = request.seed + 7919ul * (k + 1) + static_cast<unsigned long>(attempt);
+        part.initial_guess_map.clear();
+        if (guided) part.initial_guess_map = routeStretch(k > 0 ? via_arc_m[k - 1] : 0.0, via_arc_m[target]);
         r = planWithCorrections(context, attempt == 2 ? config : segment_config, part);
         result.corrections += r.corrections;
         result.iterations += r.iterations;

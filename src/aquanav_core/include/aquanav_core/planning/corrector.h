@@ -175,12 +175,14 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
  * query's cost grows linearly with the route instead of with the cube of one QP over every
  * waypoint (a correction there re-plans the whole route).
  *
- * The coarse route is the straight start-goal line cut into equal parts no longer than
+ * The coarse route is the caller's initial guess (replanning: the rest of the previous plan) or
+ * else the straight start-goal line, cut into equal parts (by arc length) no longer than
  * segment_m; each interior cut point is a via point, moved to the nearest free place
  * (via_clearance_ratio * d_min clear, searched up, sideways and down within via_search_m) when
  * an obstacle or the seabed covers it, and dropped when there is none. planWithCorrections then
  * plans each segment from the previous segment's final pose (attitude included) to the next via
- * point (free attitude; the request's goal attitude on the last one). The joined path is
+ * point (free attitude; the request's goal attitude on the last one), from the guess's stretch
+ * between them when there is a guess. The joined path is
  * validated once more as a whole by context.validator, the same check as every other plan.
  * A segment that fails (within segment_corrections) is re-planned to the via point after its
  * own; if that fails too, the rest of the route is planned in one piece. Joins where the path
@@ -188,8 +190,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
  * across them (join_detour_m), so a via point does not pin the route there.
  */
 struct RouteSegmentation {
-  /// Straight start-goal distance above which the route is planned in segments [m]
-  /// (above every bundled scene of scenes/*.yaml, so those plan in one piece).
+  /// Coarse route length (guess, else straight line) above which the route is planned in
+  /// segments [m] (above every bundled scene of scenes/*.yaml, so those plan in one piece).
   double split_above_m = 40.0;
   /// Longest segment [m]: the optimiser's QPs stay small (about 11 waypoints). On the scenes of
   /// scenes/large/, 15 m planned faster than 12, 20 or 25 m; at 12 m a via point fell beside the
@@ -210,8 +212,8 @@ struct RouteSegmentation {
   double join_detour_m = 0.3;
 };
 
-/// The `aquanav` planner's query: planWithCorrections, in segments (RouteSegmentation) when
-/// there is no initial guess and the straight start-goal distance exceeds split_above_m.
+/// The `aquanav` planner's query: planWithCorrections, in segments (RouteSegmentation) when the
+/// coarse route (initial guess, else the straight line) is longer than split_above_m.
 PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
                      const PlanRequest& request, const RouteSegmentation& segmentation = {});
 
