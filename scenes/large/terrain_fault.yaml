@@ -5,7 +5,7 @@
 # (meshes/terrain_fault.stl). Site x, y in [-30, 30], floor z = -20 (below the seabed), surface 0;
 # d_min = 0.6 m.
 # Structures standing on the seabed near the start-goal line (start and goal 1.6 m above the
-# highest seabed within 2 m; the straight line runs into the rising seabed and the structures):
+# highest seabed within 2 m; the straight line clears the seabed but runs into the panel):
 #   * a 0.4 m pipeline crossing the site diagonally, resting on the seabed's high points;
 #   * a 10 x 6 x 3 m protection frame straddling the line at x = 0 (legs 0.3 m square; 10 m
 #     between its long legs, so the vehicle may pass through it below the 3 m beams or over it);
