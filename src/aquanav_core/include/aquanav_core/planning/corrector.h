@@ -173,7 +173,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
 /**
  * @brief Long routes in segments (coarse route, then one optimisation per segment), so that a
  * query's cost grows linearly with the route instead of with the cube of one QP over every
- * waypoint (a correction there re-plans the whole route).
+ * waypoint (a correction there re-plans the whole route). This project's addition: the paper
+ * optimises one trajectory per query (section III-B) and corrects it as a whole (III-C).
  *
  * The coarse route is the caller's initial guess (replanning: the rest of the previous plan) or
  * else the straight start-goal line, cut into equal parts (by arc length) no longer than
@@ -182,8 +183,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
  * an obstacle or the seabed covers it, and dropped when there is none. planWithCorrections then
  * plans each segment from the previous segment's final pose (attitude included) to the next via
  * point (free attitude; the request's goal attitude on the last one), from the guess's stretch
- * between them when there is a guess. The joined path is
- * validated once more as a whole by context.validator, the same check as every other plan.
+ * between them when there is a guess. The joined path is validated once more as a whole by
+ * context.validator, the same check as every other plan.
  * A segment that fails (within segment_corrections) is re-planned to the via point after its
  * own; if that fails too, the rest of the route is planned in one piece. Joins where the path
  * bends round an obstacle just before or after a via point are re-optimised over a window
