@@ -8,7 +8,8 @@
 // same queries, and a per-scene profile (oracle / QP / validator split).
 //
 //   aquanav_optimizer_growth [--runs N] [--seed S] [--sweep NAME]   growth tables
-//       NAME: all (default), waypoints, pillars, field, triangles, length
+//       NAME: all (default), waypoints, pillars, field, triangles, length; dense (not in
+//       all: the 300 and 1000 cells of the 100 x 60 m field alone, for A/Bs)
 //   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)
 //
 // Tables go to stdout; nothing is written to disk.
@@ -283,10 +284,10 @@ int main(int argc, char** argv) {
       seed = static_cast<unsigned>(std::atoi(argv[++i]));
     } else if (a == "--sweep" && i + 1 < argc) {
       sweep = argv[++i];
-      if (sweep != "all" && sweep != "waypoints" && sweep != "pillars" && sweep != "field" &&
+      if (sweep != "all" && sweep != "waypoints" && sweep != "pillars" && sweep != "field" && sweep != "dense" &&
           sweep != "triangles" && sweep != "length") {
         std::cerr << "aquanav_optimizer_growth: unknown sweep '" << sweep
-                  << "' (expected all, waypoints, pillars, field, triangles or length)\n";
+                  << "' (expected all, waypoints, pillars, field, triangles, length or dense)\n";
         return 2;
       }
     } else if (a == "--scene" && i + 1 < argc) {
@@ -350,6 +351,15 @@ int main(int argc, char** argv) {
         const Scene scene = terrainScene(t);
         print(std::to_string(scene.obstacles[0].mesh_triangles.size()),
               profile(scene, PlannerConfig{}, runs), runs);
+      }
+    }
+    if (sweep == "dense") {
+      std::printf("\nthe dense cells of the 100 x 60 m field (300 and 1000 pillars), median of %d "
+                  "runs; the optimiser-alone columns are not run\n", runs);
+      header("pillars");
+      for (int count : {300, 1000}) {
+        print(std::to_string(count),
+              profile(pillarScene(count, seed, 100.0, 60.0), PlannerConfig{}, runs, false), runs);
       }
     }
     if (all || sweep == "field") {
