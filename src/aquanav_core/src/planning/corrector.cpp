@@ -617,6 +617,255 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
   return result;
 }
 
+// ------------------------------------------------------------------ long routes in segments
+namespace {
+
+/// Level attitude heading along dir_map (its horizontal part; identity when vertical).
+Eigen::Matrix3d headingAlong(const Eigen::Vector3d& dir_map) {
+  const double yaw = std::atan2(dir_map.y(), dir_map.x());
+  return Eigen::AngleAxisd(std::hypot(dir_map.x(), dir_map.y()) > 1e-9 ? yaw : 0.0,
+                           Eigen::Vector3d::UnitZ())
+      .toRotationMatrix();
+}
+
+/// A via point near p_map where the level body heading along dir_map is in bounds, d_min below
+/// the surface and clearance_m clear of every obstacle (the floor included): p_map itself, else
+/// the first free one of rings of offsets up, sideways, up-and-sideways and down, 0.5 m apart
+/// up to search_m. Empty when there is none.
+std::optional<Eigen::Vector3d> freeViaPoint(const PlanningContext& context, double d_min,
+                                            const Eigen::Vector3d& p_map,
+                                            const Eigen::Vector3d& dir_map, double clearance_m,
+                                            double search_m) {
+  const Scene& scene = *context.scene;
+  const Eigen::Matrix3d R = headingAlong(dir_map);
+  const double half_height = 0.5 * context.world->bodySize().z();
+  auto free = [&](const Eigen::Vector3d& q) {
+    if (!scene.bounds.contains(q) || q.z() + half_height + d_min > scene.surface_z) return false;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R;
+    T.translation() = q;
+    return context.world->bodyClear(T, clearance_m);
+  };
+  if (free(p_map)) return p_map;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d side = R.col(1);
+  const Eigen::Vector3d offsets[] = {up,          side,         -side,        (up + side).normalized(),
+                                     (up - side).normalized(), -up};
+  for (double r = 0.5; r <= search_m + 1e-9; r += 0.5) {
+    for (const Eigen::Vector3d& o : offsets) {
+      const Eigen::Vector3d q = p_map + r * o;
+      if (free(q)) return q;
+    }
+  }
+  return std::nullopt;
+}
+
+/**
+ * Re-optimises the stretch around each join of a segmented path, from the middle of the
+ * segment before it to the middle of the segment after it, when that stretch is longer than
+ * its chord by more than detour_m (a via point just behind an obstacle makes both segments
+ * bend sharply there). The stretch is the initial guess; the result replaces it when it passes
+ * the validator and is shorter. Joins are taken in order; ends of the stretches stay fixed.
+ */
+template <typename Remaining>
+void smoothJoins(const PlanningContext& context, const PlannerConfig& config, double detour_m,
+                 std::vector<size_t> joins, unsigned long seed, const Remaining& remainingS,
+                 std::vector<Eigen::Isometry3d>* path_map) {
+  std::vector<Eigen::Isometry3d>& path = *path_map;
+  const bool debug = std::getenv("AQUANAV_PLAN_DEBUG") != nullptr;
+  for (size_t j = 1; j + 1 < joins.size(); ++j) {
+    if (remainingS() <= 0.0) return;
+    const size_t i0 = (joins[j - 1] + joins[j]) / 2, i1 = (joins[j] + joins[j + 1]) / 2;
+    if (i1 <= i0 + 1) continue;
+    const std::vector<Eigen::Isometry3d> stretch(path.begin() + i0, path.begin() + i1 + 1);
+    const double length_m = pathLength(stretch);
+    const double chord_m = (stretch.back().translation() - stretch.front().translation()).norm();
+    if (length_m - chord_m <= detour_m) continue;
+    PlanRequest window;
+    window.start_map = stretch.front();
+    window.goal_position_map = stretch.back().translation();
+    window.goal_orientation_map = Eigen::Quaterniond(stretch.back().linear());
+    window.initial_guess_map = stretch;
+    window.time_limit_s = std::max(1e-3, remainingS());
+    window.seed = seed + 104729ul * j;
+    const PlanResult r = planWithCorrections(context, config, window);
+    const bool better = r.success && r.path_length_m < length_m - 1e-3;
+    if (debug) {
+      std::fprintf(stderr, "route: join %zu: stretch %zu..%zu, %.2f m over a %.2f m chord -> %s\n",
+                   j, i0, i1, length_m, chord_m,
+                   better ? (std::to_string(r.path_length_m) + " m").c_str()
+                          : (r.success ? "not shorter" : r.reason.c_str()));
+    }
+    if (!better) continue;
+    const long shift = static_cast<long>(r.waypoints_map.size()) - static_cast<long>(stretch.size());
+    path.erase(path.begin() + i0, path.begin() + i1 + 1);
+    path.insert(path.begin() + i0, r.waypoints_map.begin(), r.waypoints_map.end());
+    for (size_t m = j; m < joins.size(); ++m) {
+      if (joins[m] > i0) joins[m] = static_cast<size_t>(static_cast<long>(joins[m]) + shift);
+    }
+  }
+}
+
+}  // namespace
+
+PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
+                     const PlanRequest& request, const RouteSegmentation& segmentation) {
+  // The coarse route: the caller's guess (replanning; its ends replaced by the query's, as
+  // planWithCorrections does) or the straight line.
+  const bool guided = request.initial_guess_map.size() >= 2;
+  std::vector<Eigen::Isometry3d> route;
+  if (guided) {
+    route = request.initial_guess_map;
+    route.front() = request.start_map;
+    route.back().translation() = request.goal_position_map;
+    if (request.goal_orientation_map) {
+      route.back().linear() = request.goal_orientation_map->normalized().toRotationMatrix();
+    }
+  } else {
+    Eigen::Isometry3d goal = request.start_map;
+    goal.translation() = request.goal_position_map;
+    route = {request.start_map, goal};
+  }
+  std::vector<double> arc_m = {0.0};  // arc length at each route pose
+  for (size_t i = 1; i < route.size(); ++i) {
+    arc_m.push_back(arc_m.back() + (route[i].translation() - route[i - 1].translation()).norm());
+  }
+  const double route_m = arc_m.back();
+  if (!(route_m > segmentation.split_above_m) || !(segmentation.segment_m > 0.0)) {
+    return planWithCorrections(context, config, request);
+  }
+  const auto t0 = Clock::now();
+  auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
+  PlanResult result;
+  const bool debug = std::getenv("AQUANAV_PLAN_DEBUG") != nullptr;
+  // Pose on the route at arc length a_m (linear position, slerped attitude).
+  auto routeAt = [&](double a_m, Eigen::Vector3d* tangent_map) {
+    size_t i = 1;
+    while (i + 1 < route.size() && arc_m[i] < a_m) ++i;
+    const double span_m = arc_m[i] - arc_m[i - 1];
+    const double u = span_m > 1e-12 ? std::clamp((a_m - arc_m[i - 1]) / span_m, 0.0, 1.0) : 1.0;
+    if (tangent_map) {
+      const Eigen::Vector3d d = route[i].translation() - route[i - 1].translation();
+      *tangent_map = d.norm() > 1e-12 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::UnitX();
+    }
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(route[i - 1].linear())
+                     .slerp(u, Eigen::Quaterniond(route[i].linear()))
+                     .toRotationMatrix();
+    T.translation() = (1.0 - u) * route[i - 1].translation() + u * route[i].translation();
+    return T;
+  };
+  // The route's poses from arc a_m to b_m, both ends interpolated: a segment's initial guess.
+  auto routeStretch = [&](double a_m, double b_m) {
+    std::vector<Eigen::Isometry3d> out = {routeAt(a_m, nullptr)};
+    for (size_t i = 0; i < route.size(); ++i) {
+      if (arc_m[i] > a_m + 1e-9 && arc_m[i] < b_m - 1e-9) out.push_back(route[i]);
+    }
+    out.push_back(routeAt(b_m, nullptr));
+    return out;
+  };
+  try {
+    // Via points on the coarse route, moved off obstacles.
+    const int parts = static_cast<int>(std::ceil(route_m / segmentation.segment_m));
+    const double part_m = route_m / parts;
+    std::vector<Eigen::Vector3d> vias;
+    std::vector<double> via_arc_m;
+    for (int k = 1; k < parts; ++k) {
+      Eigen::Vector3d dir_map;
+      const Eigen::Vector3d cut = routeAt(k * part_m, &dir_map).translation();
+      const std::optional<Eigen::Vector3d> via =
+          freeViaPoint(context, config.d_min, cut, dir_map,
+                       segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
+      if (via) {
+        vias.push_back(*via);
+        via_arc_m.push_back(k * part_m);
+      }
+      if (debug) {
+        std::fprintf(stderr, "route: via %d at (%.1f, %.1f, %.1f): %s\n", k, cut.x(), cut.y(),
+                     cut.z(),
+                     !via ? "no free place, dropped"
+                          : ((*via - cut).norm() < 1e-9
+                                 ? "free"
+                                 : ("moved " + std::to_string((*via - cut).norm()) + " m").c_str()));
+      }
+    }
+    vias.push_back(request.goal_position_map);
+    via_arc_m.push_back(route_m);
+
+    // A segment gets at most segment_corrections corrections, with a short BiT-RRT: one that
+    // needs more usually ends at a via point pinned against a large obstacle (beside a wreck's
+    // side), which the next try skips.
+    PlannerConfig segment_config = config;
+    segment_config.max_corrections =
+        std::min(config.max_corrections, std::max(0, segmentation.segment_corrections));
+    segment_config.correction_time_s =
+        std::min(config.correction_time_s, segmentation.segment_correction_time_s);
+    result.waypoints_map.push_back(request.start_map);
+    std::vector<size_t> joins = {0};  // indices of the segments' ends in the joined path
+    size_t k = 0;
+    while (k < vias.size()) {
+      PlanRequest part;
+      part.start_map = result.waypoints_map.back();
+      PlanResult r;
+      // First the next via point; if that fails, the one after it (skipping the failed one);
+      // if that fails too, the rest of the route in one piece with the full configuration.
+      for (int attempt = 0; attempt < 3; ++attempt) {
+        const size_t target = attempt == 2 ? vias.size() - 1 : std::min(k + attempt, vias.size() - 1);
+        if (attempt > 0 && target == k && attempt < 2) continue;  // nothing to skip
+        const bool last = target + 1 == vias.size();
+        part.goal_position_map = vias[target];
+        part.goal_orientation_map =
+            last ? request.goal_orientation_map : std::optional<Eigen::Quaterniond>();
+        part.time_limit_s = std::max(1e-3, remainingS());
+        part.seed = request.seed + 7919ul * (k + 1) + static_cast<unsigned long>(attempt);
+        part.initial_guess_map.clear();
+        if (guided) part.initial_guess_map = routeStretch(k > 0 ? via_arc_m[k - 1] : 0.0, via_arc_m[target]);
+        r = planWithCorrections(context, attempt == 2 ? config : segment_config, part);
+        result.corrections += r.corrections;
+        result.iterations += r.iterations;
+        for (const auto& v : r.virtual_obstacles_map) result.virtual_obstacles_map.push_back(v);
+        if (debug) {
+          std::fprintf(stderr, "route: segment to via %zu of %zu (try %d): %s, %zu waypoints, %.1f ms\n",
+                       target + 1, vias.size(), attempt + 1, r.success ? "ok" : r.reason.c_str(),
+                       r.waypoints_map.size(), r.time_ms);
+        }
+        if (r.success || remainingS() <= 0.0) {
+          k = target + 1;
+          break;
+        }
+      }
+      if (r.waypoints_map.size() >= 2) {
+        result.waypoints_map.insert(result.waypoints_map.end(), r.waypoints_map.begin() + 1,
+                                    r.waypoints_map.end());
+      }
+      if (r.success) joins.push_back(result.waypoints_map.size() - 1);
+      if (!r.success) {
+        result.reason = "segment from (" + std::to_string(part.start_map.translation().x()) +
+                        ", " + std::to_string(part.start_map.translation().y()) + "): " + r.reason;
+        result.min_clearance_m = r.min_clearance_m;
+        break;
+      }
+    }
+    if (result.reason.empty() && segmentation.join_detour_m > 0.0) {
+      smoothJoins(context, segment_config, segmentation.join_detour_m, joins, request.seed,
+                  remainingS, &result.waypoints_map);
+    }
+    if (result.reason.empty()) {
+      // The certificate: the joined path as a whole, as for every other plan.
+      const ValidationResult val = context.validator->validate(result.waypoints_map, config.d_min, 0.01);
+      result.success = val.valid;
+      result.min_clearance_m = val.min_clearance_m;
+      if (!val.valid) result.reason = val.reason.empty() ? "joined path not valid" : val.reason;
+    }
+  } catch (const std::exception& e) {
+    result.success = false;
+    result.reason = std::string("optimiser error: ") + e.what();
+  }
+  result.path_length_m = pathLength(result.waypoints_map);
+  result.time_ms = msSince(t0);
+  return result;
+}
+
 // ------------------------------------------------------------------ the aquanav / trajopt planner
 namespace {
 
@@ -632,7 +881,8 @@ class OptimizerPlanner : public Planner {
   }
   std::string name() const override { return with_correction_ ? "aquanav" : "trajopt"; }
   PlanResult plan(const PlanRequest& request) override {
-    return planWithCorrections(context_, config_, request);
+    return with_correction_ ? planRoute(context_, config_, request)
+                            : planWithCorrections(context_, config_, request);
   }
 
  private:
