@@ -94,10 +94,14 @@ TEST(FreeSpaceMap, WaterNextToASeenSurfacePasses) {
     }
   }
   const auto snap = map.snapshot();
-  // A box whose margin reaches 0.1 m past the wall: in the returns' neighbourhood.
+  // A box whose margin reaches 0.1 / 0.3 m past the wall: in the returns' band.
   EXPECT_TRUE(snap->boxFree(at(2.2, 0.0, -2.0), kBodySize_m, 0.2));
-  // More than a voxel past it is water never seen.
-  EXPECT_FALSE(snap->boxFree(at(3.3, 0.0, -2.0), kBodySize_m, 0.2));
+  EXPECT_TRUE(snap->boxFree(at(2.4, 0.0, -2.0), kBodySize_m, 0.2));
+  // Beyond the band (0.4 m) past it is water never seen.
+  EXPECT_FALSE(snap->boxFree(at(3.6, 0.0, -2.0), kBodySize_m, 0.2));
+  // Without the band, the water just behind the wall is unknown.
+  const auto strict = FreeSpaceSnapshot::fromBinary(snap->toBinary(), 0.2, 0.0, -1e9, 0.0);
+  EXPECT_FALSE(strict->boxFree(at(2.4, 0.0, -2.0), kBodySize_m, 0.2));
 }
 
 TEST(FreeSpaceMap, SnapshotsDoNotChangeWhenTheMapDoes) {

@@ -262,6 +262,33 @@ TEST(OnlineNavigator, MoverIsSweptAlongItsVelocityBeforePlanning) {
   }
 }
 
+TEST(OnlineNavigator, BadGoalsAreRefusedWithTheirCause) {
+  OnlineNavigator nav(channel(), PlannerConfig(), quickConfig());
+  EXPECT_NE(nav.setGoal({40, 0, -6}).find("bounds"), std::string::npos);
+  EXPECT_FALSE(nav.hasGoal());
+  EXPECT_NE(nav.setGoal({5, 0, 0.5}), "");  // above the surface
+  EXPECT_NE(nav.setGoal({5, 0, -7.98}), "");  // in the floor
+  EXPECT_NE(nav.setGoal({std::nan(""), 0, -6}).find("not finite"), std::string::npos);
+  EXPECT_FALSE(nav.hasGoal());
+  EXPECT_EQ(nav.setGoal({5, 0, -6}), "");
+  EXPECT_TRUE(nav.hasGoal());
+}
+
+TEST(OnlineNavigator, GoalInsideAnObstacleSeenOnTheWayStopsWithAReason) {
+  OnlineNavigatorConfig config = quickConfig();
+  config.max_hold_s = 1.0;
+  config.commit_observed_free = false;
+  OnlineNavigator nav(channel(), PlannerConfig(), config);
+  ASSERT_EQ(nav.setGoal({10, 0, -6}), "");
+  // The map shows a rock around the goal.
+  nav.setMap({boxPolytope({9, -1, -7}, {11, 1, -5}, "rock")}, nullptr, 0.0, at(0, 0, -6));
+  NavDecision d;
+  for (double t = 0.0; t < 3.0 && d.mode != NavMode::Stopped; t += 0.1) d = nav.step(at(0, 0, -6), t);
+  EXPECT_EQ(d.mode, NavMode::Stopped);
+  EXPECT_NE(d.reason.find("rock"), std::string::npos) << d.reason;
+  EXPECT_TRUE(d.committed_map.empty());
+}
+
 TEST(OnlineNavigator, ParametersByNameRejectBadValuesAndKeepTheConfig) {
   OnlineNavigatorConfig c;
   setOnlineNavigatorParam(c, "commit_max_m", "2.5");

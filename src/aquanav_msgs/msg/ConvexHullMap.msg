@@ -16,3 +16,5 @@ uint32 clouds_integrated
 uint8[] free_space
 # voxel edge of free_space [m]
 float64 free_space_resolution_m
+# water within this of a return is not asked of free_space (FreeSpaceMapConfig::surface_band_m) [m]
+float64 free_space_band_m

@@ -391,6 +391,7 @@ class MapNodelet : public GuardedNodelet {
     const std::string free_bytes = free.toBinary();
     msg->free_space.assign(free_bytes.begin(), free_bytes.end());
     msg->free_space_resolution_m = free.resolution();
+    msg->free_space_band_m = map_->free().config().surface_band_m;
     msg->polytopes.resize(snapshot.polytopes.size());
     for (std::size_t i = 0; i < snapshot.polytopes.size(); ++i) {
       const auto& src = snapshot.polytopes[i];

@@ -291,6 +291,7 @@ aquanav::FreeSpaceMapConfig loadFreeSpaceMapConfig(const ros::NodeHandle& nh,
   aquanav::FreeSpaceMapConfig c;
   c.max_range_m = history.max_range_m;
   get(nh, "free_resolution_m", c.resolution_m);
+  get(nh, "free_surface_band_m", c.surface_band_m);
   if (!(c.resolution_m > 0.0) || !std::isfinite(c.resolution_m)) {
     throw std::invalid_argument("parameter 'free_resolution_m' must be > 0");
   }

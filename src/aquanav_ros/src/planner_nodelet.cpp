@@ -342,7 +342,8 @@ class PlannerNodelet : public GuardedNodelet {
       std::shared_ptr<const aquanav::FreeSpaceSnapshot> free;
       try {
         free = aquanav::FreeSpaceSnapshot::fromBinary(free_bytes, snapshot->free_space_resolution_m,
-                                                      online_scene_->surface_z, floor_z);
+                                                      online_scene_->surface_z, floor_z,
+                                                      snapshot->free_space_band_m);
       } catch (const std::exception& e) {
         // Nothing counts as observed: the vehicle commits to nothing new (it looks, then stops).
         NODELET_ERROR_THROTTLE(5.0, "map/snapshot v%lu: free_space: %s",
@@ -374,7 +375,21 @@ class PlannerNodelet : public GuardedNodelet {
       NODELET_ERROR("dynamic_reconfigure: %s", e.what());
     }
     const aquanav::NavDecision d = navigator_->step(T_map_base, ros::Time::now().toSec());
-    if (d.planned) publishStatus(d.plan, navigator_->plannerConfig());
+    const ros::Time now = ros::Time::now();
+    if (d.planned) {
+      publishStatus(d.plan, navigator_->plannerConfig());
+      last_status_time_ = now;
+    } else if ((now - last_status_time_).toSec() >= 0.2 && !d.committed_map.empty()) {
+      // Heartbeat while no plan is made (a look): the controller's path stays confirmed.
+      aquanav_msgs::PlanStatus s;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        s = last_status_;
+      }
+      s.header.stamp = now;
+      status_pub_.publish(s);
+      last_status_time_ = now;
+    }
     if (d.path_changed) publishCommitted(d);
     if (d.mode != last_mode_) {
       std_msgs::String m;
@@ -686,6 +701,7 @@ class PlannerNodelet : public GuardedNodelet {
   std::unique_ptr<aquanav::OnlineNavigator> navigator_;
   std::optional<Request> online_request_;
   unsigned long online_generation_ = 0;
+  ros::Time last_status_time_;
   std::atomic<aquanav::NavMode> last_mode_{aquanav::NavMode::Idle};
   std::atomic<std::uint64_t> map_version_{0};
   std::atomic<unsigned long> snapshots_used_{0}, looks_{0}, mover_snapshots_{0};

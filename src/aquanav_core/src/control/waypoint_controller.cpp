@@ -123,12 +123,13 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     state_ = ControllerState::Idle;
     return hold(ControllerState::Idle);
   }
-  if (state_ == ControllerState::GoalReached) return hold(ControllerState::GoalReached);
   if (config_.max_path_age_s > 0.0 && now_s - path_stamp_s_ > config_.max_path_age_s) {
-    // Nobody has replaced or confirmed the path for too long: the planner has stopped.
+    // Nobody has replaced or confirmed the path for too long: the planner has stopped. Also at
+    // the end of a path: online, that end (a committed part, a look) is not the goal.
     state_ = ControllerState::StalePath;
     return hold(ControllerState::StalePath);
   }
+  if (state_ == ControllerState::GoalReached) return hold(ControllerState::GoalReached);
   if (state_ == ControllerState::StalePath) state_ = ControllerState::Following;
   hold_latched_ = false;
 

@@ -59,12 +59,13 @@ bool test(const std::unordered_map<std::uint64_t, std::shared_ptr<const Chunk>>&
 struct FreeSpaceSnapshot::Grid {
   std::unordered_map<std::uint64_t, std::shared_ptr<const Chunk>> free, returns;
   bool isFree(const octomap::OcTreeKey& k) const { return test(free, k); }
-  /// A return in the voxel or one of its 26 neighbours: a seen surface, which the hull map's
-  /// clearance covers (the water behind it within a voxel is not asked of the free space).
-  bool nearReturn(const octomap::OcTreeKey& k) const {
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
+  /// A return within band voxels (a cube) of the voxel: a seen surface, which the hull map's
+  /// clearance covers (the water behind it in the band is not asked of the free space).
+  bool nearReturn(const octomap::OcTreeKey& k, int band) const {
+    if (returns.empty()) return false;
+    for (int dz = -band; dz <= band; ++dz) {
+      for (int dy = -band; dy <= band; ++dy) {
+        for (int dx = -band; dx <= band; ++dx) {
           const octomap::OcTreeKey n(static_cast<octomap::key_type>(k[0] + dx),
                                      static_cast<octomap::key_type>(k[1] + dy),
                                      static_cast<octomap::key_type>(k[2] + dz));
@@ -128,11 +129,18 @@ struct FreeSpaceMap::Impl {
 };
 
 FreeSpaceSnapshot::FreeSpaceSnapshot(std::shared_ptr<const Grid> grid, double resolution_m,
-                                     double surface_z_m, double floor_z_m)
+                                     double surface_z_m, double floor_z_m, int band_voxels)
     : grid_(std::move(grid)),
       resolution_m_(resolution_m),
       surface_z_m_(surface_z_m),
-      floor_z_m_(floor_z_m) {}
+      floor_z_m_(floor_z_m),
+      band_voxels_(band_voxels) {}
+
+namespace {
+int bandVoxels(double band_m, double resolution_m) {
+  return std::max(0, static_cast<int>(std::ceil(band_m / resolution_m - 1e-9)));
+}
+}  // namespace
 
 FreeSpaceSnapshot::~FreeSpaceSnapshot() = default;
 
@@ -169,7 +177,7 @@ bool FreeSpaceSnapshot::boxFree(const Eigen::Isometry3d& T_map_box, const Eigen:
         if (have_last && key == last_key) continue;
         last_key = key;
         have_last = true;
-        if (!grid_->isFree(key) && !grid_->nearReturn(key)) {
+        if (!grid_->isFree(key) && !grid_->nearReturn(key, band_voxels_)) {
           if (first_unknown_map) *first_unknown_map = p;
           return false;
         }
@@ -195,7 +203,11 @@ std::string FreeSpaceSnapshot::toBinary() const {
 std::shared_ptr<const FreeSpaceSnapshot> FreeSpaceSnapshot::fromBinary(const std::string& data,
                                                                        double resolution_m,
                                                                        double surface_z_m,
-                                                                       double floor_z_m) {
+                                                                       double floor_z_m,
+                                                                       double surface_band_m) {
+  if (!(surface_band_m >= 0.0) || !std::isfinite(surface_band_m)) {
+    throw std::invalid_argument("free space: surface_band_m must be >= 0");
+  }
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
     throw std::invalid_argument("free space: resolution must be > 0 (got " +
                                 std::to_string(resolution_m) + ")");
@@ -217,7 +229,8 @@ std::shared_ptr<const FreeSpaceSnapshot> FreeSpaceSnapshot::fromBinary(const std
     (is_return ? grid->returns : grid->free)[index] = std::move(chunk);
   }
   return std::shared_ptr<const FreeSpaceSnapshot>(
-      new FreeSpaceSnapshot(std::move(grid), resolution_m, surface_z_m, floor_z_m));
+      new FreeSpaceSnapshot(std::move(grid), resolution_m, surface_z_m, floor_z_m,
+                            bandVoxels(surface_band_m, resolution_m)));
 }
 
 std::size_t FreeSpaceSnapshot::numFreeVoxels() const {
@@ -242,6 +255,10 @@ FreeSpaceMap::FreeSpaceMap(const FreeSpaceMapConfig& config, double surface_z_m,
   };
   positive(config.resolution_m, "resolution_m");
   positive(config.max_range_m, "max_range_m");
+  if (!(config.surface_band_m >= 0.0) || !std::isfinite(config.surface_band_m)) {
+    throw std::invalid_argument("free space: surface_band_m must be >= 0 (got " +
+                                std::to_string(config.surface_band_m) + ")");
+  }
   if (std::isnan(surface_z_m) || std::isnan(floor_z_m)) {
     throw std::invalid_argument("free space: surface_z / floor_z must not be NaN");
   }
@@ -324,7 +341,8 @@ std::shared_ptr<const FreeSpaceSnapshot> FreeSpaceMap::snapshot() const {
   for (const auto& [index, chunk] : impl_->returns) grid->returns.emplace(index, chunk);
   impl_->resetCaches();  // the cached chunks are shared now: the next write copies them
   return std::shared_ptr<const FreeSpaceSnapshot>(
-      new FreeSpaceSnapshot(std::move(grid), config_.resolution_m, surface_z_m_, floor_z_m_));
+      new FreeSpaceSnapshot(std::move(grid), config_.resolution_m, surface_z_m_, floor_z_m_,
+                            bandVoxels(config_.surface_band_m, config_.resolution_m)));
 }
 
 std::size_t FreeSpaceMap::memoryBytes() const {

@@ -38,6 +38,11 @@ struct FreeSpaceMapConfig {
   double resolution_m = 0.2;
   /// Rays clear free space up to this range; hits beyond it count as free rays to it [m].
   double max_range_m = 6.0;
+  /// Water within this of a return (a seen surface) is not asked of the free space: the hull
+  /// map keeps D_min from seen surfaces, and the water just behind a thin pipe or an edge is in
+  /// its shadow, never free (measured: with one voxel, cluttered_online stopped at its X-brace)
+  /// [m]; rounded up to whole voxels.
+  double surface_band_m = 0.4;
 };
 
 /// What one insertion did.
@@ -63,16 +68,17 @@ class FreeSpaceSnapshot {
   static std::shared_ptr<const FreeSpaceSnapshot> fromBinary(const std::string& data,
                                                              double resolution_m,
                                                              double surface_z_m,
-                                                             double floor_z_m);
+                                                             double floor_z_m,
+                                                             double surface_band_m = 0.4);
 
   /// True iff p_map [m] lies in an observed-free voxel (or above the surface / below the floor).
   bool isFree(const Eigen::Vector3d& p_map) const;
 
   /**
    * @brief True iff the box of size_m [m] centred at T_map_box, grown by margin_m [m] on every
-   * side, lies in observed-free water, sampled at spacing <= resolution / 2. A sample in a voxel
-   * next to a return (a seen surface, within one voxel) passes too: seen obstacles are the hull
-   * map's to keep D_min from, the margin is against water never seen. Sample points within
+   * side, lies in observed-free water, sampled at spacing <= resolution / 2. A sample within
+   * surface_band_m of a return (a seen surface) passes too: seen obstacles are the hull map's to
+   * keep D_min from, the margin is against water never seen. Sample points within
    * exempt_radius_m [m] of exempt_center_map (e.g. the water the grown body reaches by turning
    * on the spot where it is) are not asked.
    * @param first_unknown_map if not null and the test fails, receives an unknown sample point.
@@ -97,11 +103,12 @@ class FreeSpaceSnapshot {
  private:
   friend class FreeSpaceMap;
   FreeSpaceSnapshot(std::shared_ptr<const Grid> grid, double resolution_m, double surface_z_m,
-                    double floor_z_m);
+                    double floor_z_m, int band_voxels);
   std::shared_ptr<const Grid> grid_;
   double resolution_m_;
   double surface_z_m_;
   double floor_z_m_;
+  int band_voxels_;
 };
 
 /**
