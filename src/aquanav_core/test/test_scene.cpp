@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
+#include <limits>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -378,6 +381,103 @@ TEST(SceneErrors, BadMeshFiles) {
               "unsupported mesh format");
 }
 
+/// Triangles as three corners each [m].
+using Facets = std::vector<std::array<Eigen::Vector3f, 3>>;
+
+/// Writes a binary STL with `facets` in a fresh temporary directory; `declared` overrides the
+/// header's triangle count (default: facets.size()). Returns its path.
+std::string writeBinaryStl(const std::string& name, const Facets& facets, long long declared = -1) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "aquanav_test_mesh";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  std::ofstream out(path, std::ios::binary);
+  const std::string header(80, 'x');
+  out.write(header.data(), 80);
+  const std::uint32_t count =
+      static_cast<std::uint32_t>(declared >= 0 ? declared : static_cast<long long>(facets.size()));
+  out.write(reinterpret_cast<const char*>(&count), 4);
+  for (const auto& f : facets) {
+    const float normal[3] = {0.f, 0.f, 0.f};
+    out.write(reinterpret_cast<const char*>(normal), 12);
+    for (const Eigen::Vector3f& v : f) out.write(reinterpret_cast<const char*>(v.data()), 12);
+    const std::uint16_t attr = 0;
+    out.write(reinterpret_cast<const char*>(&attr), 2);
+  }
+  return path;
+}
+
+/// Two triangles of a unit square in the z = 0 plane (an open surface).
+Facets unitSquare() {
+  return {{Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(1, 1, 0)},
+          {Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 0), Eigen::Vector3f(0, 1, 0)}};
+}
+
+std::string meshLine(const std::string& path) {
+  return "  - {name: hull, type: mesh, file: '" + path + "'}";
+}
+
+TEST(SceneErrors, MeshDeclaringTenMillionTrianglesIsRejectedBeforeParsing) {
+  // The header declares 10M triangles but the body holds two: rejected from the header alone.
+  const std::string path = writeBinaryStl("huge_declared.stl", unitSquare(), 10000000);
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "'" + path + "' declares 10000000 triangles, more than the limit of 2000000");
+}
+
+TEST(SceneErrors, MeshFileLargerThanTheLimitIsRejectedBeforeParsing) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "aquanav_test_mesh";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "huge.obj").string();
+  { std::ofstream(path) << "v 0 0 0\n"; }
+  std::filesystem::resize_file(path, (std::uintmax_t{1} << 30) + 1);  // sparse: no disk used
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "bytes, more than the limit of 1073741824");
+  std::filesystem::remove(path);
+}
+
+TEST(SceneErrors, MeshWithNonFiniteOrFarVertexIsRejected) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const float bad : {nan, inf, -inf}) {
+    Facets f = unitSquare();
+    f[1][2].x() = bad;
+    const std::string path = writeBinaryStl("non_finite.stl", f);
+    expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+                "'" + path + "' contains a non-finite vertex");
+  }
+  Facets far = unitSquare();
+  far[0][1].y() = 2.0e7f;
+  const std::string path = writeBinaryStl("far.stl", far);
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "has a vertex farther than 1000000 m");
+}
+
+TEST(SceneErrors, DegenerateMeshTrianglesAreDroppedAndAllDegenerateIsAnError) {
+  Facets f = unitSquare();
+  f.push_back({Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 0, 0), Eigen::Vector3f(1, 0, 0)});
+  f.push_back({Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 1), Eigen::Vector3f(2, 2, 2)});
+  const Scene s = parseScene(baseWith(18, meshLine(writeBinaryStl("some_degenerate.stl", f))),
+                             kLabel);
+  EXPECT_EQ(s.obstacles[3].mesh_triangles.size(), 2u) << "the two zero-area triangles dropped";
+  const Facets all_bad(f.begin() + 2, f.end());
+  const std::string path = writeBinaryStl("all_degenerate.stl", all_bad);
+  expectError(baseWith(18, meshLine(path)), 18, "obstacles[3] 'hull'.file",
+              "'" + path + "' contains only degenerate (zero-area) triangles");
+}
+
+TEST(SceneParse, OpenAndFlippedMeshesLoadAsSurfaces) {
+  // Not closed: an open square plate is a valid surface obstacle (a seabed is one).
+  const Scene open = parseScene(baseWith(18, meshLine(writeBinaryStl("open.stl", unitSquare()))),
+                                kLabel);
+  EXPECT_EQ(open.obstacles[3].mesh_triangles.size(), 2u);
+  // Flipped normals (reversed winding) keep every triangle: normals are not used.
+  Facets flipped = unitSquare();
+  for (auto& t : flipped) std::swap(t[1], t[2]);
+  const Scene s = parseScene(baseWith(18, meshLine(writeBinaryStl("flipped.stl", flipped))),
+                             kLabel);
+  EXPECT_EQ(s.obstacles[3].mesh_triangles.size(), 2u);
+  EXPECT_EQ(s.obstacles[3].mesh_vertices_obstacle.size(), 4u);
+}
+
 TEST(SceneErrors, BadCloudFiles) {
   expectError(baseWith(19, "  - {type: cloud, file: missing.pcd}"), 19, "obstacles[4].file",
               "does not exist");
@@ -502,7 +602,8 @@ TEST(Mover, PositionAlongPolyline) {
 // ------------------------------------------------------------------ bundled scenes
 
 /// Lower bound [m] of the distance from point p to an obstacle (exact for spheres and boxes,
-/// capsule bound for cylinders, local bounding box for meshes, nearest point for clouds).
+/// capsule bound for cylinders, nearest triangle bounding box for meshes, nearest point for
+/// clouds).
 double distanceLowerBound(const Obstacle& ob, const Eigen::Vector3d& p_map) {
   const Eigen::Vector3d p = ob.T_map_obstacle.inverse() * p_map;
   auto boxDistance = [](const Eigen::Vector3d& q, const Eigen::Vector3d& lo,
@@ -519,9 +620,13 @@ double distanceLowerBound(const Obstacle& ob, const Eigen::Vector3d& p_map) {
       return (p - Eigen::Vector3d(0, 0, z)).norm() - ob.radius_m;
     }
     case Obstacle::Type::Mesh: {
-      Eigen::AlignedBox3d box;
-      for (const Eigen::Vector3d& v : ob.mesh_vertices_obstacle) box.extend(v);
-      return boxDistance(p, box.min(), box.max());
+      double d = 1e9;
+      for (const Eigen::Vector3i& t : ob.mesh_triangles) {
+        Eigen::AlignedBox3d box;
+        for (int k = 0; k < 3; ++k) box.extend(ob.mesh_vertices_obstacle[t[k]]);
+        d = std::min(d, boxDistance(p, box.min(), box.max()));
+      }
+      return d;
     }
     case Obstacle::Type::Cloud: {
       double d = 1e9;
@@ -546,7 +651,9 @@ TEST(BundledScenes, AllExpectedScenesExist) {
   std::vector<std::string> names;
   for (const std::string& p : bundledScenes()) names.push_back(std::filesystem::path(p).stem());
   for (const char* expected : {"window", "cluttered", "pool_a", "pool_b", "pool_c", "pool_d",
-                               "pool_online_two_cylinders", "wreck", "pool_diver"}) {
+                               "pool_online_two_cylinders", "wreck", "pool_diver",
+                               "terrain_fault", "terrain_wreck", "forest", "survey_line",
+                               "mixed_site"}) {
     EXPECT_NE(std::find(names.begin(), names.end(), expected), names.end()) << expected;
   }
 }
@@ -562,8 +669,10 @@ TEST(BundledScenes, ParseAndQueryIsWellClear) {
     const double d_min =
         s.planner_params.count("d_min") ? std::stod(s.planner_params.at("d_min")) : 0.6;
     const double dist = (s.goal.position_map - s.start.position_map).norm();
-    EXPECT_GE(dist, 10.0);
-    EXPECT_LE(dist, 40.0);
+    // scenes/large/ holds the real-scale sites (40 m forest to 200 m survey line).
+    const bool large = std::filesystem::path(path).parent_path().filename() == "large";
+    EXPECT_GE(dist, large ? 40.0 : 10.0);
+    EXPECT_LE(dist, large ? 260.0 : 40.0);
     const double body_radius = 0.5 * s.vehicle_size_m.norm();
     for (const QueryPose* pose : {&s.start, &s.goal}) {
       const Eigen::Matrix3d R = pose->orientation_map.value_or(Eigen::Quaterniond::Identity())

@@ -89,6 +89,12 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
   auto hold = [&](ControllerState s) {
     if (!hold_latched_) {
       hold_command_ = holdCommand(state.T_map_body);
+      if (s == ControllerState::GoalReached && config_.hold_path_end_attitude &&
+          !waypoints_.empty()) {
+        // Hover in the attitude the path ends in: a look on the spot (online navigation turns
+        // the camera towards unobserved water this way), the goal's attitude.
+        hold_command_.orientation_map = Eigen::Quaterniond(waypoints_.back().rotation()).normalized();
+      }
       hold_latched_ = true;
     }
     out.command = hold_command_;
@@ -117,12 +123,13 @@ ControlOutput WaypointController::update(const VehicleState& state, double now_s
     state_ = ControllerState::Idle;
     return hold(ControllerState::Idle);
   }
-  if (state_ == ControllerState::GoalReached) return hold(ControllerState::GoalReached);
   if (config_.max_path_age_s > 0.0 && now_s - path_stamp_s_ > config_.max_path_age_s) {
-    // Nobody has replaced or confirmed the path for too long: the planner has stopped.
+    // Nobody has replaced or confirmed the path for too long: the planner has stopped. Also at
+    // the end of a path: online, that end (a committed part, a look) is not the goal.
     state_ = ControllerState::StalePath;
     return hold(ControllerState::StalePath);
   }
+  if (state_ == ControllerState::GoalReached) return hold(ControllerState::GoalReached);
   if (state_ == ControllerState::StalePath) state_ = ControllerState::Following;
   hold_latched_ = false;
 
