@@ -673,7 +673,7 @@ void smoothJoins(const PlanningContext& context, const PlannerConfig& config, do
                  std::vector<size_t> joins, unsigned long seed, const Remaining& remainingS,
                  std::vector<Eigen::Isometry3d>* path_map) {
   std::vector<Eigen::Isometry3d>& path = *path_map;
-  const bool debug = std::getenv("AQUANAV_PLAN_DEBUG") != nullptr;
+  const bool debug = logEnabled(LogLevel::Debug);
   for (size_t j = 1; j + 1 < joins.size(); ++j) {
     if (remainingS() <= 0.0) return;
     const size_t i0 = (joins[j - 1] + joins[j]) / 2, i1 = (joins[j] + joins[j + 1]) / 2;
@@ -692,7 +692,7 @@ void smoothJoins(const PlanningContext& context, const PlannerConfig& config, do
     const PlanResult r = planWithCorrections(context, config, window);
     const bool better = r.success && r.path_length_m < length_m - 1e-3;
     if (debug) {
-      std::fprintf(stderr, "route: join %zu: stretch %zu..%zu, %.2f m over a %.2f m chord -> %s\n",
+      logPrintf(LogLevel::Debug, "route", "join %zu: stretch %zu..%zu, %.2f m over a %.2f m chord -> %s\n",
                    j, i0, i1, length_m, chord_m,
                    better ? (std::to_string(r.path_length_m) + " m").c_str()
                           : (r.success ? "not shorter" : r.reason.c_str()));
@@ -738,7 +738,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
   const auto t0 = Clock::now();
   auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
   PlanResult result;
-  const bool debug = std::getenv("AQUANAV_PLAN_DEBUG") != nullptr;
+  const bool debug = logEnabled(LogLevel::Debug);
   // Pose on the route at arc length a_m (linear position, slerped attitude).
   auto routeAt = [&](double a_m, Eigen::Vector3d* tangent_map) {
     size_t i = 1;
@@ -782,7 +782,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
         via_arc_m.push_back(k * part_m);
       }
       if (debug) {
-        std::fprintf(stderr, "route: via %d at (%.1f, %.1f, %.1f): %s\n", k, cut.x(), cut.y(),
+        logPrintf(LogLevel::Debug, "route", "via %d at (%.1f, %.1f, %.1f): %s\n", k, cut.x(), cut.y(),
                      cut.z(),
                      !via ? "no free place, dropped"
                           : ((*via - cut).norm() < 1e-9
@@ -826,7 +826,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
         result.iterations += r.iterations;
         for (const auto& v : r.virtual_obstacles_map) result.virtual_obstacles_map.push_back(v);
         if (debug) {
-          std::fprintf(stderr, "route: segment to via %zu of %zu (try %d): %s, %zu waypoints, %.1f ms\n",
+          logPrintf(LogLevel::Debug, "route", "segment to via %zu of %zu (try %d): %s, %zu waypoints, %.1f ms\n",
                        target + 1, vias.size(), attempt + 1, r.success ? "ok" : r.reason.c_str(),
                        r.waypoints_map.size(), r.time_ms);
         }
