@@ -230,7 +230,8 @@ TEST(CliDocs, EveryOptionOfPlanAndBenchIsDocumented) {
 
 TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet) {
   // A misspelt <param> is silently ignored by the nodelet: each name a launch file gives a
-  // nodelet must be in that nodelet's section of docs/parameters.md (or the planner table).
+  // nodelet must be in that nodelet's section of docs/parameters.md (or the planner and online
+  // navigator tables).
   const std::string doc = readFile(kRepo + "/docs/parameters.md");
   auto section = [&](const std::string& heading) {
     const size_t begin = doc.find("\n## " + heading);
@@ -238,7 +239,7 @@ TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet
     const size_t end = doc.find("\n## ", begin + 4);
     return doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
   };
-  const std::string planner_table = section("Planner (");
+  const std::string planner_table = section("Planner (") + section("Online navigator (");
   const std::string frames = section("Frames");
   const std::regex node("<node[^>]*args=\"load aquanav_ros/(\\w+)[^\"]*\"[^>]*>([\\s\\S]*?)</node>");
   const std::regex param("<param[^>]*name=\"(\\w+)\"");
