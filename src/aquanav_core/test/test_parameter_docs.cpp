@@ -206,12 +206,13 @@ TEST(CliDocs, EveryJsonFieldOfSimIsDocumented) {
   }
 }
 
-TEST(CliDocs, EveryOptionOfPlanAndBenchIsDocumented) {
-  for (const std::string tool : {"plan", "bench"}) {
+TEST(CliDocs, EveryOptionOfPlanBenchAndCampaignIsDocumented) {
+  for (const std::string tool : {"plan", "bench", "campaign"}) {
     std::string help;
     const std::string bin = tool == "plan" ? AQUANAV_PLAN_BIN
-                                           : (fs::path(AQUANAV_PLAN_BIN).parent_path() / "aquanav_bench").string();
-    if (!fs::exists(bin)) continue;  // aquanav_bench is checked by test_bench_log's build
+                                           : (fs::path(AQUANAV_PLAN_BIN).parent_path() /
+                                              ("aquanav_" + tool)).string();
+    if (!fs::exists(bin)) continue;  // built with the package; its own tests check it exists
     runCommand("'" + bin + "' --help 2>&1", &help);
     const std::string section = cliSection(tool);
     ASSERT_FALSE(section.empty()) << "docs/cli.md has no section ## `scripts/" << tool << "`";
@@ -226,6 +227,25 @@ TEST(CliDocs, EveryOptionOfPlanAndBenchIsDocumented) {
     }
     EXPECT_GE(options, 3) << tool << " --help: " << help;
   }
+}
+
+TEST(CliDocs, EveryJsonFieldOfCampaignIsDocumented) {
+  // The per-scene JSON line of aquanav_campaign (behind scripts/campaign) is built field by
+  // field in campaign_main.cpp as line["..."] = ...
+  const std::string section = cliSection("campaign");
+  ASSERT_FALSE(section.empty()) << "docs/cli.md has no section ## `scripts/campaign`";
+  const fs::path source = fs::path(AQUANAV_SOURCE_DIR) / "apps" / "campaign_main.cpp";
+  if (!fs::exists(source)) GTEST_SKIP() << "no campaign tool in this tree";
+  const std::string code = readFile(source.string());
+  const std::regex key("\\bline\\[\"([a-z_0-9]+)\"\\]\\s*=[^=]");  // assignments, not reads
+  int fields = 0;
+  for (auto it = std::sregex_iterator(code.begin(), code.end(), key); it != std::sregex_iterator();
+       ++it, ++fields) {
+    const std::string name = (*it)[1].str();
+    EXPECT_NE(section.find("`" + name + "`"), std::string::npos)
+        << "scripts/campaign prints the JSON field '" << name << "', docs/cli.md does not document it";
+  }
+  EXPECT_GE(fields, 15) << "no line[\"...\"] fields parsed from campaign_main.cpp";
 }
 
 TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet) {
