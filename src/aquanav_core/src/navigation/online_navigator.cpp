@@ -7,6 +7,7 @@
 #include <sstream>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 namespace aquanav {
 
@@ -176,6 +177,10 @@ std::string OnlineNavigator::setGoal(const Eigen::Vector3d& goal_position_map,
   replan_now_ = true;
   looks_in_a_row_ = 0;
   hold_since_s_ = std::numeric_limits<double>::quiet_NaN();
+  if (!unseen_blocks_.empty()) {
+    unseen_blocks_.clear();
+    rebuildWorld(Eigen::Isometry3d::Identity());
+  }
   return "";
 }
 
@@ -196,32 +201,9 @@ void OnlineNavigator::setMap(const std::vector<ConvexPolytope>& polytopes,
                              const Eigen::Isometry3d& T_map_body) {
   free_ = std::move(free);
   movers_.update(stamp_s, polytopes);
-  std::vector<ConvexPolytope> planned = polytopes;
-  std::shared_ptr<CollisionWorld> world;
-  auto build = [&](const std::vector<ConvexPolytope>& p) {
-    auto w = std::make_shared<CollisionWorld>(*base_);
-    w->setMaxHullRotation(planner_config_.max_hull_rotation_rad);
-    w->addPolytopes(p);
-    return w;
-  };
-  counters_.movers = movers_.moverCount();
-  if (movers_.sweptMoverCount() > 0 && movers_.config().horizon_s > 0.0) {
-    ++counters_.mover_snapshots;
-    // Movers swept along their velocity; shortened where the body is already inside the
-    // prediction (the mover heads for it), so that there is a start to move away from.
-    for (double scale : {1.0, 0.5, 0.25}) {
-      auto predicted = movers_.predict(polytopes, scale, stamp_s);
-      auto w = build(predicted);
-      if (w->bodyDistance(T_map_body).distance_m > 0.0) {
-        planned.swap(predicted);
-        world = w;
-        break;
-      }
-    }
-  }
-  if (!world) world = build(planned);
-  context_ = PlanningContext{base_, world,
-                             std::make_shared<PathValidator>(*base_, PathValidatorConfig(), planned)};
+  map_polytopes_ = polytopes;
+  map_stamp_s_ = stamp_s;
+  rebuildWorld(T_map_body);
   if (committed_map_.size() >= 2 && mode_ == NavMode::Follow && !committedStillValid(T_map_body)) {
     // The map has taken the committed part's clearance: stop following it, replan now.
     ++counters_.clearance_losses;
@@ -229,6 +211,36 @@ void OnlineNavigator::setMap(const std::vector<ConvexPolytope>& polytopes,
     mode_ = NavMode::Hold;
     replan_now_ = true;
   }
+}
+
+void OnlineNavigator::rebuildWorld(const Eigen::Isometry3d& T_map_body) {
+  std::vector<ConvexPolytope> planned = map_polytopes_;
+  std::shared_ptr<CollisionWorld> world;
+  auto build = [&](std::vector<ConvexPolytope> p) {
+    p.insert(p.end(), unseen_blocks_.begin(), unseen_blocks_.end());
+    auto w = std::make_shared<CollisionWorld>(*base_);
+    w->setMaxHullRotation(planner_config_.max_hull_rotation_rad);
+    w->addPolytopes(p);
+    return std::make_pair(w, p);
+  };
+  counters_.movers = movers_.moverCount();
+  std::vector<ConvexPolytope> all;
+  if (movers_.sweptMoverCount() > 0 && movers_.config().horizon_s > 0.0) {
+    ++counters_.mover_snapshots;
+    // Movers swept along their velocity; shortened where the body is already inside the
+    // prediction (the mover heads for it), so that there is a start to move away from.
+    for (double scale : {1.0, 0.5, 0.25}) {
+      auto [w, p] = build(movers_.predict(map_polytopes_, scale, map_stamp_s_));
+      if (w->bodyDistance(T_map_body).distance_m > 0.0) {
+        world = w;
+        all.swap(p);
+        break;
+      }
+    }
+  }
+  if (!world) std::tie(world, all) = build(planned);
+  context_ = PlanningContext{base_, world,
+                             std::make_shared<PathValidator>(*base_, PathValidatorConfig(), all)};
 }
 
 bool OnlineNavigator::committedStillValid(const Eigen::Isometry3d& T_map_body) const {
@@ -393,6 +405,19 @@ NavDecision OnlineNavigator::startLook(const Eigen::Isometry3d& T_map_body,
                         " looks: " + why);
   }
   ++counters_.looks;
+  if (looks_in_a_row_ >= 2 && unseen_blocks_.size() < kMaxUnseenBlocks) {
+    // The last look did not reveal it: water that stays unobserved from here is planned around
+    // (a small block there), so that the next optimistic plan tries another way.
+    const double h = 0.5 * (free_ ? free_->resolution() : 0.2);
+    ConvexPolytope block;
+    block.name = "unseen water";
+    for (int i = 0; i < 8; ++i) {
+      block.vertices_map.push_back(target_map + Eigen::Vector3d(i & 1 ? h : -h, i & 2 ? h : -h,
+                                                                i & 4 ? h : -h));
+    }
+    unseen_blocks_.push_back(std::move(block));
+    rebuildWorld(T_map_body);
+  }
   // Looks in turn: at the unobserved water, then higher, then to either side of it.
   const Eigen::Vector3d d = target_map - T_map_body.translation();
   const double range = std::max(1.0, d.norm());

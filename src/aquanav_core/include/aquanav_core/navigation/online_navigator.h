@@ -16,6 +16,8 @@
  *    commit_min_m (what is swum before the next plan, plus stopping) keeps the previous committed
  *    part while it stays valid; otherwise the vehicle stops and looks (turns and pitches the
  *    camera, tilted 40 deg down, towards the first unobserved water on the way) and plans again;
+ *  - water that a look did not reveal is planned around (a block the size of a voxel), so the
+ *    next optimistic plan tries another way;
  *  - after max_looks looks without a commit the vehicle stops for good, hovering, with a reason.
  *
  * Moving obstacles (MoverTracker) are swept along their velocity before planning and checking.
@@ -223,6 +225,9 @@ class OnlineNavigator {
   /// The rest of the committed part from the body still keeps the demanded clearance.
   bool committedStillValid(const Eigen::Isometry3d& T_map_body) const;
   NavDecision decision(NavMode mode, bool changed, const std::string& reason) const;
+  /// The planning world of the latest map: hulls, movers swept, unseen blocks.
+  void rebuildWorld(const Eigen::Isometry3d& T_map_body);
+  static constexpr std::size_t kMaxUnseenBlocks = 64;
 
   OnlineNavigatorConfig config_;
   PlannerConfig planner_config_;
@@ -231,6 +236,10 @@ class OnlineNavigator {
   MoverTracker movers_;
   PlanningContext context_;
   std::shared_ptr<const FreeSpaceSnapshot> free_;
+  std::vector<ConvexPolytope> map_polytopes_;  ///< the latest map's hulls
+  double map_stamp_s_ = 0.0;
+  /// Water a look did not reveal, planned around until the next goal.
+  std::vector<ConvexPolytope> unseen_blocks_;
   std::optional<Eigen::Vector3d> goal_;
   std::optional<Eigen::Quaterniond> goal_orientation_;
   NavMode mode_ = NavMode::Idle;
