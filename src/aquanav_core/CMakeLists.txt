@@ -90,7 +90,7 @@ aquanav_library(aquanav_planning
   src/planning/trajectory_optimizer.cpp
   src/planning/daqp_qp.cpp
   src/planning/corrector.cpp
-  src/planning/replanner.cpp
+  src/planning/escape.cpp
   src/planning/mover_tracker.cpp
   src/planning/plan_query.cpp
 )
@@ -164,7 +164,7 @@ if(CATKIN_ENABLE_TESTING)
   aquanav_gtest(test_trajectory_optimizer aquanav_planning)
   aquanav_gtest(test_daqp_qp aquanav_planning)
   aquanav_gtest(test_corrector aquanav_planning)
-  aquanav_gtest(test_replanner aquanav_planning)
+  aquanav_gtest(test_escape aquanav_planning)
   aquanav_gtest(test_mover_tracker aquanav_planning)
   aquanav_gtest(test_every_planner aquanav_planning)
   aquanav_gtest(test_bench_log aquanav_planning)

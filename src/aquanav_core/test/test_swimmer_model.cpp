@@ -180,7 +180,7 @@ TEST(ClosedLoop, ArrivesWhenReplannedEveryTenthOfASecondNearTheGoal) {
   EXPECT_LT(farthest_m, 1.0);  // it turns towards the goal, it does not swim away first
 }
 
-// The heave escape (replanner.h verticalEscape): a path straight down from the vehicle's pose.
+// The heave escape (a straight heave): a path straight down from the vehicle's pose.
 // The vehicle must heave there in place, not swim forward (towards whatever is ahead) at the
 // minimum speed while it does.
 TEST(ClosedLoop, HeavesStraightDownWithoutSwimmingForward) {
@@ -229,7 +229,7 @@ TEST(ClosedLoop, SteepDiveIsFlownOnTheSegment) {
   EXPECT_LT(max_error_m, 0.25);
 }
 
-// Backing off (the swim escape's back-off, replanner.h swimEscape): a 0.6 m level segment
+// Backing off (a short back-off): a 0.6 m level segment
 // straight behind the body is swum in reverse with the yaw held, not by turning round on the
 // spot (which swings the nose through what the body faces). A long segment behind is turned to.
 TEST(ClosedLoop, BacksOffAShortSegmentBehindWithoutTurning) {

@@ -146,8 +146,7 @@ OnlineNavigator::OnlineNavigator(const Scene& base, const PlannerConfig& planner
   if (!std::isfinite(config.free_margin_m)) {
     throw std::invalid_argument("online navigator: free_margin_m must be finite");
   }
-  Replanner check(config.escape);  // throws naming the field
-  (void)check;
+  validate(config.escape);  // throws naming the field
   auto scene = std::make_shared<Scene>(base);
   scene->obstacles.clear();
   scene->movers.clear();
@@ -248,8 +247,7 @@ bool OnlineNavigator::committedStillValid(const Eigen::Isometry3d& T_map_body) c
   const auto rest = remainingPath(committed_map_, T_map_body);
   if (rest.size() < 2) return false;
   const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
-  Replanner rule(config_.escape);
-  const double required_m = rule.requiredClearance(planner_config_.d_min, start_m);
+  const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
   return checkEscapePath(*context_.validator, rest, planner_config_.d_min, required_m, start_m,
                          config_.escape, config_.validator_tolerance_m)
       .valid;
@@ -296,8 +294,7 @@ NavDecision OnlineNavigator::step(const Eigen::Isometry3d& T_map_body, double no
 NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double now_s) {
   const double d_min = planner_config_.d_min;
   const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
-  Replanner rule(config_.escape);
-  const double required_m = rule.requiredClearance(d_min, start_m);
+  const double required_m = escapeClearance(config_.escape, d_min, start_m);
   const bool escape = required_m < d_min;
 
   PlanResult result;
@@ -428,8 +425,7 @@ NavDecision OnlineNavigator::startLook(const Eigen::Isometry3d& T_map_body,
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw - side), std::sin(yaw - side), d.z() / range),
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw + side), std::sin(yaw + side), d.z() / range)};
   const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
-  Replanner rule(config_.escape);
-  const double required_m = rule.requiredClearance(planner_config_.d_min, start_m);
+  const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
   const std::size_t first = static_cast<std::size_t>(looks_in_a_row_ - 1) % targets.size();
   for (std::size_t j = 0; j < targets.size(); ++j) {
     const Eigen::Isometry3d T_look =
@@ -493,7 +489,7 @@ const std::vector<NavParam>& navParams() {
                     [m, scale](const C& c) { return fmt(c.*m / scale); },
                     [m, scale, name](C& c, const std::string& t) { c.*m = toDouble(name, t) * scale; }};
   };
-  auto esc = [](const char* name, const char* doc, double ReplannerConfig::*m) {
+  auto esc = [](const char* name, const char* doc, double EscapeConfig::*m) {
     return NavParam{name, "double", doc, [m](const C& c) { return fmt(c.escape.*m); },
                     [m, name](C& c, const std::string& t) { c.escape.*m = toDouble(name, t); }};
   };
@@ -553,11 +549,11 @@ const std::vector<NavParam>& navParams() {
       dbl("validator_tolerance_m", "the validator's tolerance on d_min [m]",
           &C::validator_tolerance_m),
       esc("escape_margin_m", "start closer than d_min: demand its clearance minus this [m]",
-          &ReplannerConfig::escape_margin_m),
+          &EscapeConfig::escape_margin_m),
       esc("escape_dip_length_m", "that relaxed clearance holds over this first arc length [m]",
-          &ReplannerConfig::escape_dip_length_m),
+          &EscapeConfig::escape_dip_length_m),
       esc("min_escape_clearance_m", "never demand less than this [m]",
-          &ReplannerConfig::min_escape_clearance_m),
+          &EscapeConfig::min_escape_clearance_m),
       {"escape_max_corrections", "int", "correction rounds of an escape plan",
        [](const C& c) { return std::to_string(c.escape.escape_max_corrections); },
        [](C& c, const std::string& t) {

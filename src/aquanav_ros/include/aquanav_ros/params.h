@@ -22,7 +22,6 @@
 #include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_core/planning/mover_tracker.h"
 #include "aquanav_core/planning/planner_config.h"
-#include "aquanav_core/planning/replanner.h"
 #include "aquanav_core/sim/camera_model.h"
 #include "aquanav_core/sim/swimmer_model.h"
 

@@ -22,7 +22,7 @@
  *
  * Moving obstacles (MoverTracker) are swept along their velocity before planning and checking.
  * A start closer than D_min to the map (a mover, a hull grown onto the body) is escaped with the
- * relaxed clearance of Replanner::requiredClearance / checkEscapePath.
+ * relaxed clearance of escapeClearance / checkEscapePath (escape.h).
  *
  * Thread safety: none; one thread owns an OnlineNavigator. Snapshots passed in are immutable.
  */
@@ -42,7 +42,7 @@
 #include "aquanav_core/planning/mover_tracker.h"
 #include "aquanav_core/planning/planner.h"
 #include "aquanav_core/planning/planner_config.h"
-#include "aquanav_core/planning/replanner.h"
+#include "aquanav_core/planning/escape.h"
 #include "aquanav_core/scene/scene.h"
 
 namespace aquanav {
@@ -90,15 +90,15 @@ struct OnlineNavigatorConfig {
   double goal_tolerance_m = 0.25;
   /// The independent validator's tolerance on D_min [m].
   double validator_tolerance_m = 0.01;
-  /// Escape rule for a start closer than D_min (Replanner::requiredClearance, checkEscapePath).
-  ReplannerConfig escape;
+  /// Escape rule for a start closer than D_min (escape.h).
+  EscapeConfig escape;
 };
 
 /**
  * @brief The parameters of OnlineNavigatorConfig by name (ROS parameters of the planner nodelet,
  * `scripts/campaign --param`), defaults from a default config; angles are given in degrees
  * (`*_deg`), periods as rates where the name says `_hz`. The escape fields keep the names of
- * ReplannerConfig (escape_margin_m, escape_dip_length_m, min_escape_clearance_m,
+ * EscapeConfig (escape_margin_m, escape_dip_length_m, min_escape_clearance_m,
  * escape_max_corrections).
  */
 std::vector<ParamInfo> onlineNavigatorParamInfo();

@@ -1,0 +1,139 @@
+/**
+ * @file test_escape.cpp
+ * @brief The escape rule (escape.h): remaining path, escape clearance, escape acceptance.
+ */
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/collision/path_validator.h"
+#include "aquanav_core/planning/escape.h"
+
+#include "test_builders.h"
+
+namespace aquanav {
+namespace {
+
+Eigen::Isometry3d at(double x, double y, double z) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, y, z);
+  return T;
+}
+
+std::vector<Eigen::Isometry3d> lPath() {
+  return {at(0, 0, -2), at(4, 0, -2), at(4, 4, -2), at(8, 4, -2)};
+}
+
+TEST(RemainingPath, StartsAtVehicleAndDropsPassedWaypoints) {
+  const auto rest = remainingPath(lPath(), at(4.1, 2.0, -2));  // on the second segment
+  ASSERT_EQ(rest.size(), 3u);
+  EXPECT_TRUE(rest[0].translation().isApprox(Eigen::Vector3d(4.1, 2.0, -2)));
+  EXPECT_TRUE(rest[1].translation().isApprox(Eigen::Vector3d(4, 4, -2)));
+  EXPECT_TRUE(rest[2].translation().isApprox(Eigen::Vector3d(8, 4, -2)));
+}
+
+TEST(RemainingPath, AtStartKeepsEverythingButTheStart) {
+  const auto rest = remainingPath(lPath(), at(0.2, -0.1, -2));
+  ASSERT_EQ(rest.size(), 4u);
+  EXPECT_TRUE(rest[1].translation().isApprox(Eigen::Vector3d(4, 0, -2)));
+}
+
+TEST(RemainingPath, PastTheEndIsVehicleThenGoal) {
+  const auto rest = remainingPath(lPath(), at(9, 4, -2));
+  ASSERT_EQ(rest.size(), 2u);
+  EXPECT_TRUE(rest[1].translation().isApprox(Eigen::Vector3d(8, 4, -2)));
+}
+
+TEST(RemainingPath, DegenerateInputs) {
+  EXPECT_EQ(remainingPath({}, at(1, 2, 3)).size(), 1u);
+  const auto one = remainingPath({at(5, 5, -1)}, at(1, 2, 3));
+  ASSERT_EQ(one.size(), 2u);
+  EXPECT_TRUE(one[1].translation().isApprox(Eigen::Vector3d(5, 5, -1)));
+}
+
+TEST(Escape, ClearanceIsRelaxedOnlyBelowDMin) {
+  const EscapeConfig c;
+  EXPECT_DOUBLE_EQ(escapeClearance(c, 0.6, 1.0), 0.6);
+  EXPECT_NEAR(escapeClearance(c, 0.6, 0.3), 0.25, 1e-12);
+  // Never more than the start keeps: half of it when very close.
+  EXPECT_NEAR(escapeClearance(c, 0.6, 0.08), 0.04, 1e-12);
+  EXPECT_NEAR(escapeClearance(c, 0.6, 0.02), 0.01, 1e-12);
+  // Touching or inside: the start's clearance minus the margin, so that moving away can pass.
+  EXPECT_NEAR(escapeClearance(c, 0.6, 0.0), -0.05, 1e-12);
+  EXPECT_NEAR(escapeClearance(c, 0.6, -0.02), -0.07, 1e-12);
+}
+
+TEST(Escape, BadConfigNamesTheField) {
+  EscapeConfig c;
+  c.escape_margin_m = -0.1;
+  try {
+    validate(c);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("escape_margin_m"), std::string::npos);
+  }
+  c = EscapeConfig();
+  c.escape_max_corrections = -1;
+  EXPECT_THROW(validate(c), std::invalid_argument);
+}
+
+/// Open water 20 x 20 x 10 m (z in [-10, 0]) with the given obstacles.
+Scene escapeScene(const std::vector<Obstacle>& obstacles) {
+  Scene s = test::boundedScene("escape", {-10, -10, -10}, {10, 10, 0});
+  s.obstacles = obstacles;
+  return s;
+}
+
+// ------------------------------------------------------------------ escape acceptance
+
+/// A square pillar (0.3 m, tall) beside a straight swim along +x at z = -4.5: the body's left
+/// side passes 0.3 m from it, closest at x = 0.612 m; from the start at the origin the corner
+/// distance is 0.33 m (front 0.137 m short of the pillar's near face).
+Scene pillarBesideSwim() {
+  return escapeScene({test::box("pillar", {0.3, 0.3, 8.0}, {0.612, 0.225 + 0.3 + 0.15, -4.5})});
+}
+
+TEST(CheckEscapePath, NoCreepingPastAPillarAfterTheDip) {
+  // Measured in cluttered_online: each plan from a start inside D_min passed pillar_1 a little
+  // closer than the start (the margin for a turning body applied to the whole first segment),
+  // and the vehicle, replanning every 4 cm of swim, crept 0.45 -> 0.24 m from it in 0.9 s.
+  const Scene scene = pillarBesideSwim();
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -4.5);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, std::hypot(0.137, 0.3), 1e-3);
+  const std::vector<Eigen::Isometry3d> past{T, test::at(1.224, 0, -4.5), test::at(3.0, 0, -4.5)};
+  ASSERT_NEAR(validator.validate(past, 0.0).min_clearance_m, 0.3, 2e-3);
+  EscapeConfig config;
+  const double first_m = escapeClearance(config, 0.6, start_m);  // start - 0.05
+  ASSERT_LT(first_m, 0.3);
+  // The 0.03 m dip lies beyond the first 0.25 m: refused, on the segment of the dip.
+  const auto refused = checkEscapePath(validator, past, 0.6, first_m, start_m, config, 0.01);
+  EXPECT_FALSE(refused.valid);
+  EXPECT_EQ(refused.worst_segment, 0);
+  EXPECT_NEAR(refused.min_clearance_m, 0.3, 2e-3);
+  // The old rule (the whole first segment has the margin) is a dip as long as that segment.
+  config.escape_dip_length_m = 1.3;
+  EXPECT_TRUE(checkEscapePath(validator, past, 0.6, first_m, start_m, config, 0.01).valid);
+  // Turning away (a turn on the spot is no length) and swimming away from the pillar: accepted.
+  config = EscapeConfig();
+  Eigen::Isometry3d turned = T;
+  turned.linear() = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  Eigen::Isometry3d away = turned;
+  away.translation() += turned.linear() * Eigen::Vector3d(1.5, 0, 0);
+  const auto accepted =
+      checkEscapePath(validator, {T, turned, away}, 0.6, first_m, start_m, config, 0.01);
+  EXPECT_TRUE(accepted.valid) << accepted.reason;
+  EXPECT_GE(accepted.min_clearance_m, first_m - 0.01);
+  // Not an escape (first_m = D_min): the plain check, D_min everywhere.
+  EXPECT_FALSE(checkEscapePath(validator, {T, turned, away}, 0.6, 0.6, start_m, config, 0.01).valid);
+  // Bad config: named.
+  config.escape_dip_length_m = -1.0;
+  EXPECT_THROW(validate(config), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace aquanav
