@@ -333,9 +333,9 @@ int run(int argc, char** argv) {
         times.push_back(r["sim_time_s"].get<double>());
       } else if (!c) {
         ++stopped;
+        // Counted by the cause before its details ("no observed-free way after 8 looks: ...").
         std::string why = r["reason"].get<std::string>();
-        const auto colon = why.find(':');
-        if (colon != std::string::npos && why.rfind("no observed-free way", 0) == 0) why = why.substr(0, colon);
+        why = why.substr(0, why.find(':'));
         reasons[why]++;
       }
       if (!r["min_clearance_m"].is_null()) {
