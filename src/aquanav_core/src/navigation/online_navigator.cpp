@@ -7,6 +7,7 @@
 #include <sstream>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 namespace aquanav {
 
@@ -145,8 +146,7 @@ OnlineNavigator::OnlineNavigator(const Scene& base, const PlannerConfig& planner
   if (!std::isfinite(config.free_margin_m)) {
     throw std::invalid_argument("online navigator: free_margin_m must be finite");
   }
-  Replanner check(config.escape);  // throws naming the field
-  (void)check;
+  validate(config.escape);  // throws naming the field
   auto scene = std::make_shared<Scene>(base);
   scene->obstacles.clear();
   scene->movers.clear();
@@ -176,6 +176,10 @@ std::string OnlineNavigator::setGoal(const Eigen::Vector3d& goal_position_map,
   replan_now_ = true;
   looks_in_a_row_ = 0;
   hold_since_s_ = std::numeric_limits<double>::quiet_NaN();
+  if (!unseen_blocks_.empty()) {
+    unseen_blocks_.clear();
+    rebuildWorld(Eigen::Isometry3d::Identity());
+  }
   return "";
 }
 
@@ -196,32 +200,9 @@ void OnlineNavigator::setMap(const std::vector<ConvexPolytope>& polytopes,
                              const Eigen::Isometry3d& T_map_body) {
   free_ = std::move(free);
   movers_.update(stamp_s, polytopes);
-  std::vector<ConvexPolytope> planned = polytopes;
-  std::shared_ptr<CollisionWorld> world;
-  auto build = [&](const std::vector<ConvexPolytope>& p) {
-    auto w = std::make_shared<CollisionWorld>(*base_);
-    w->setMaxHullRotation(planner_config_.max_hull_rotation_rad);
-    w->addPolytopes(p);
-    return w;
-  };
-  counters_.movers = movers_.moverCount();
-  if (movers_.sweptMoverCount() > 0 && movers_.config().horizon_s > 0.0) {
-    ++counters_.mover_snapshots;
-    // Movers swept along their velocity; shortened where the body is already inside the
-    // prediction (the mover heads for it), so that there is a start to move away from.
-    for (double scale : {1.0, 0.5, 0.25}) {
-      auto predicted = movers_.predict(polytopes, scale, stamp_s);
-      auto w = build(predicted);
-      if (w->bodyDistance(T_map_body).distance_m > 0.0) {
-        planned.swap(predicted);
-        world = w;
-        break;
-      }
-    }
-  }
-  if (!world) world = build(planned);
-  context_ = PlanningContext{base_, world,
-                             std::make_shared<PathValidator>(*base_, PathValidatorConfig(), planned)};
+  map_polytopes_ = polytopes;
+  map_stamp_s_ = stamp_s;
+  rebuildWorld(T_map_body);
   if (committed_map_.size() >= 2 && mode_ == NavMode::Follow && !committedStillValid(T_map_body)) {
     // The map has taken the committed part's clearance: stop following it, replan now.
     ++counters_.clearance_losses;
@@ -231,13 +212,42 @@ void OnlineNavigator::setMap(const std::vector<ConvexPolytope>& polytopes,
   }
 }
 
+void OnlineNavigator::rebuildWorld(const Eigen::Isometry3d& T_map_body) {
+  std::vector<ConvexPolytope> planned = map_polytopes_;
+  std::shared_ptr<CollisionWorld> world;
+  auto build = [&](std::vector<ConvexPolytope> p) {
+    p.insert(p.end(), unseen_blocks_.begin(), unseen_blocks_.end());
+    auto w = std::make_shared<CollisionWorld>(*base_);
+    w->setMaxHullRotation(planner_config_.max_hull_rotation_rad);
+    w->addPolytopes(p);
+    return std::make_pair(w, p);
+  };
+  counters_.movers = movers_.moverCount();
+  std::vector<ConvexPolytope> all;
+  if (movers_.sweptMoverCount() > 0 && movers_.config().horizon_s > 0.0) {
+    ++counters_.mover_snapshots;
+    // Movers swept along their velocity; shortened where the body is already inside the
+    // prediction (the mover heads for it), so that there is a start to move away from.
+    for (double scale : {1.0, 0.5, 0.25}) {
+      auto [w, p] = build(movers_.predict(map_polytopes_, scale, map_stamp_s_));
+      if (w->bodyDistance(T_map_body).distance_m > 0.0) {
+        world = w;
+        all.swap(p);
+        break;
+      }
+    }
+  }
+  if (!world) std::tie(world, all) = build(planned);
+  context_ = PlanningContext{base_, world,
+                             std::make_shared<PathValidator>(*base_, PathValidatorConfig(), all)};
+}
+
 bool OnlineNavigator::committedStillValid(const Eigen::Isometry3d& T_map_body) const {
   if (committed_map_.size() < 2) return false;
   const auto rest = remainingPath(committed_map_, T_map_body);
   if (rest.size() < 2) return false;
   const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
-  Replanner rule(config_.escape);
-  const double required_m = rule.requiredClearance(planner_config_.d_min, start_m);
+  const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
   return checkEscapePath(*context_.validator, rest, planner_config_.d_min, required_m, start_m,
                          config_.escape, config_.validator_tolerance_m)
       .valid;
@@ -284,8 +294,7 @@ NavDecision OnlineNavigator::step(const Eigen::Isometry3d& T_map_body, double no
 NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double now_s) {
   const double d_min = planner_config_.d_min;
   const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
-  Replanner rule(config_.escape);
-  const double required_m = rule.requiredClearance(d_min, start_m);
+  const double required_m = escapeClearance(config_.escape, d_min, start_m);
   const bool escape = required_m < d_min;
 
   PlanResult result;
@@ -393,6 +402,19 @@ NavDecision OnlineNavigator::startLook(const Eigen::Isometry3d& T_map_body,
                         " looks: " + why);
   }
   ++counters_.looks;
+  if (looks_in_a_row_ >= 2 && unseen_blocks_.size() < kMaxUnseenBlocks) {
+    // The last look did not reveal it: water that stays unobserved from here is planned around
+    // (a small block there), so that the next optimistic plan tries another way.
+    const double h = 0.5 * (free_ ? free_->resolution() : 0.2);
+    ConvexPolytope block;
+    block.name = "unseen water";
+    for (int i = 0; i < 8; ++i) {
+      block.vertices_map.push_back(target_map + Eigen::Vector3d(i & 1 ? h : -h, i & 2 ? h : -h,
+                                                                i & 4 ? h : -h));
+    }
+    unseen_blocks_.push_back(std::move(block));
+    rebuildWorld(T_map_body);
+  }
   // Looks in turn: at the unobserved water, then higher, then to either side of it.
   const Eigen::Vector3d d = target_map - T_map_body.translation();
   const double range = std::max(1.0, d.norm());
@@ -403,8 +425,7 @@ NavDecision OnlineNavigator::startLook(const Eigen::Isometry3d& T_map_body,
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw - side), std::sin(yaw - side), d.z() / range),
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw + side), std::sin(yaw + side), d.z() / range)};
   const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
-  Replanner rule(config_.escape);
-  const double required_m = rule.requiredClearance(planner_config_.d_min, start_m);
+  const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
   const std::size_t first = static_cast<std::size_t>(looks_in_a_row_ - 1) % targets.size();
   for (std::size_t j = 0; j < targets.size(); ++j) {
     const Eigen::Isometry3d T_look =
@@ -468,7 +489,7 @@ const std::vector<NavParam>& navParams() {
                     [m, scale](const C& c) { return fmt(c.*m / scale); },
                     [m, scale, name](C& c, const std::string& t) { c.*m = toDouble(name, t) * scale; }};
   };
-  auto esc = [](const char* name, const char* doc, double ReplannerConfig::*m) {
+  auto esc = [](const char* name, const char* doc, double EscapeConfig::*m) {
     return NavParam{name, "double", doc, [m](const C& c) { return fmt(c.escape.*m); },
                     [m, name](C& c, const std::string& t) { c.escape.*m = toDouble(name, t); }};
   };
@@ -528,11 +549,11 @@ const std::vector<NavParam>& navParams() {
       dbl("validator_tolerance_m", "the validator's tolerance on d_min [m]",
           &C::validator_tolerance_m),
       esc("escape_margin_m", "start closer than d_min: demand its clearance minus this [m]",
-          &ReplannerConfig::escape_margin_m),
+          &EscapeConfig::escape_margin_m),
       esc("escape_dip_length_m", "that relaxed clearance holds over this first arc length [m]",
-          &ReplannerConfig::escape_dip_length_m),
+          &EscapeConfig::escape_dip_length_m),
       esc("min_escape_clearance_m", "never demand less than this [m]",
-          &ReplannerConfig::min_escape_clearance_m),
+          &EscapeConfig::min_escape_clearance_m),
       {"escape_max_corrections", "int", "correction rounds of an escape plan",
        [](const C& c) { return std::to_string(c.escape.escape_max_corrections); },
        [](C& c, const std::string& t) {

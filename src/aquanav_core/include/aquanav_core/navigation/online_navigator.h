@@ -16,11 +16,13 @@
  *    commit_min_m (what is swum before the next plan, plus stopping) keeps the previous committed
  *    part while it stays valid; otherwise the vehicle stops and looks (turns and pitches the
  *    camera, tilted 40 deg down, towards the first unobserved water on the way) and plans again;
+ *  - water that a look did not reveal is planned around (a block the size of a voxel), so the
+ *    next optimistic plan tries another way;
  *  - after max_looks looks without a commit the vehicle stops for good, hovering, with a reason.
  *
  * Moving obstacles (MoverTracker) are swept along their velocity before planning and checking.
  * A start closer than D_min to the map (a mover, a hull grown onto the body) is escaped with the
- * relaxed clearance of Replanner::requiredClearance / checkEscapePath.
+ * relaxed clearance of escapeClearance / checkEscapePath (escape.h).
  *
  * Thread safety: none; one thread owns an OnlineNavigator. Snapshots passed in are immutable.
  */
@@ -40,7 +42,7 @@
 #include "aquanav_core/planning/mover_tracker.h"
 #include "aquanav_core/planning/planner.h"
 #include "aquanav_core/planning/planner_config.h"
-#include "aquanav_core/planning/replanner.h"
+#include "aquanav_core/planning/escape.h"
 #include "aquanav_core/scene/scene.h"
 
 namespace aquanav {
@@ -88,15 +90,15 @@ struct OnlineNavigatorConfig {
   double goal_tolerance_m = 0.25;
   /// The independent validator's tolerance on D_min [m].
   double validator_tolerance_m = 0.01;
-  /// Escape rule for a start closer than D_min (Replanner::requiredClearance, checkEscapePath).
-  ReplannerConfig escape;
+  /// Escape rule for a start closer than D_min (escape.h).
+  EscapeConfig escape;
 };
 
 /**
  * @brief The parameters of OnlineNavigatorConfig by name (ROS parameters of the planner nodelet,
  * `scripts/campaign --param`), defaults from a default config; angles are given in degrees
  * (`*_deg`), periods as rates where the name says `_hz`. The escape fields keep the names of
- * ReplannerConfig (escape_margin_m, escape_dip_length_m, min_escape_clearance_m,
+ * EscapeConfig (escape_margin_m, escape_dip_length_m, min_escape_clearance_m,
  * escape_max_corrections).
  */
 std::vector<ParamInfo> onlineNavigatorParamInfo();
@@ -223,6 +225,9 @@ class OnlineNavigator {
   /// The rest of the committed part from the body still keeps the demanded clearance.
   bool committedStillValid(const Eigen::Isometry3d& T_map_body) const;
   NavDecision decision(NavMode mode, bool changed, const std::string& reason) const;
+  /// The planning world of the latest map: hulls, movers swept, unseen blocks.
+  void rebuildWorld(const Eigen::Isometry3d& T_map_body);
+  static constexpr std::size_t kMaxUnseenBlocks = 64;
 
   OnlineNavigatorConfig config_;
   PlannerConfig planner_config_;
@@ -231,6 +236,10 @@ class OnlineNavigator {
   MoverTracker movers_;
   PlanningContext context_;
   std::shared_ptr<const FreeSpaceSnapshot> free_;
+  std::vector<ConvexPolytope> map_polytopes_;  ///< the latest map's hulls
+  double map_stamp_s_ = 0.0;
+  /// Water a look did not reveal, planned around until the next goal.
+  std::vector<ConvexPolytope> unseen_blocks_;
   std::optional<Eigen::Vector3d> goal_;
   std::optional<Eigen::Quaterniond> goal_orientation_;
   NavMode mode_ = NavMode::Idle;
