@@ -56,12 +56,10 @@ struct WaypointControllerConfig {
   /// the target straight above or below (closer than min_bearing_distance_m horizontally) the
   /// speed fades to 0 and the vehicle heaves to the waypoint's depth [m/s].
   double min_speed_mps = 0.08;
-  /// Backing off: a path of two waypoints (the swim escape's back-off, replanner.h swimEscape)
-  /// whose segment is no longer than this, points within 30 deg of the body's -x axis and keeps
-  /// the attitude (yaws within 10 deg) is swum backwards with the yaw held, instead of turning
-  /// round on the spot (the swept body of such a segment, as the swim escape validated it, has
-  /// no turn). Longer paths are always swum forwards, the camera seeing where the body goes;
-  /// 0 = never backwards [m].
+  /// Backing off: a path of two waypoints whose segment is no longer than this, points within
+  /// 30 deg of the body's -x axis and keeps the attitude (yaws within 10 deg) is swum backwards
+  /// with the yaw held, instead of turning round on the spot. Longer paths are always swum
+  /// forwards, the camera seeing where the body goes; 0 = never backwards [m].
   double max_reverse_distance_m = 1.0;
   /// Backward speed on such a segment [m/s].
   double reverse_speed_mps = 0.15;
