@@ -35,7 +35,6 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <nodelet/nodelet.h>
-#include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/surface/convex_hull.h>
@@ -158,7 +157,7 @@ class MapNodelet : public GuardedNodelet {
     if (!params_.scene_file.empty()) {
       try {
         const aquanav::Scene scene = aquanav::loadScene(params_.scene_file);
-        if (params_.known_floor_band_m > 0.0) known_floor_z_ = scene.floor_z;
+        if (params_.known_floor_band_m > 0.0) map_config.known_floor_z_m = scene.floor_z;
         map_config.surface_z_m = scene.surface_z;
         body_size_m_ = scene.vehicle_size_m;
       } catch (const std::exception& e) {
@@ -166,7 +165,6 @@ class MapNodelet : public GuardedNodelet {
                       e.what());
       }
     }
-    map_config.known_floor_z_m = known_floor_z_;
     map_ = std::make_unique<aquanav::OnlineMap>(map_config);  // validates
 
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
@@ -527,7 +525,6 @@ class MapNodelet : public GuardedNodelet {
   std::size_t free_bytes_ = 0;     ///< free-space grid memory [byte]
   double last_free_ms_ = 0.0;      ///< free-space insertion of the last cloud [ms]
   unsigned long points_on_known_floor_ = 0;  ///< hits used as free rays (known floor); mutex_
-  std::optional<double> known_floor_z_;       ///< the scene's floor, if ~scene_file gives one
   std::size_t last_blocks_rebuilt_ = 0, last_blocks_deferred_ = 0, last_blocks_deferred_covered_ = 0;
 };
 

@@ -84,7 +84,6 @@ CommitResult committedPrefix(const std::vector<Eigen::Isometry3d>& path_map,
         out.length_m = length + seg_m * (moved ? std::max(0.0, s - 1.0 / n) : 0.0);
         out.blocked = true;
         out.first_unknown_map = unknown;
-        out.blocked_pose_map = T;
         return out;
       }
       last_good = T;

@@ -143,7 +143,6 @@ struct CommitResult {
   bool whole_path = false;      ///< the prefix is the whole path
   bool blocked = false;         ///< cut by unobserved water (not by commit_max_m)
   Eigen::Vector3d first_unknown_map = Eigen::Vector3d::Zero();  ///< an unobserved point there
-  Eigen::Isometry3d blocked_pose_map = Eigen::Isometry3d::Identity();  ///< first pose refused
 };
 
 /**
