@@ -37,6 +37,7 @@ struct Options {
   std::vector<std::string> scenes;
   std::string mode = "online";
   int runs = 200;
+  int first_run = 0;       // index of the first run (a run is reproduced by its index)
   long seed = 0;
   int jobs = 0;
   double timeout_s = 0.0;  // 0: from the scene (see timeoutFor)
@@ -51,11 +52,12 @@ void usage(std::ostream& out) {
   out << "usage: campaign SCENE.yaml [SCENE.yaml ...] [--mode online|known] [--runs N] [--seed S]\n"
          "                [--jobs J] [--param NAME=VALUE ...] [--timeout SIM_SEC]\n"
          "                [--measured-latency] [--compute-speed X] [--runs-out FILE.jsonl]\n"
-         "                [--verbose]\n"
+         "                [--first-run K] [--verbose]\n"
          "Closed-loop batches without ROS (camera, map, online planner, controller, swimmer in\n"
          "one process per job), deterministic per seed: a snapshot and a plan take effect 50 ms\n"
          "after their input (--measured-latency: after the wall time they took, / --compute-speed).\n"
-         "Defaults: online, 200 runs, seed 0, one job per core. --param\n"
+         "Defaults: online, 200 runs, seed 0, one job per core. --first-run K: runs K..K+N-1\n"
+         "(run r of a batch is reproduced by --first-run r --runs 1). --param\n"
          "takes planner parameters and online navigator parameters:\n";
   for (const auto& p : aquanav::onlineNavigatorParamInfo()) {
     out << "  " << p.name << " (" << p.type << ", default " << p.default_value << "): " << p.doc
@@ -83,6 +85,10 @@ Options parse(int argc, char** argv) {
       const long n = aquanav::cli::parseInteger(a, value());
       if (n < 1 || n > 100000) throw InputError("--runs: must be in [1, 100000]");
       o.runs = static_cast<int>(n);
+    } else if (a == "--first-run") {
+      const long k = aquanav::cli::parseInteger(a, value());
+      if (k < 0 || k > 100000) throw InputError("--first-run: must be in [0, 100000]");
+      o.first_run = static_cast<int>(k);
     } else if (a == "--seed") {
       o.seed = aquanav::cli::parseInteger(a, value());
     } else if (a == "--jobs") {
@@ -184,6 +190,12 @@ json resultJson(int run, const aquanav::ClosedLoopResult& r) {
   j["min_clearance_position_m"] = {r.min_clearance_position_m.x(), r.min_clearance_position_m.y(),
                                    r.min_clearance_position_m.z()};
   j["min_clearance_t_s"] = r.min_clearance_t_s;
+  j["min_path_clearance_m"] =
+      std::isfinite(r.min_path_clearance_m) ? json(r.min_path_clearance_m) : json(nullptr);
+  j["min_path_clearance_position_m"] = {r.min_path_clearance_position_m.x(),
+                                        r.min_path_clearance_position_m.y(),
+                                        r.min_path_clearance_position_m.z()};
+  j["min_path_clearance_t_s"] = r.min_path_clearance_t_s;
   j["path_length_m"] = r.path_length_m;
   j["max_tracking_error_m"] = r.max_tracking_error_m;
   j["replans"] = r.replans;
@@ -222,7 +234,8 @@ std::vector<json> runBatch(const aquanav::Scene& scene, const aquanav::ClosedLoo
     if (pid == 0) {
       close(fd[0]);
       FILE* out = fdopen(fd[1], "w");
-      for (int r = j; r < runs; r += jobs) {
+      for (int i = j; i < runs; i += jobs) {
+        const int r = o.first_run + i;
         json line;
         try {
           const auto c = runConfig(scene, base, world, o.seed, r);
@@ -251,7 +264,7 @@ std::vector<json> runBatch(const aquanav::Scene& scene, const aquanav::ClosedLoo
     while ((n = getline(&buf, &cap, in)) > 0) {
       json line = json::parse(std::string(buf, static_cast<std::size_t>(n)), nullptr, false);
       if (line.is_discarded() || !line.contains("run")) continue;
-      const int r = line["run"].get<int>();
+      const int r = line["run"].get<int>() - o.first_run;
       if (r >= 0 && r < runs) results[static_cast<std::size_t>(r)] = line;
       ++done;
     }
@@ -312,6 +325,7 @@ int run(int argc, char** argv) {
 
     int reached = 0, contacts = 0, stopped = 0, errors = 0, below_target = 0;
     std::vector<double> clearance, times, latency, plan_ms, map_ms, looks;
+    int paths_below_target = 0;
     double sim_total_s = 0.0;
     std::map<std::string, int> reasons;
     const double target_m = base.planner.d_min - 0.15;
@@ -343,6 +357,10 @@ int run(int argc, char** argv) {
         clearance.push_back(m);
         if (m < target_m) ++below_target;
       }
+      if (!r["min_path_clearance_m"].is_null() &&
+          r["min_path_clearance_m"].get<double>() < target_m) {
+        ++paths_below_target;
+      }
       sim_total_s += r["sim_time_s"].get<double>();
       for (const auto& v : r["replan_latency_ms"]) latency.push_back(v.get<double>());
       for (const auto& v : r["plan_ms"]) plan_ms.push_back(v.get<double>());
@@ -371,6 +389,7 @@ int run(int argc, char** argv) {
     line["errors"] = errors;
     line["clearance_target_m"] = num(target_m);
     line["runs_below_clearance_target"] = below_target;
+    line["runs_with_path_below_clearance_target"] = paths_below_target;
     line["time_to_goal_ratio"] =
         num(known_result.reached ? percentile(times, 0.5) / known_result.sim_time_s : NAN);
     line["plan_ms_median"] = num(percentile(plan_ms, 0.5));

@@ -44,6 +44,10 @@ class GroundTruth {
     }
     return poses;
   }
+  /// Distance of the body from the static obstacles only [m].
+  double staticClearance(const Eigen::Isometry3d& T_map_body) const {
+    return world_.bodyDistance(T_map_body).distance_m;
+  }
   double clearance(const Eigen::Isometry3d& T_map_body, double t_s) const {
     double d = world_.bodyDistance(T_map_body).distance_m;
     const auto poses = moverPoses(t_s);
@@ -58,6 +62,25 @@ class GroundTruth {
   CollisionWorld world_;
   std::vector<std::unique_ptr<CollisionWorld>> mover_worlds_;
 };
+
+/// Records the smallest true static clearance along a path given to the controller.
+void notePathClearance(const GroundTruth& truth, const std::vector<Eigen::Isometry3d>& path,
+                       double t_s, ClosedLoopResult& out) {
+  constexpr double kStepM = 0.1;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const double seg_m = (path[i + 1].translation() - path[i].translation()).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(seg_m / kStepM)));
+    for (int k = (i == 0 ? 0 : 1); k <= n; ++k) {
+      const Eigen::Isometry3d T = interpolatePose(path[i], path[i + 1], static_cast<double>(k) / n);
+      const double d = truth.staticClearance(T);
+      if (d < out.min_path_clearance_m) {
+        out.min_path_clearance_m = d;
+        out.min_path_clearance_t_s = t_s;
+        out.min_path_clearance_position_m = T.translation();
+      }
+    }
+  }
+}
 
 Eigen::Isometry3d startPose(const Scene& scene, const Eigen::Vector3d& offset_m) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -118,6 +141,7 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
       out.wall_time_s = wallNowS() - wall0;
       return out;
     }
+    notePathClearance(truth, plan.waypoints_map, 0.0, out);
     controller.setPath(plan.waypoints_map, 0.0);
   } else {
     OnlineMapConfig map_config = config.map;
@@ -249,6 +273,7 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
       }
       while (!pending_paths.empty() && pending_paths.front().ready_s <= t) {
         if (pending_paths.front().path.size() >= 2) {
+          notePathClearance(truth, pending_paths.front().path, t, out);
           controller.setPath(pending_paths.front().path, t);
         } else {
           controller.clearPath();

@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -79,6 +80,12 @@ struct ClosedLoopResult {
   double min_clearance_t_s = 0.0;   ///< when [s]
   double path_length_m = 0.0;       ///< swum [m]
   double max_tracking_error_m = 0.0;  ///< paper eq. 4 [m]
+  /// Smallest true clearance from the static obstacles of any path given to the controller
+  /// (sampled every 0.1 m): below d_min, the map let a plan too close; the body's clearance
+  /// below this is the controller's tracking [m].
+  double min_path_clearance_m = std::numeric_limits<double>::infinity();
+  double min_path_clearance_t_s = 0.0;                                  ///< when it was given [s]
+  Eigen::Vector3d min_path_clearance_position_m = Eigen::Vector3d::Zero();  ///< where [m]
   int replans = 0;
   int looks = 0;
   std::vector<double> replan_latency_ms;  ///< observation (cloud) to plan ready [ms]
