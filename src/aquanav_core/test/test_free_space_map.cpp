@@ -84,24 +84,45 @@ TEST(FreeSpaceMap, BoxQueryNeedsTheMarginObservedUnlessExempt) {
   EXPECT_FALSE(snap->boxFree(at(4.9, 0.0, -2.0), kBodySize_m, 0.1));
 }
 
-TEST(FreeSpaceMap, WaterNextToASeenSurfacePasses) {
-  FreeSpaceMap map;
-  // Rays along +x end on a wall at x = 3: the wall's voxels hold returns, the water behind is
-  // unknown.
+/// Rays along +x that end on a wall at x = 3.05 (y in [-1, 1], z in [-2.6, -1.45]), and free
+/// rays that end at x = 2.95 above it: the water in front of the wall's unseen top (voxels up to
+/// x = 2.8) is observed free.
+void observeWall(FreeSpaceMap& map) {
   for (double y = -1.0; y <= 1.0; y += 0.05) {
-    for (double z = -2.6; z <= -1.4; z += 0.05) {
-      map.insert({Eigen::Vector3d(3.0, y, z)}, Eigen::Vector3d(-1.0, y, z));
+    for (double z = -2.6; z <= -1.45; z += 0.05) {
+      map.insert({Eigen::Vector3d(3.05, y, z)}, Eigen::Vector3d(-1.0, y, z));
+    }
+    for (double z = -1.35; z <= -0.6; z += 0.05) {
+      map.insert({}, Eigen::Vector3d(-1.0, y, z), {Eigen::Vector3d(2.95, y, z)});
     }
   }
+}
+
+TEST(FreeSpaceMap, WaterBehindASeenSurfacePassesButNotBeyondItsSeenEdge) {
+  FreeSpaceMap map;
+  observeWall(map);
   const auto snap = map.snapshot();
-  // A box whose margin reaches 0.1 / 0.3 m past the wall: in the returns' band.
-  EXPECT_TRUE(snap->boxFree(at(2.2, 0.0, -2.0), kBodySize_m, 0.2));
+  // Margins that reach the wall's voxels (x in [3.0, 3.2]) and its shadow behind them.
   EXPECT_TRUE(snap->boxFree(at(2.4, 0.0, -2.0), kBodySize_m, 0.2));
-  // Beyond the band (0.4 m) past it is water never seen.
+  EXPECT_TRUE(snap->boxFree(at(2.8, 0.0, -2.0), kBodySize_m, 0.2));
+  // Beyond the shadow (0.4 m) behind it is water never seen.
   EXPECT_FALSE(snap->boxFree(at(3.6, 0.0, -2.0), kBodySize_m, 0.2));
-  // Without the band, the water just behind the wall is unknown.
-  const auto strict = FreeSpaceSnapshot::fromBinary(snap->toBinary(), 0.2, 0.0, -1e9, 0.0);
-  EXPECT_FALSE(strict->boxFree(at(2.4, 0.0, -2.0), kBodySize_m, 0.2));
+  // Above the wall's highest return, where the wall may go on: in no ray's shadow, unknown (a
+  // band around every return would pass this).
+  Eigen::Vector3d unknown;
+  EXPECT_FALSE(snap->boxFree(at(2.3, 0.0, -1.25), kBodySize_m, 0.2, Eigen::Vector3d::Zero(), -1.0,
+                             &unknown));
+  EXPECT_GT(unknown.x(), 2.75);
+  EXPECT_GT(unknown.z(), -1.41);
+  // The same body lower, in front of the seen wall, passes.
+  EXPECT_TRUE(snap->boxFree(at(2.3, 0.0, -1.9), kBodySize_m, 0.2));
+  // With no shadow, the water just behind the wall is unknown.
+  FreeSpaceMapConfig no_shadow;
+  no_shadow.surface_band_m = 0.0;
+  FreeSpaceMap strict(no_shadow);
+  observeWall(strict);
+  EXPECT_TRUE(strict.snapshot()->boxFree(at(2.4, 0.0, -2.0), kBodySize_m, 0.2));
+  EXPECT_FALSE(strict.snapshot()->boxFree(at(2.8, 0.0, -2.0), kBodySize_m, 0.2));
 }
 
 TEST(FreeSpaceMap, SnapshotsDoNotChangeWhenTheMapDoes) {

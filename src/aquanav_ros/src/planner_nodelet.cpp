@@ -342,8 +342,7 @@ class PlannerNodelet : public GuardedNodelet {
       std::shared_ptr<const aquanav::FreeSpaceSnapshot> free;
       try {
         free = aquanav::FreeSpaceSnapshot::fromBinary(free_bytes, snapshot->free_space_resolution_m,
-                                                      online_scene_->surface_z, floor_z,
-                                                      snapshot->free_space_band_m);
+                                                      online_scene_->surface_z, floor_z);
       } catch (const std::exception& e) {
         // Nothing counts as observed: the vehicle commits to nothing new (it looks, then stops).
         NODELET_ERROR_THROTTLE(5.0, "map/snapshot v%lu: free_space: %s",

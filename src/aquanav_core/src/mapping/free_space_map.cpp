@@ -57,23 +57,14 @@ bool test(const std::unordered_map<std::uint64_t, std::shared_ptr<const Chunk>>&
 }
 
 struct FreeSpaceSnapshot::Grid {
-  std::unordered_map<std::uint64_t, std::shared_ptr<const Chunk>> free, returns;
+  std::unordered_map<std::uint64_t, std::shared_ptr<const Chunk>> free, returns, shadow;
   bool isFree(const octomap::OcTreeKey& k) const { return test(free, k); }
-  /// A return within band voxels (a cube) of the voxel: a seen surface, which the hull map's
-  /// clearance covers (the water behind it in the band is not asked of the free space).
-  bool nearReturn(const octomap::OcTreeKey& k, int band) const {
-    if (returns.empty()) return false;
-    for (int dz = -band; dz <= band; ++dz) {
-      for (int dy = -band; dy <= band; ++dy) {
-        for (int dx = -band; dx <= band; ++dx) {
-          const octomap::OcTreeKey n(static_cast<octomap::key_type>(k[0] + dx),
-                                     static_cast<octomap::key_type>(k[1] + dy),
-                                     static_cast<octomap::key_type>(k[2] + dz));
-          if (test(returns, n)) return true;
-        }
-      }
-    }
-    return false;
+  /// A seen surface (a return's voxel) or the water just behind one along the ray that saw it
+  /// (its shadow, surface_band_m deep): the hull map keeps D_min from seen surfaces, so this
+  /// water is not asked of the free space. Water beyond a surface's seen edge is in no ray's
+  /// shadow and stays unknown.
+  bool behindSurface(const octomap::OcTreeKey& k) const {
+    return test(returns, k) || test(shadow, k);
   }
 };
 
@@ -81,15 +72,16 @@ struct FreeSpaceMap::Impl {
   explicit Impl(double resolution_m) : tree(resolution_m) {}
   /// Used for octomap's ray casting and keys only; it stores nothing.
   octomap::OcTree tree;
-  /// Free voxels, and voxels holding the latest return (seen surfaces).
-  ChunkTable free, returns;
+  /// Free voxels, voxels holding the latest return (seen surfaces), and voxels in a return's
+  /// shadow (behind it along its ray, surface_band_m deep).
+  ChunkTable free, returns, shadow;
   /// The chunk a table was last written in (consecutive ray steps mostly share one): its index
   /// and pointer, null when the table has no such chunk. Reset by snapshot(), which shares them.
   struct Cache {
     std::uint64_t index = ~std::uint64_t{0};
     Chunk* chunk = nullptr;
   };
-  Cache free_cache, returns_cache;
+  Cache free_cache, returns_cache, shadow_cache;
   static Chunk* writable(ChunkTable& table, Cache& cache, std::uint64_t index, bool create) {
     if (index == cache.index && (cache.chunk || !create)) return cache.chunk;
     auto it = table.find(index);
@@ -125,22 +117,16 @@ struct FreeSpaceMap::Impl {
     write(free, free_cache, k, false);
     write(returns, returns_cache, k, true);
   }
-  void resetCaches() { free_cache = returns_cache = Cache(); }
+  void setShadow(const octomap::OcTreeKey& k) { write(shadow, shadow_cache, k, true); }
+  void resetCaches() { free_cache = returns_cache = shadow_cache = Cache(); }
 };
 
 FreeSpaceSnapshot::FreeSpaceSnapshot(std::shared_ptr<const Grid> grid, double resolution_m,
-                                     double surface_z_m, double floor_z_m, int band_voxels)
+                                     double surface_z_m, double floor_z_m)
     : grid_(std::move(grid)),
       resolution_m_(resolution_m),
       surface_z_m_(surface_z_m),
-      floor_z_m_(floor_z_m),
-      band_voxels_(band_voxels) {}
-
-namespace {
-int bandVoxels(double band_m, double resolution_m) {
-  return std::max(0, static_cast<int>(std::ceil(band_m / resolution_m - 1e-9)));
-}
-}  // namespace
+      floor_z_m_(floor_z_m) {}
 
 FreeSpaceSnapshot::~FreeSpaceSnapshot() = default;
 
@@ -177,7 +163,7 @@ bool FreeSpaceSnapshot::boxFree(const Eigen::Isometry3d& T_map_box, const Eigen:
         if (have_last && key == last_key) continue;
         last_key = key;
         have_last = true;
-        if (!grid_->isFree(key) && !grid_->nearReturn(key, band_voxels_)) {
+        if (!grid_->isFree(key) && !grid_->behindSurface(key)) {
           if (first_unknown_map) *first_unknown_map = p;
           return false;
         }
@@ -187,27 +173,57 @@ bool FreeSpaceSnapshot::boxFree(const Eigen::Isometry3d& T_map_box, const Eigen:
   return true;
 }
 
+double FreeSpaceSnapshot::returnClearance(const Eigen::Isometry3d& T_map_box,
+                                          const Eigen::Vector3d& size_m, double max_m) const {
+  if (grid_->returns.empty() || !(max_m > 0.0)) return std::max(0.0, max_m);
+  const Eigen::Vector3d half = 0.5 * size_m;
+  // The voxels of the box's map-frame bounding box grown by max_m.
+  const Eigen::Vector3d extent = T_map_box.linear().cwiseAbs() * half +
+                                 Eigen::Vector3d::Constant(max_m);
+  const Eigen::Vector3d lo = T_map_box.translation() - extent;
+  const Eigen::Vector3d hi = T_map_box.translation() + extent;
+  const double factor = 1.0 / resolution_m_;
+  octomap::OcTreeKey klo, khi;
+  if (!keyOf(factor, lo, klo) || !keyOf(factor, hi, khi)) return 0.0;
+  const Eigen::Isometry3d T_box_map = T_map_box.inverse();
+  double best2 = max_m * max_m;
+  for (unsigned kz = klo[2]; kz <= khi[2]; ++kz) {
+    for (unsigned ky = klo[1]; ky <= khi[1]; ++ky) {
+      for (unsigned kx = klo[0]; kx <= khi[0]; ++kx) {
+        const octomap::OcTreeKey k(static_cast<octomap::key_type>(kx),
+                                   static_cast<octomap::key_type>(ky),
+                                   static_cast<octomap::key_type>(kz));
+        if (!test(grid_->returns, k)) continue;
+        const Eigen::Vector3d c_map((static_cast<double>(kx) - 32768.0 + 0.5) * resolution_m_,
+                                    (static_cast<double>(ky) - 32768.0 + 0.5) * resolution_m_,
+                                    (static_cast<double>(kz) - 32768.0 + 0.5) * resolution_m_);
+        const Eigen::Vector3d c = T_box_map * c_map;
+        const Eigen::Vector3d outside = (c.cwiseAbs() - half).cwiseMax(0.0);
+        best2 = std::min(best2, outside.squaredNorm());
+      }
+    }
+  }
+  return std::sqrt(best2);
+}
+
 std::string FreeSpaceSnapshot::toBinary() const {
-  // Free chunks first, then return chunks; the index's top bit marks a return chunk.
+  // Free chunks, then return chunks (index bit 63 set), then shadow chunks (bit 62 set).
   std::string out;
-  out.reserve((grid_->free.size() + grid_->returns.size()) * 72);
+  out.reserve((grid_->free.size() + grid_->returns.size() + grid_->shadow.size()) * 72);
   auto write = [&out](std::uint64_t index, const Chunk& chunk) {
     out.append(reinterpret_cast<const char*>(&index), sizeof(index));
     out.append(reinterpret_cast<const char*>(chunk.data()), sizeof(Chunk));
   };
   for (const auto& [index, chunk] : grid_->free) write(index, *chunk);
   for (const auto& [index, chunk] : grid_->returns) write(index | (std::uint64_t{1} << 63), *chunk);
+  for (const auto& [index, chunk] : grid_->shadow) write(index | (std::uint64_t{1} << 62), *chunk);
   return out;
 }
 
 std::shared_ptr<const FreeSpaceSnapshot> FreeSpaceSnapshot::fromBinary(const std::string& data,
                                                                        double resolution_m,
                                                                        double surface_z_m,
-                                                                       double floor_z_m,
-                                                                       double surface_band_m) {
-  if (!(surface_band_m >= 0.0) || !std::isfinite(surface_band_m)) {
-    throw std::invalid_argument("free space: surface_band_m must be >= 0");
-  }
+                                                                       double floor_z_m) {
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
     throw std::invalid_argument("free space: resolution must be > 0 (got " +
                                 std::to_string(resolution_m) + ")");
@@ -224,13 +240,15 @@ std::shared_ptr<const FreeSpaceSnapshot> FreeSpaceSnapshot::fromBinary(const std
     auto chunk = std::make_shared<Chunk>();
     std::memcpy(chunk->data(), data.data() + off + sizeof(index), sizeof(Chunk));
     const bool is_return = (index >> 63) != 0;
-    index &= ~(std::uint64_t{1} << 63);
-    if (index >> 39) throw std::invalid_argument("free space: malformed stream (chunk index)");
-    (is_return ? grid->returns : grid->free)[index] = std::move(chunk);
+    const bool is_shadow = ((index >> 62) & 1u) != 0;
+    index &= ~(std::uint64_t{3} << 62);
+    if (index >> 39 || (is_return && is_shadow)) {
+      throw std::invalid_argument("free space: malformed stream (chunk index)");
+    }
+    (is_return ? grid->returns : is_shadow ? grid->shadow : grid->free)[index] = std::move(chunk);
   }
   return std::shared_ptr<const FreeSpaceSnapshot>(
-      new FreeSpaceSnapshot(std::move(grid), resolution_m, surface_z_m, floor_z_m,
-                            bandVoxels(surface_band_m, resolution_m)));
+      new FreeSpaceSnapshot(std::move(grid), resolution_m, surface_z_m, floor_z_m));
 }
 
 std::size_t FreeSpaceSnapshot::numFreeVoxels() const {
@@ -242,7 +260,7 @@ std::size_t FreeSpaceSnapshot::numFreeVoxels() const {
 }
 
 std::size_t FreeSpaceSnapshot::numChunks() const {
-  return grid_->free.size() + grid_->returns.size();
+  return grid_->free.size() + grid_->returns.size() + grid_->shadow.size();
 }
 
 FreeSpaceMap::FreeSpaceMap(const FreeSpaceMapConfig& config, double surface_z_m, double floor_z_m)
@@ -287,6 +305,8 @@ FreeSpaceInsertStats FreeSpaceMap::insert(const std::vector<Eigen::Vector3d>& hi
   octomap::KeyRay ray;
   std::vector<octomap::OcTreeKey> returns;
   returns.reserve(hits_map.size());
+  std::vector<std::pair<octomap::point3d, octomap::point3d>> shadows;  // behind each return
+  shadows.reserve(hits_map.size());
   std::size_t updated = 0;
   auto cast = [&](const Eigen::Vector3d& end_in, bool is_return) {
     if (!end_in.allFinite()) {
@@ -306,11 +326,26 @@ FreeSpaceInsertStats FreeSpaceMap::insert(const std::vector<Eigen::Vector3d>& hi
     for (const auto& k : ray) impl_->setFree(k);
     updated += ray.size();
     octomap::OcTreeKey end_key;
-    if (is_return && tree.coordToKeyChecked(e, end_key)) returns.push_back(end_key);
+    if (is_return && tree.coordToKeyChecked(e, end_key)) {
+      returns.push_back(end_key);
+      if (config_.surface_band_m > 0.0 && length > 0.0) {
+        const Eigen::Vector3d behind = end + d * (config_.surface_band_m / length);
+        shadows.emplace_back(e, octomap::point3d(static_cast<float>(behind.x()),
+                                                 static_cast<float>(behind.y()),
+                                                 static_cast<float>(behind.z())));
+      }
+    }
   };
   for (const auto& p : hits_map) cast(p, true);
   for (const auto& p : free_ray_ends_map) cast(p, false);
   for (const auto& k : returns) impl_->setReturn(k);
+  // The shadow: the voxels a return's ray would cross next, surface_band_m deep behind it.
+  for (const auto& [from, to] : shadows) {
+    if (!tree.computeRayKeys(from, to, ray)) continue;
+    for (const auto& k : ray) impl_->setShadow(k);
+    octomap::OcTreeKey end_key;
+    if (tree.coordToKeyChecked(to, end_key)) impl_->setShadow(end_key);
+  }
   stats.rays = hits_map.size() + free_ray_ends_map.size() - stats.nonfinite;
   stats.free_voxels_updated = updated;
   stats.time_ms =
@@ -339,14 +374,15 @@ std::shared_ptr<const FreeSpaceSnapshot> FreeSpaceMap::snapshot() const {
   for (const auto& [index, chunk] : impl_->free) grid->free.emplace(index, chunk);
   grid->returns.reserve(impl_->returns.size());
   for (const auto& [index, chunk] : impl_->returns) grid->returns.emplace(index, chunk);
+  grid->shadow.reserve(impl_->shadow.size());
+  for (const auto& [index, chunk] : impl_->shadow) grid->shadow.emplace(index, chunk);
   impl_->resetCaches();  // the cached chunks are shared now: the next write copies them
   return std::shared_ptr<const FreeSpaceSnapshot>(
-      new FreeSpaceSnapshot(std::move(grid), config_.resolution_m, surface_z_m_, floor_z_m_,
-                            bandVoxels(config_.surface_band_m, config_.resolution_m)));
+      new FreeSpaceSnapshot(std::move(grid), config_.resolution_m, surface_z_m_, floor_z_m_));
 }
 
 std::size_t FreeSpaceMap::memoryBytes() const {
-  return (impl_->free.size() + impl_->returns.size()) *
+  return (impl_->free.size() + impl_->returns.size() + impl_->shadow.size()) *
          (sizeof(Chunk) + sizeof(std::uint64_t) + 3 * sizeof(void*) + 16);
 }
 

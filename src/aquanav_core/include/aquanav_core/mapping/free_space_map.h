@@ -38,10 +38,11 @@ struct FreeSpaceMapConfig {
   double resolution_m = 0.2;
   /// Rays clear free space up to this range; hits beyond it count as free rays to it [m].
   double max_range_m = 6.0;
-  /// Water within this of a return (a seen surface) is not asked of the free space: the hull
-  /// map keeps D_min from seen surfaces, and the water just behind a thin pipe or an edge is in
-  /// its shadow, never free (measured: with one voxel, cluttered_online stopped at its X-brace)
-  /// [m]; rounded up to whole voxels.
+  /// Depth of a return's shadow: the water up to this far behind a seen surface, along the ray
+  /// that saw it, is not asked of the free space (the hull map keeps D_min from seen surfaces;
+  /// the water just behind a thin pipe is never seen free, and with no allowance the vehicle
+  /// stops at cluttered_online's X-brace). Water beyond a surface's seen edge is in no ray's
+  /// shadow, so it stays unknown: the top of a wall seen from below is not assumed [m].
   double surface_band_m = 0.4;
 };
 
@@ -68,17 +69,16 @@ class FreeSpaceSnapshot {
   static std::shared_ptr<const FreeSpaceSnapshot> fromBinary(const std::string& data,
                                                              double resolution_m,
                                                              double surface_z_m,
-                                                             double floor_z_m,
-                                                             double surface_band_m = 0.4);
+                                                             double floor_z_m);
 
   /// True iff p_map [m] lies in an observed-free voxel (or above the surface / below the floor).
   bool isFree(const Eigen::Vector3d& p_map) const;
 
   /**
    * @brief True iff the box of size_m [m] centred at T_map_box, grown by margin_m [m] on every
-   * side, lies in observed-free water, sampled at spacing <= resolution / 2. A sample within
-   * surface_band_m of a return (a seen surface) passes too: seen obstacles are the hull map's to
-   * keep D_min from, the margin is against water never seen. Sample points within
+   * side, lies in observed-free water, sampled at spacing <= resolution / 2. A sample on a seen
+   * surface or in its shadow (FreeSpaceMapConfig::surface_band_m) passes too: seen obstacles are
+   * the hull map's to keep D_min from, the margin is against water never seen. Sample points within
    * exempt_radius_m [m] of exempt_center_map (e.g. the water the grown body reaches by turning
    * on the spot where it is) are not asked.
    * @param first_unknown_map if not null and the test fails, receives an unknown sample point.
@@ -86,6 +86,15 @@ class FreeSpaceSnapshot {
   bool boxFree(const Eigen::Isometry3d& T_map_box, const Eigen::Vector3d& size_m, double margin_m,
                const Eigen::Vector3d& exempt_center_map = Eigen::Vector3d::Zero(),
                double exempt_radius_m = -1.0, Eigen::Vector3d* first_unknown_map = nullptr) const;
+
+  /**
+   * @brief Distance from the box of size_m [m] at T_map_box to the nearest return (the centre of
+   * a voxel holding a seen surface point), looked for up to max_m [m]; max_m when there is none
+   * that close. The raw evidence, whatever the hull map made of it. A surface point lies within
+   * half a voxel diagonal of its voxel's centre.
+   */
+  double returnClearance(const Eigen::Isometry3d& T_map_box, const Eigen::Vector3d& size_m,
+                         double max_m) const;
 
   /// Serialises the free voxels (per chunk: its index and 512 bits; little-endian).
   std::string toBinary() const;
@@ -103,17 +112,17 @@ class FreeSpaceSnapshot {
  private:
   friend class FreeSpaceMap;
   FreeSpaceSnapshot(std::shared_ptr<const Grid> grid, double resolution_m, double surface_z_m,
-                    double floor_z_m, int band_voxels);
+                    double floor_z_m);
   std::shared_ptr<const Grid> grid_;
   double resolution_m_;
   double surface_z_m_;
   double floor_z_m_;
-  int band_voxels_;
 };
 
 /**
  * @brief Observed-free voxels: every voxel a ray crosses before its return is free, the return's
- * voxel is not (octomap's insertPointCloud semantics, binary), plus free rays (no return up to
+ * voxel is not (octomap's insertPointCloud semantics, binary) and the voxels behind it along the
+ * ray, surface_band_m deep, are its shadow; plus free rays (no return up to
  * max_range_m, or returns from the known floor) and the volumes the body itself occupied.
  */
 class FreeSpaceMap {
