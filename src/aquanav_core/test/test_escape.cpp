@@ -4,6 +4,8 @@
  */
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -77,6 +79,14 @@ TEST(Escape, BadConfigNamesTheField) {
   c = EscapeConfig();
   c.escape_max_corrections = -1;
   EXPECT_THROW(validate(c), std::invalid_argument);
+  c = EscapeConfig();
+  c.escape_relatch_hold_s = std::numeric_limits<double>::quiet_NaN();
+  try {
+    validate(c);
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("escape_relatch_hold_s"), std::string::npos);
+  }
 }
 
 /// Open water 20 x 20 x 10 m (z in [-10, 0]) with the given obstacles.

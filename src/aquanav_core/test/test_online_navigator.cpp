@@ -236,6 +236,43 @@ TEST(OnlineNavigator, KeepsTheCommittedPartWhenANewPlanCannotCommitAndReplansOnL
   EXPECT_NE(d.mode, NavMode::Follow);
 }
 
+TEST(OnlineNavigator, AnEscapeEpisodeDoesNotCreepTowardsTheWall) {
+  // A start closer than d_min (0.6) in a corridor, 0.44 m from both walls (inner faces at
+  // |y| = 0.665), open water after it (x > 3).
+  OnlineNavigator nav(channel(), PlannerConfig(), quickConfig());
+  ASSERT_EQ(nav.setGoal({20, 0, -6}), "");
+  const std::vector<ConvexPolytope> walls{
+      boxPolytope({-3, 0.665, -8}, {3, 4.9, -0.2}, "left"),
+      boxPolytope({-3, -4.9, -8}, {3, -0.665, -0.2}, "right")};
+  const auto wide = observed({{{-3, -4.9, -8}, {27, 4.9, -3}}});
+  nav.setMap(walls, wide, 0.0, at(-1, 0, -6));
+  nav.step(at(-1, 0, -6), 0.0);
+  ASSERT_NEAR(nav.context().world->bodyDistance(at(-1, 0, -6)).distance_m, 0.44, 0.005);
+  // The body has drifted 0.03 m towards the left wall (within escape_margin_m), as a turn or
+  // the tracking error does. Referred to its present clearance (0.41), a plan along the wall at
+  // that distance would pass, and the next drift would take it closer again; the episode began
+  // at 0.44, so whatever is committed now keeps that after its dip.
+  const Eigen::Isometry3d drifted = at(-1, 0.03, -6);
+  nav.setMap(walls, wide, 0.2, drifted);
+  const NavDecision d = nav.step(drifted, 0.2);
+  ASSERT_TRUE(d.planned);
+  const EscapeConfig escape;
+  double arc_m = 0.0;
+  for (std::size_t i = 0; i + 1 < d.committed_map.size(); ++i) {
+    const double seg_m =
+        (d.committed_map[i + 1].translation() - d.committed_map[i].translation()).norm();
+    for (double s = 0.0; s <= 1.0; s += 0.1) {
+      const Eigen::Isometry3d T = interpolatePose(d.committed_map[i], d.committed_map[i + 1], s);
+      const double clearance_m = nav.context().world->bodyDistance(T).distance_m;
+      EXPECT_GE(clearance_m, 0.44 - escape.escape_margin_m - 0.01) << "at " << T.translation().transpose();
+      if (arc_m + s * seg_m > escape.escape_dip_length_m + 0.05) {
+        EXPECT_GE(clearance_m, 0.44 - 0.011) << "after the dip, at " << T.translation().transpose();
+      }
+    }
+    arc_m += seg_m;
+  }
+}
+
 TEST(OnlineNavigator, MoverIsSweptAlongItsVelocityBeforePlanning) {
   // A 0.5 m box crossing the route ahead at 0.5 m/s (+y), seen every 0.2 s.
   OnlineNavigatorConfig config = quickConfig();

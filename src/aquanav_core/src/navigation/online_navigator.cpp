@@ -245,11 +245,19 @@ bool OnlineNavigator::committedStillValid(const Eigen::Isometry3d& T_map_body) c
   if (committed_map_.size() < 2) return false;
   const auto rest = remainingPath(committed_map_, T_map_body);
   if (rest.size() < 2) return false;
-  const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
+  const double start_m = escapeReference(context_.world->bodyDistance(T_map_body).distance_m);
   const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
   return checkEscapePath(*context_.validator, rest, planner_config_.d_min, required_m, start_m,
                          config_.escape, config_.validator_tolerance_m)
       .valid;
+}
+
+double OnlineNavigator::escapeReference(double body_clearance_m) const {
+  if (!(body_clearance_m < planner_config_.d_min) || std::isnan(escape_reference_m_) ||
+      body_clearance_m < escape_reference_m_ - config_.escape.escape_margin_m) {
+    return body_clearance_m;
+  }
+  return std::max(body_clearance_m, escape_reference_m_);
 }
 
 NavDecision OnlineNavigator::decision(NavMode mode, bool changed, const std::string& reason) const {
@@ -292,7 +300,19 @@ NavDecision OnlineNavigator::step(const Eigen::Isometry3d& T_map_body, double no
 
 NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double now_s) {
   const double d_min = planner_config_.d_min;
-  const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
+  const double body_m = context_.world->bodyDistance(T_map_body).distance_m;
+  // An escape episode latches the clearance its rule refers to (escapeReference).
+  if (!(body_m < d_min)) {
+    escape_reference_m_ = std::numeric_limits<double>::quiet_NaN();
+  } else if (std::isnan(escape_reference_m_) ||
+             body_m < escape_reference_m_ - config_.escape.escape_margin_m ||
+             (mode_ == NavMode::Hold && !std::isnan(hold_since_s_) &&
+              now_s - hold_since_s_ >= config_.escape.escape_relatch_hold_s &&
+              now_s - escape_latched_s_ >= config_.escape.escape_relatch_hold_s)) {
+    escape_reference_m_ = body_m;
+    escape_latched_s_ = now_s;
+  }
+  const double start_m = escapeReference(body_m);
   const double required_m = escapeClearance(config_.escape, d_min, start_m);
   const bool escape = required_m < d_min;
 
@@ -423,7 +443,7 @@ NavDecision OnlineNavigator::startLook(const Eigen::Isometry3d& T_map_body,
       target_map, target_map + Eigen::Vector3d(0, 0, 0.5 * range),
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw - side), std::sin(yaw - side), d.z() / range),
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw + side), std::sin(yaw + side), d.z() / range)};
-  const double start_m = context_.world->bodyDistance(T_map_body).distance_m;
+  const double start_m = escapeReference(context_.world->bodyDistance(T_map_body).distance_m);
   const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
   const std::size_t first = static_cast<std::size_t>(looks_in_a_row_ - 1) % targets.size();
   for (std::size_t j = 0; j < targets.size(); ++j) {

@@ -17,6 +17,7 @@ void validate(const EscapeConfig& config) {
   non_negative(config.escape_margin_m, "escape_margin_m");
   non_negative(config.escape_dip_length_m, "escape_dip_length_m");
   non_negative(config.min_escape_clearance_m, "min_escape_clearance_m");
+  non_negative(config.escape_relatch_hold_s, "escape_relatch_hold_s");
   if (config.escape_max_corrections < 0) {
     throw std::invalid_argument("EscapeConfig.escape_max_corrections: must be >= 0");
   }

@@ -221,6 +221,18 @@ class OnlineNavigator {
   NavDecision replan(const Eigen::Isometry3d& T_map_body, double now_s);
   NavDecision startLook(const Eigen::Isometry3d& T_map_body, const Eigen::Vector3d& target_map,
                         double now_s, const std::string& why);
+  /**
+   * @brief The start clearance the escape rule refers to. The rule lets a plan dip
+   * escape_margin_m below its start over escape_dip_length_m, and each replan starts a few cm
+   * further on: referred to the present clearance, the body crept towards a wall plan by plan
+   * (on the wreck from 0.37 to 0.24 m of the hulls in 1.4 s, true clearance 0.30 m with d_min
+   * 0.6). So an escape episode latches the clearance it began with and the rule refers to it
+   * while the body keeps within escape_margin_m of it: a plan may dip that much below the
+   * episode's start and must then keep the start's clearance. A body closer than that anyway
+   * (the hull map grew onto it) starts a new episode there, and so does hovering without an
+   * accepted plan for EscapeConfig::escape_relatch_hold_s. The episode ends at D_min.
+   */
+  double escapeReference(double body_clearance_m) const;
   /// The rest of the committed part from the body still keeps the demanded clearance.
   bool committedStillValid(const Eigen::Isometry3d& T_map_body) const;
   NavDecision decision(NavMode mode, bool changed, const std::string& reason) const;
@@ -251,6 +263,9 @@ class OnlineNavigator {
   double look_start_s_ = 0.0;
   int looks_in_a_row_ = 0;
   double hold_since_s_ = std::numeric_limits<double>::quiet_NaN();  ///< start of the present hold
+  /// Clearance from the hulls at the start of the present escape episode (NaN: none) [m].
+  double escape_reference_m_ = std::numeric_limits<double>::quiet_NaN();
+  double escape_latched_s_ = 0.0;  ///< when it was latched [s]
   unsigned long seed_ = 0;
   Counters counters_;
 };

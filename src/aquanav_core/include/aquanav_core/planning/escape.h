@@ -28,6 +28,11 @@ struct EscapeConfig {
   /// Never demand less than this [m], or than half the start clearance when the start keeps
   /// less than twice this.
   double min_escape_clearance_m = 0.05;
+  /// Hovering this long in an escape episode with no plan accepted starts a new episode at the
+  /// present clearance (OnlineNavigator::escapeReference), so that a body boxed in within
+  /// escape_margin_m of its episode's start is not stopped for good; it may then approach by
+  /// at most escape_margin_m more per this period [s].
+  double escape_relatch_hold_s = 4.0;
   /// An escape plan runs at most this many correction rounds (PlannerConfig::max_corrections):
   /// from such a start no path keeps D_min everywhere, so the loop would always run all of them.
   int escape_max_corrections = 1;
