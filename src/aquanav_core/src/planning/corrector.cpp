@@ -387,220 +387,308 @@ std::vector<Eigen::Isometry3d> Corrector::shortcut(
   return out;
 }
 
+namespace {
+
+/// Where planWithCorrections spends its time, for the debug log [ms].
+struct PlanTimes {
+  double optimiser_ms = 0.0;
+  double validator_ms = 0.0;
+  double bitrrt_ms = 0.0;
+  double distances_ms = 0.0;
+  double qp_ms = 0.0;
+};
+
+/// The first initialisation: the caller's guess resampled (replanning) or the straight line
+/// (slerped attitude). *num_waypoints is the waypoint count of a straight query, raised to the
+/// guess's length.
+std::vector<Eigen::Isometry3d> initialPath(const PlannerConfig& config, const PlanRequest& request,
+                                           int* num_waypoints) {
+  const double straight_m = (request.goal_position_map - request.start_map.translation()).norm();
+  *num_waypoints = waypointCount(straight_m, config);
+  if (request.initial_guess_map.size() >= 2) {
+    std::vector<Eigen::Isometry3d> guess = request.initial_guess_map;
+    guess.front() = request.start_map;
+    guess.back().translation() = request.goal_position_map;
+    if (request.goal_orientation_map) {
+      guess.back().linear() = request.goal_orientation_map->normalized().toRotationMatrix();
+    }
+    *num_waypoints = std::max(*num_waypoints, waypointCount(pathLength(guess), config));
+    return resamplePath(guess, *num_waypoints);
+  }
+  return straightLineTrajectory(request.start_map, request.goal_position_map,
+                                request.goal_orientation_map, *num_waypoints);
+}
+
+/// The optimiser's problem on the context's scene from `init` (with the bulged alternatives
+/// when there is no initial guess).
+OptimizerProblem makeProblem(const PlanningContext& context, const PlannerConfig& config,
+                             const PlanRequest& request, std::vector<Eigen::Isometry3d> init) {
+  const Scene& scene = *context.scene;
+  const CollisionWorld& world = *context.world;
+  OptimizerProblem problem;
+  if (request.initial_guess_map.size() < 2 && config.init_bulge_directions > 0) {
+    problem.alternative_initial_map =
+        bulgedTrajectories(init, config.init_bulge_m, config.init_bulge_directions);
+  }
+  problem.initial_map = std::move(init);
+  problem.goal_position_map = request.goal_position_map;
+  problem.goal_orientation_map = request.goal_orientation_map;
+  problem.bounds_map = scene.bounds;
+  problem.surface_z = scene.surface_z;
+  problem.body_size_m = world.bodySize();
+  problem.swept_distances = [&world](const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                                     double radius_m) {
+    return world.sweptDistances(T0, T1, radius_m);
+  };
+  return problem;
+}
+
+/**
+ * The loop of planWithCorrections (paper III-C): optimise, validate, and on failure either turn
+ * the body across a gap it is pinched in (a turned re-initialisation) or correct (virtual
+ * obstacle at the worst waypoint, BiT-RRT around it, the result re-initialises the optimiser),
+ * until a path passes the validator, the corrections run out or the time is up.
+ */
+class CorrectionLoop {
+ public:
+  CorrectionLoop(const PlanningContext& context, const PlannerConfig& config,
+                 const PlanRequest& request, Clock::time_point t0, PlanResult* result,
+                 PlanTimes* times)
+      : context_(context),
+        config_(config),
+        request_(request),
+        t0_(t0),
+        result_(*result),
+        times_(*times),
+        optimizer_(config),
+        problem_(makeProblem(context, config, request, initialPath(config, request, &num_waypoints_))),
+        corrector_(context, config),
+        max_corrections_(std::max(0, config.max_corrections)) {}
+
+  /// Runs the loop; fills the result's path, clearance, success, reason, corrections,
+  /// iterations and virtual obstacles.
+  void run() {
+    while (true) {
+      if (need_optimise_ && optimiseAndValidate()) {
+        result_.success = true;
+        break;
+      }
+      if (outOfCorrectionsOrTime()) break;
+      const int worst =
+          worstWaypoint(opt_.waypoints_map, opt_.waypoint_collision_cost, val_.worst_position_map);
+      if (turnAcrossGap(worst)) continue;
+      correct(worst);
+    }
+    for (const auto& v : corrector_.virtualObstacles()) {
+      result_.virtual_obstacles_map.push_back(v.center_map);
+    }
+    if (unvalidated_) {
+      result_.min_clearance_m =
+          context_.validator->validate(result_.waypoints_map, config_.d_min, 0.01).min_clearance_m;
+    }
+    if (!result_.success) result_.reason = reason_.empty() ? "no valid path" : reason_;
+  }
+
+ private:
+  double remainingS() const { return request_.time_limit_s - 1e-3 * msSince(t0_); }
+
+  /// One optimisation from problem_.initial_map and its validation; keeps the best path so far
+  /// in the result. True when the path passed the validator.
+  bool optimiseAndValidate() {
+    problem_.time_limit_s = std::max(1e-3, remainingS());
+    // While corrections remain, a round ending deep in collision (over half of d_min) hands
+    // over to the correction step at once instead of raising the penalty further.
+    // From a turned re-initialisation the bar is lower (kRollSeedAbandonRatio).
+    problem_.abandon_hinge_m =
+        result_.corrections < max_corrections_
+            ? (last_was_roll_seed_ ? kRollSeedAbandonRatio : 0.5) * config_.d_min
+            : std::numeric_limits<double>::infinity();
+    problem_.abandon_penetration_m =
+        max_corrections_ > 0 && result_.corrections == 0 && roll_seeds_ == 0 &&
+                request_.initial_guess_map.size() < 2
+            ? kFirstAbandonPenetrationRatio * config_.d_min
+            : std::numeric_limits<double>::infinity();
+    const auto t_opt = Clock::now();
+    opt_ = optimizer_.optimize(problem_);
+    if (opt_.initialisation > 0) {
+      // The turned re-initialisation below starts from the chosen one.
+      problem_.initial_map = problem_.alternative_initial_map.at(opt_.initialisation - 1);
+      if (logEnabled(LogLevel::Debug)) {
+        logPrintf(LogLevel::Debug, "plan", "started from bulged initialisation %d\n",
+                     opt_.initialisation);
+      }
+    }
+    problem_.alternative_initial_map.clear();  // the first optimisation's choice only
+    times_.optimiser_ms += msSince(t_opt);
+    times_.distances_ms += opt_.distance_ms;
+    times_.qp_ms += opt_.qp_ms;
+    if (logEnabled(LogLevel::Debug)) {
+      logPrintf(LogLevel::Debug, "plan", "optimiser %s after %d iterations (%.1f ms, QPs %.1f ms)",
+                   opt_.status.c_str(), opt_.iterations, opt_.time_ms, opt_.qp_ms);
+    }
+    result_.iterations += opt_.iterations;
+    if (opt_.code == OptStatus::StuckInCollision) {
+      // Swept hulls deeper than d_min / 2 in an obstacle: go straight to the next correction
+      // without the validator (the costliest check on meshes; such a path cannot pass it
+      // unless the hulls of large rotations were very loose). A returned path is always
+      // validated (below, or at the end).
+      reason_ = "optimiser stuck in collision";
+      if (result_.waypoints_map.empty()) {
+        result_.waypoints_map = opt_.waypoints_map;
+        unvalidated_ = true;
+      }
+      return false;
+    }
+    const auto t_val = Clock::now();
+    val_ = context_.validator->validate(opt_.waypoints_map, config_.d_min, 0.01);
+    times_.validator_ms += msSince(t_val);
+    if (unvalidated_ || val_.valid || val_.min_clearance_m > best_clearance_m_ ||
+        result_.waypoints_map.empty()) {
+      best_clearance_m_ = val_.min_clearance_m;
+      result_.waypoints_map = opt_.waypoints_map;
+      result_.min_clearance_m = val_.min_clearance_m;
+      unvalidated_ = false;
+    }
+    if (val_.valid) return true;
+    reason_ = val_.reason.empty() ? "clearance " + formatClearance(val_.min_clearance_m) +
+                                        " m < d_min"
+                                  : val_.reason;
+    return false;
+  }
+
+  /// True when the loop ends without a valid path: no correction or no time left (the reason
+  /// says which).
+  bool outOfCorrectionsOrTime() {
+    if (result_.corrections >= max_corrections_) {
+      if (max_corrections_ > 0) {
+        reason_ += " after " + std::to_string(result_.corrections) + " corrections";
+      }
+      return true;
+    }
+    if (remainingS() <= 0.0) {
+      reason_ = "time limit (" + reason_ + ")";
+      return true;
+    }
+    return false;
+  }
+
+  /**
+   * Turned re-initialisation (this project's addition to paper III-C, for gaps that only fit
+   * the rolled body): when the failed optimum is pinched between two obstacles at its worst
+   * waypoint, optimise once more from the same initialisation with the body turned thin side
+   * across the gap there (a 90 deg roll for a vertical slot), before placing a virtual obstacle
+   * in the gap. Not counted as a correction (it places no virtual obstacle). True when it set
+   * up such an optimisation.
+   */
+  bool turnAcrossGap(int worst) {
+    const Eigen::Vector3d across =
+        need_optimise_ && !last_was_roll_seed_ && roll_seeds_ < kMaxRollSeeds &&
+                problem_.initial_map.size() == opt_.waypoints_map.size()
+            ? pinchDirection(*context_.world, opt_.waypoints_map, worst, config_.d_min)
+            : Eigen::Vector3d::Zero();
+    if (!across.isZero()) {
+      if (logEnabled(LogLevel::Debug)) {
+        logPrintf(LogLevel::Debug, "plan", "turned re-initialisation at waypoint %d (%s)", worst,
+                     reason_.c_str());
+      }
+      const double sign = (roll_seeds_ % 2 == 0) ? 1.0 : -1.0;
+      ++roll_seeds_;
+      last_was_roll_seed_ = true;
+      problem_.initial_map = turnedInitialisation(problem_.initial_map, worst, across, sign,
+                                                  !request_.goal_orientation_map.has_value());
+      problem_.skip_penalty_rounds = 1;
+      return true;
+    }
+    last_was_roll_seed_ = false;
+    problem_.skip_penalty_rounds = 0;
+    return false;
+  }
+
+  /// Correction (paper III-C): virtual obstacle at the worst waypoint, BiT-RRT around it; its
+  /// path re-initialises the next optimisation.
+  void correct(int worst) {
+    if (worst >= 0) corrector_.addVirtualObstacle(opt_.waypoints_map[worst].translation(), request_);
+    ++result_.corrections;
+    const auto t_rrt = Clock::now();
+    const unsigned long seed = request_.seed + static_cast<unsigned long>(config_.seed_offset) +
+                               static_cast<unsigned long>(result_.corrections);
+    CorrectionStep step = localCorrection(worst, seed, t_rrt);
+    if (!step.ok) {
+      step = remainingS() > 0.0
+                 ? corrector_.replan(request_, std::min(config_.correction_time_s, remainingS()),
+                                     seed)
+                 : CorrectionStep{false, {}, 0.0, "time limit", false};
+    }
+    times_.bitrrt_ms += msSince(t_rrt);
+    if (!step.ok) {
+      need_optimise_ = false;  // nothing new to optimise from; try another correction
+      reason_ = "correction: " + step.reason;
+      return;
+    }
+    need_optimise_ = true;
+    // A local splice detours along the failed optimum outside its window: cut it short.
+    if (step.local) step.path_map = corrector_.shortcut(step.path_map);
+    const int n = std::max(num_waypoints_, waypointCount(pathLength(step.path_map), config_));
+    problem_.initial_map = resamplePath(step.path_map, n);
+  }
+
+  /// Local correction first: BiT-RRT only across the blocked stretch around the worst
+  /// waypoint, spliced into the failed optimum (its clear parts stay as the optimiser left
+  /// them); not ok when it is off or finds nothing within its small budget (the caller then
+  /// runs the start-to-goal query).
+  CorrectionStep localCorrection(int worst, unsigned long seed, Clock::time_point t_rrt) const {
+    CorrectionStep step;
+    if (config_.correction_local_time_s > 0.0) {
+      const CorrectionWindow window = corrector_.collisionWindow(
+          opt_.waypoints_map, opt_.waypoint_collision_cost, worst, opt_.abandoned_deep);
+      if (window.valid()) {
+        step = corrector_.replanLocal(
+            opt_.waypoints_map, window,
+            std::min({config_.correction_local_time_s, config_.correction_time_s, remainingS()}),
+            seed);
+      }
+      if (logEnabled(LogLevel::Debug)) {
+        logPrintf(LogLevel::Debug, "plan", "local correction window %d..%d of %zu: %s (%.1f ms)",
+                     window.first, window.last, opt_.waypoints_map.size(),
+                     !window.valid() ? "no window" : step.ok ? "ok" : step.reason.c_str(),
+                     msSince(t_rrt));
+      }
+    }
+    return step;
+  }
+
+  const PlanningContext& context_;
+  const PlannerConfig& config_;
+  const PlanRequest& request_;
+  const Clock::time_point t0_;
+  PlanResult& result_;
+  PlanTimes& times_;
+  const TrajectoryOptimizer optimizer_;
+  int num_waypoints_ = 0;  ///< waypoints of the first initialisation (set by initialPath)
+  OptimizerProblem problem_;
+  Corrector corrector_;
+  const int max_corrections_;
+
+  double best_clearance_m_ = -std::numeric_limits<double>::infinity();
+  std::string reason_;
+  bool need_optimise_ = true;
+  bool unvalidated_ = false;  ///< result_.waypoints_map not yet checked by the validator
+  OptimizerResult opt_;
+  ValidationResult val_;
+  int roll_seeds_ = 0;               ///< turned re-initialisations tried
+  bool last_was_roll_seed_ = false;  ///< the last optimisation started from a turned one
+};
+
+}  // namespace
+
 PlanResult planWithCorrections(const PlanningContext& context, const PlannerConfig& config,
                                const PlanRequest& request) {
   const auto t0 = Clock::now();
   const double cpu0_ms = threadCpuMs();
   PlanResult result;
-  // time split for the debug log [ms]
-  double debug_opt_ms = 0.0, debug_val_ms = 0.0, debug_rrt_ms = 0.0, debug_dist_ms = 0.0,
-         debug_qp_ms = 0.0;
-  auto remainingS = [&]() { return request.time_limit_s - 1e-3 * msSince(t0); };
+  PlanTimes times;
   try {
-    const Scene& scene = *context.scene;
-    const CollisionWorld& world = *context.world;
-
-    // Initialisation: the caller's guess (replanning) or the straight line (slerped attitude).
-    const double straight_m = (request.goal_position_map - request.start_map.translation()).norm();
-    int num_waypoints = waypointCount(straight_m, config);
-    std::vector<Eigen::Isometry3d> init;
-    if (request.initial_guess_map.size() >= 2) {
-      std::vector<Eigen::Isometry3d> guess = request.initial_guess_map;
-      guess.front() = request.start_map;
-      guess.back().translation() = request.goal_position_map;
-      if (request.goal_orientation_map) {
-        guess.back().linear() = request.goal_orientation_map->normalized().toRotationMatrix();
-      }
-      num_waypoints = std::max(num_waypoints, waypointCount(pathLength(guess), config));
-      init = resamplePath(guess, num_waypoints);
-    } else {
-      init = straightLineTrajectory(request.start_map, request.goal_position_map,
-                                    request.goal_orientation_map, num_waypoints);
-    }
-
-    const TrajectoryOptimizer optimizer(config);
-    OptimizerProblem problem;
-    if (request.initial_guess_map.size() < 2 && config.init_bulge_directions > 0) {
-      problem.alternative_initial_map =
-          bulgedTrajectories(init, config.init_bulge_m, config.init_bulge_directions);
-    }
-    problem.initial_map = std::move(init);
-    problem.goal_position_map = request.goal_position_map;
-    problem.goal_orientation_map = request.goal_orientation_map;
-    problem.bounds_map = scene.bounds;
-    problem.surface_z = scene.surface_z;
-    problem.body_size_m = world.bodySize();
-    problem.swept_distances = [&world](const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
-                                       double radius_m) {
-      return world.sweptDistances(T0, T1, radius_m);
-    };
-
-    Corrector corrector(context, config);
-    const int max_corrections = std::max(0, config.max_corrections);
-
-    double best_clearance_m = -std::numeric_limits<double>::infinity();
-    std::string reason;
-    bool need_optimise = true;
-    bool unvalidated = false;  // result.waypoints_map not yet checked by the validator
-    OptimizerResult opt;
-    ValidationResult val;
-    int roll_seeds = 0;               // rolled re-initialisations tried
-    bool last_was_roll_seed = false;  // the last optimisation started from a rolled one
-    while (true) {
-      if (need_optimise) {
-        problem.time_limit_s = std::max(1e-3, remainingS());
-        // While corrections remain, a round ending deep in collision (over half of d_min) hands
-        // over to the correction step at once instead of raising the penalty further.
-        // From a turned re-initialisation the bar is lower (kRollSeedAbandonRatio).
-        problem.abandon_hinge_m =
-            result.corrections < max_corrections
-                ? (last_was_roll_seed ? kRollSeedAbandonRatio : 0.5) * config.d_min
-                : std::numeric_limits<double>::infinity();
-        problem.abandon_penetration_m =
-            max_corrections > 0 && result.corrections == 0 && roll_seeds == 0 &&
-                    request.initial_guess_map.size() < 2
-                ? kFirstAbandonPenetrationRatio * config.d_min
-                : std::numeric_limits<double>::infinity();
-        const auto t_opt = Clock::now();
-        opt = optimizer.optimize(problem);
-        if (opt.initialisation > 0) {
-          // The turned re-initialisation below starts from the chosen one.
-          problem.initial_map = problem.alternative_initial_map.at(opt.initialisation - 1);
-          if (logEnabled(LogLevel::Debug)) {
-            logPrintf(LogLevel::Debug, "plan", "started from bulged initialisation %d\n",
-                         opt.initialisation);
-          }
-        }
-        problem.alternative_initial_map.clear();  // the first optimisation's choice only
-        debug_opt_ms += msSince(t_opt);
-        debug_dist_ms += opt.distance_ms;
-        debug_qp_ms += opt.qp_ms;
-        if (logEnabled(LogLevel::Debug)) {
-          logPrintf(LogLevel::Debug, "plan", "optimiser %s after %d iterations (%.1f ms, QPs %.1f ms)",
-                       opt.status.c_str(), opt.iterations, opt.time_ms, opt.qp_ms);
-        }
-        result.iterations += opt.iterations;
-        if (opt.code == OptStatus::StuckInCollision) {
-          // Swept hulls deeper than d_min / 2 in an obstacle: go straight to the next correction
-          // without the validator (the costliest check on meshes; such a path cannot pass it
-          // unless the hulls of large rotations were very loose). A returned path is always
-          // validated (below, or at the end).
-          reason = "optimiser stuck in collision";
-          if (result.waypoints_map.empty()) {
-            result.waypoints_map = opt.waypoints_map;
-            unvalidated = true;
-          }
-        } else {
-          const auto t_val = Clock::now();
-          val = context.validator->validate(opt.waypoints_map, config.d_min, 0.01);
-          debug_val_ms += msSince(t_val);
-        }
-      }
-      if (need_optimise && opt.code != OptStatus::StuckInCollision) {
-        if (unvalidated || val.valid || val.min_clearance_m > best_clearance_m || result.waypoints_map.empty()) {
-          best_clearance_m = val.min_clearance_m;
-          result.waypoints_map = opt.waypoints_map;
-          result.min_clearance_m = val.min_clearance_m;
-          unvalidated = false;
-        }
-        if (val.valid) {
-          result.success = true;
-          break;
-        }
-        reason = val.reason.empty() ? "clearance " + formatClearance(val.min_clearance_m) +
-                                          " m < d_min"
-                                    : val.reason;
-      }
-      if (result.corrections >= max_corrections) {
-        if (max_corrections > 0) {
-          reason += " after " + std::to_string(result.corrections) + " corrections";
-        }
-        break;
-      }
-      if (remainingS() <= 0.0) {
-        reason = "time limit (" + reason + ")";
-        break;
-      }
-      const int worst =
-          worstWaypoint(opt.waypoints_map, opt.waypoint_collision_cost, val.worst_position_map);
-      // Turned re-initialisation (this project's addition to paper III-C, for gaps that only fit
-      // the rolled body): when the failed optimum is pinched between two obstacles at its worst
-      // waypoint, optimise once more from the same initialisation with the body turned thin
-      // side across the gap there (a 90 deg roll for a vertical slot), before placing a virtual
-      // obstacle in the gap. Not counted as a correction (it places no virtual obstacle).
-      const Eigen::Vector3d across =
-          need_optimise && !last_was_roll_seed && roll_seeds < kMaxRollSeeds &&
-                  problem.initial_map.size() == opt.waypoints_map.size()
-              ? pinchDirection(world, opt.waypoints_map, worst, config.d_min)
-              : Eigen::Vector3d::Zero();
-      if (!across.isZero()) {
-        if (logEnabled(LogLevel::Debug)) {
-          logPrintf(LogLevel::Debug, "plan", "turned re-initialisation at waypoint %d (%s)", worst,
-                       reason.c_str());
-        }
-        const double sign = (roll_seeds % 2 == 0) ? 1.0 : -1.0;
-        ++roll_seeds;
-        last_was_roll_seed = true;
-        problem.initial_map = turnedInitialisation(problem.initial_map, worst, across, sign,
-                                                   !request.goal_orientation_map.has_value());
-        problem.skip_penalty_rounds = 1;
-        continue;
-      }
-      last_was_roll_seed = false;
-      problem.skip_penalty_rounds = 0;
-      // Correction (paper III-C): virtual obstacle at the worst waypoint, BiT-RRT around it.
-      if (worst >= 0) corrector.addVirtualObstacle(opt.waypoints_map[worst].translation(), request);
-      ++result.corrections;
-      const auto t_rrt = Clock::now();
-      const unsigned long seed = request.seed + static_cast<unsigned long>(config.seed_offset) +
-                                 static_cast<unsigned long>(result.corrections);
-      // Local correction first: BiT-RRT only across the blocked stretch around the worst
-      // waypoint, spliced into the failed optimum (its clear parts stay as the optimiser left
-      // them); the start-to-goal query when that finds nothing within its small budget.
-      CorrectionStep step;
-      if (config.correction_local_time_s > 0.0) {
-        const CorrectionWindow window =
-            corrector.collisionWindow(opt.waypoints_map, opt.waypoint_collision_cost, worst,
-                                      opt.abandoned_deep);
-        if (window.valid()) {
-          step = corrector.replanLocal(
-              opt.waypoints_map, window,
-              std::min({config.correction_local_time_s, config.correction_time_s, remainingS()}),
-              seed);
-        }
-        if (logEnabled(LogLevel::Debug)) {
-          logPrintf(LogLevel::Debug, "plan", "local correction window %d..%d of %zu: %s (%.1f ms)",
-                       window.first, window.last, opt.waypoints_map.size(),
-                       !window.valid() ? "no window" : step.ok ? "ok" : step.reason.c_str(),
-                       msSince(t_rrt));
-        }
-      }
-      if (!step.ok) {
-        step = remainingS() > 0.0
-                   ? corrector.replan(request, std::min(config.correction_time_s, remainingS()),
-                                      seed)
-                   : CorrectionStep{false, {}, 0.0, "time limit", false};
-      }
-      debug_rrt_ms += msSince(t_rrt);
-      if (!step.ok) {
-        need_optimise = false;  // nothing new to optimise from; try another correction
-        reason = "correction: " + step.reason;
-        continue;
-      }
-      need_optimise = true;
-      // A local splice detours along the failed optimum outside its window: cut it short.
-      if (step.local) step.path_map = corrector.shortcut(step.path_map);
-      const int n = std::max(num_waypoints, waypointCount(pathLength(step.path_map), config));
-      problem.initial_map = resamplePath(step.path_map, n);
-    }
-    for (const auto& v : corrector.virtualObstacles()) {
-      result.virtual_obstacles_map.push_back(v.center_map);
-    }
-    if (unvalidated) {
-      result.min_clearance_m =
-          context.validator->validate(result.waypoints_map, config.d_min, 0.01).min_clearance_m;
-    }
-    if (!result.success) result.reason = reason.empty() ? "no valid path" : reason;
+    CorrectionLoop(context, config, request, t0, &result, &times).run();
   } catch (const std::exception& e) {
     result.success = false;
     result.reason = std::string("optimiser error: ") + e.what();
@@ -612,8 +700,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
     logPrintf(LogLevel::Debug, "plan",
                  "%.1f ms, optimiser %.1f ms (distances %.1f, QPs %.1f, %d iterations), "
                  "validator %.1f ms, BiT-RRT %.1f ms\n",
-                 result.time_ms, debug_opt_ms, debug_dist_ms, debug_qp_ms, result.iterations,
-                 debug_val_ms, debug_rrt_ms);
+                 result.time_ms, times.optimiser_ms, times.distances_ms, times.qp_ms,
+                 result.iterations, times.validator_ms, times.bitrrt_ms);
   }
   return result;
 }
