@@ -29,6 +29,7 @@
 #include <Eigen/Geometry>
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -179,6 +180,17 @@ class WaypointController {
 
  private:
   VehicleCommand holdCommand(const Eigen::Isometry3d& T_map_body) const;
+  /// The state to hold in before any waypoint logic (stale odometry, no path, stale path, goal
+  /// already reached), or none; updates state_ accordingly.
+  std::optional<ControllerState> holdState(const VehicleState& state, double now_s);
+  /// Advances the current waypoint over those reached from position p (several in one step if
+  /// the path is dense); true when the goal is reached. Sets out->waypoint_reached.
+  bool advance(const Eigen::Vector3d& p, ControlOutput* out);
+  /// Fills *out with the (latched) hold command in state s and returns it.
+  ControlOutput hold(const Eigen::Isometry3d& T_map_body, ControllerState s, ControlOutput* out);
+  /// Fills *out with the command towards the current waypoint: depth (paper eq. 3), attitude,
+  /// forward speed and heave.
+  void follow(const VehicleState& state, ControlOutput* out) const;
 
   WaypointControllerConfig config_;
   std::vector<Eigen::Isometry3d> waypoints_;
