@@ -183,6 +183,18 @@ double qpScale(const ConvexModel& model) {
   return scale;
 }
 
+/// The SQP's iterate and its progress within SqpSolver::run().
+struct SqpIterate {
+  std::vector<Eigen::Isometry3d> traj;
+  Evaluation ev;          ///< true values at traj
+  Weights w;              ///< penalty weights of the current round
+  double box_m = 0.0;     ///< trust region, positions [m]
+  double box_rad = 0.0;   ///< trust region, rotations [rad]
+  int iterations = 0;     ///< SQP iterations so far (all rounds)
+  int round = 0;          ///< penalty round, the skipped ones included
+  std::optional<OptStatus> status;  ///< set when the SQP stops
+};
+
 class SqpSolver {
  public:
   SqpSolver(const PlannerConfig& config, const OptimizerProblem& problem)
@@ -215,6 +227,23 @@ class SqpSolver {
     return c_.trust_expand_ratio * (std::sqrt(3.0) * box_m +
                                     std::sqrt(3.0) * box_rad * 0.5 * p_.body_size_m.norm());
   }
+  /// Starts `it` from the initialisation of lowest merit: it->traj (p_.initial_map normalised)
+  /// or one of p_.alternative_initial_map (recorded in result->initialisation); sets it->ev.
+  void chooseInitialisation(int n, SqpIterate* it, OptimizerResult* result);
+  /// SQP iterations at the round's weights until the round converges or the SQP stops
+  /// (it->status set).
+  void penaltyRound(SqpIterate* it, OptimizerResult* result);
+  /// The trust-region trials of one SQP iteration on `model`: true when the round converged
+  /// (no useful model improvement, or the trust region collapsed); false after an accepted
+  /// step or a stop (it->status set).
+  bool trustRegionStep(const ConvexModel& model, SqpIterate* it, OptimizerResult* result);
+  /// Why the SQP stops after a penalty round (no_step: the round accepted no step), or none.
+  std::optional<OptStatus> roundEndStatus(const SqpIterate& it, bool no_step,
+                                          int* rounds_without_step) const;
+  /// The next penalty round: higher weights, a reopened trust region, a new QP.
+  void increasePenalty(SqpIterate* it, OptimizerResult* result);
+  /// Fills the result from the final iterate (moves its trajectory out).
+  void finish(int n, int skip, SqpIterate* it, OptimizerResult* result) const;
   ConvexModel convexify(const std::vector<Eigen::Isometry3d>& traj, const Evaluation& ev,
                         const Weights& w) const;
   std::vector<Eigen::Isometry3d> applyStep(const std::vector<Eigen::Isometry3d>& traj,
@@ -661,188 +690,191 @@ OptimizerResult SqpSolver::run() {
     return result;
   }
   layout_ = makeLayout(n, !p_.goal_orientation_map.has_value());
-  std::vector<Eigen::Isometry3d> traj = initialTrajectory(p_.initial_map);
+  SqpIterate it;
+  it.traj = initialTrajectory(p_.initial_map);
 
-  Weights w{c_.obstacle_coeff, c_.initial_merit_coeff};
+  it.w = Weights{c_.obstacle_coeff, c_.initial_merit_coeff};
   const int skip = std::clamp(p_.skip_penalty_rounds, 0, std::max(0, c_.max_merit_coeff_increases));
   for (int i = 0; i < skip; ++i) {
-    w.obstacle *= c_.merit_coeff_increase_ratio;
-    w.mu *= c_.merit_coeff_increase_ratio;
+    it.w.obstacle *= c_.merit_coeff_increase_ratio;
+    it.w.mu *= c_.merit_coeff_increase_ratio;
   }
+  chooseInitialisation(n, &it, &result);
+  it.box_m = c_.trust_box_size_m;
+  it.box_rad = c_.trust_box_size_rad;
+  it.round = skip;
+  result.merit_history.push_back(it.ev.merit(c_, it.w));
+  result.penalty_round_of_merit.push_back(it.round);
+
+  int rounds_without_step = 0;
+  while (!it.status) {
+    const size_t accepted_before = result.merit_history.size();
+    penaltyRound(&it, &result);
+    if (it.status) break;
+    it.status = roundEndStatus(it, result.merit_history.size() == accepted_before,
+                               &rounds_without_step);
+    if (it.status) break;
+    increasePenalty(&it, &result);
+  }
+  finish(n, skip, &it, &result);
+  return result;
+}
+
+void SqpSolver::chooseInitialisation(int n, SqpIterate* it, OptimizerResult* result) {
   const double reach0_m = reachOfBox(c_.trust_box_size_m, c_.trust_box_size_rad);
-  Evaluation ev = evaluate(traj, reach0_m);
+  it->ev = evaluate(it->traj, reach0_m);
   // Multiple initialisations: start from the one of lowest merit. The hinges only need the
   // obstacles within d_min (reach 0), and an evaluation stops once it exceeds the best merit;
   // the chosen one is evaluated again out to the trust region's reach for its linearisation.
-  double best_merit = ev.merit(c_, w);
+  double best_merit = it->ev.merit(c_, it->w);
   for (size_t i = 0; i < p_.alternative_initial_map.size(); ++i) {
     if (static_cast<int>(p_.alternative_initial_map[i].size()) != n) continue;
     std::vector<Eigen::Isometry3d> alt = initialTrajectory(p_.alternative_initial_map[i]);
-    alt.front() = traj.front();
-    const double merit = evaluate(alt, 0.0, &w, best_merit).merit(c_, w);
+    alt.front() = it->traj.front();
+    const double merit = evaluate(alt, 0.0, &it->w, best_merit).merit(c_, it->w);
     if (merit < best_merit) {
       best_merit = merit;
-      traj = std::move(alt);
-      result.initialisation = static_cast<int>(i) + 1;
+      it->traj = std::move(alt);
+      result->initialisation = static_cast<int>(i) + 1;
     }
   }
-  if (result.initialisation > 0) ev = evaluate(traj, reach0_m);
-  double box_m = c_.trust_box_size_m;
-  double box_rad = c_.trust_box_size_rad;
+  if (result->initialisation > 0) it->ev = evaluate(it->traj, reach0_m);
+}
+
+void SqpSolver::penaltyRound(SqpIterate* it, OptimizerResult* result) {
+  while (true) {
+    if (layout_.num_vars == 0) return;  // nothing to optimise: converged
+    if (it->iterations >= c_.max_iterations) {
+      it->status = OptStatus::IterationLimit;
+      return;
+    }
+    if (timeUp()) {
+      it->status = OptStatus::TimeLimit;
+      return;
+    }
+    ++it->iterations;
+    const ConvexModel model = convexify(it->traj, it->ev, it->w);
+    if (trustRegionStep(model, it, result) || it->status) return;
+  }
+}
+
+bool SqpSolver::trustRegionStep(const ConvexModel& model, SqpIterate* it,
+                                OptimizerResult* result) {
+  const double merit_old = it->ev.merit(c_, it->w);
   const double min_box_m = c_.trust_box_size_m * c_.min_trust_box_ratio;
-  std::optional<OptStatus> status;  ///< set when the SQP stops
-  int iterations = 0;
-  int round = skip;
-  result.merit_history.push_back(ev.merit(c_, w));
-  result.penalty_round_of_merit.push_back(round);
-
-  auto constraintsOk = [&](const Evaluation& e) {
-    return e.violation() <= c_.cnt_tolerance &&
-           e.max_collision_hinge_m <= kCollisionToleranceM;
-  };
-
-  int rounds_without_step = 0;
-  while (!status) {
-    bool round_converged = false;
-    const size_t accepted_before = result.merit_history.size();
-    while (!round_converged && !status) {
-      if (layout_.num_vars == 0) {
-        round_converged = true;
-        break;
-      }
-      if (iterations >= c_.max_iterations) {
-        status = OptStatus::IterationLimit;
-        break;
-      }
+  bool model_changed = true;
+  while (true) {  // trust-region trials
+    Eigen::VectorXd dz;
+    const auto tq = Clock::now();
+    const bool qp_ok = solveQp(it->traj, model, model_changed, it->box_m, it->box_rad, &dz);
+    qp_ms_ += msSince(tq);
+    if (!qp_ok) {
+      it->box_m *= c_.trust_shrink_ratio;
+      it->box_rad *= c_.trust_shrink_ratio;
+      model_changed = true;
+      resetQp();  // re-initialise the solver on failure
+      if (it->box_m < min_box_m) return true;
+      continue;
+    }
+    model_changed = false;
+    const double model_new = model.value(dz);
+    const double approx_improve = merit_old - model_new;
+    if (approx_improve < c_.min_approx_improve ||
+        approx_improve < c_.min_approx_improve_frac * std::abs(merit_old)) {
+      return true;  // the convex model predicts no useful progress
+    }
+    std::vector<Eigen::Isometry3d> candidate = applyStep(it->traj, dz);
+    Evaluation ev_new = evaluate(candidate, reachOfBox(it->box_m, it->box_rad));
+    const double exact_improve = merit_old - ev_new.merit(c_, it->w);
+    const double ratio = exact_improve / approx_improve;
+    if (debugEnabled("sqp")) {
+      logPrintf(LogLevel::Debug, "sqp",
+                   "round %d iter %d box %.4f merit %.4f approx %.4f exact %.4f ratio %.3f "
+                   "hinge %.4f max %.4f viol %.4f hinges %zu\n",
+                   it->round, it->iterations, it->box_m, merit_old, approx_improve, exact_improve,
+                   ratio, ev_new.collision_hinge_m, ev_new.max_collision_hinge_m,
+                   ev_new.violation(), active_hinges_.size());
+    }
+    if (ratio < c_.improve_ratio_threshold) {
+      it->box_m *= c_.trust_shrink_ratio;
+      it->box_rad *= c_.trust_shrink_ratio;
+      if (it->box_m < min_box_m) return true;  // trust region collapsed
       if (timeUp()) {
-        status = OptStatus::TimeLimit;
-        break;
+        it->status = OptStatus::TimeLimit;
+        return false;
       }
-      ++iterations;
-      const ConvexModel model = convexify(traj, ev, w);
-      const double merit_old = ev.merit(c_, w);
-      bool model_changed = true;
-      while (true) {  // trust-region trials
-        Eigen::VectorXd dz;
-        const auto tq = Clock::now();
-        const bool qp_ok = solveQp(traj, model, model_changed, box_m, box_rad, &dz);
-        qp_ms_ += msSince(tq);
-        if (!qp_ok) {
-          box_m *= c_.trust_shrink_ratio;
-          box_rad *= c_.trust_shrink_ratio;
-          model_changed = true;
-          resetQp();  // re-initialise the solver on failure
-          if (box_m < min_box_m) {
-            round_converged = true;
-            break;
-          }
-          continue;
-        }
-        model_changed = false;
-        const double model_new = model.value(dz);
-        const double approx_improve = merit_old - model_new;
-        if (approx_improve < c_.min_approx_improve ||
-            approx_improve < c_.min_approx_improve_frac * std::abs(merit_old)) {
-          round_converged = true;  // the convex model predicts no useful progress
-          break;
-        }
-        std::vector<Eigen::Isometry3d> candidate = applyStep(traj, dz);
-        Evaluation ev_new = evaluate(candidate, reachOfBox(box_m, box_rad));
-        const double exact_improve = merit_old - ev_new.merit(c_, w);
-        const double ratio = exact_improve / approx_improve;
-        if (debugEnabled("sqp")) {
-          logPrintf(LogLevel::Debug, "sqp",
-                       "round %d iter %d box %.4f merit %.4f approx %.4f exact %.4f ratio %.3f "
-                       "hinge %.4f max %.4f viol %.4f hinges %zu\n",
-                       round, iterations, box_m, merit_old, approx_improve, exact_improve, ratio,
-                       ev_new.collision_hinge_m, ev_new.max_collision_hinge_m, ev_new.violation(),
-                       active_hinges_.size());
-        }
-        if (ratio < c_.improve_ratio_threshold) {
-          box_m *= c_.trust_shrink_ratio;
-          box_rad *= c_.trust_shrink_ratio;
-          if (box_m < min_box_m) {
-            round_converged = true;  // trust region collapsed
-            break;
-          }
-          if (timeUp()) {
-            status = OptStatus::TimeLimit;
-            break;
-          }
-          continue;
-        }
-        traj = std::move(candidate);
-        ev = std::move(ev_new);
-        box_m = std::min(box_m * c_.trust_expand_ratio, 10.0 * c_.trust_box_size_m);
-        box_rad = std::min(box_rad * c_.trust_expand_ratio, 10.0 * c_.trust_box_size_rad);
-        result.merit_history.push_back(ev.merit(c_, w));
-        result.penalty_round_of_merit.push_back(round);
-        if (ev.max_collision_hinge_m - c_.d_min > p_.abandon_penetration_m) {
-          status = OptStatus::StuckInCollision;
-          result.abandoned_deep = true;
-        }
-        break;
-      }
+      continue;
     }
-    if (status) break;
-    if (constraintsOk(ev)) {
-      status = OptStatus::Converged;
-      break;
+    it->traj = std::move(candidate);
+    it->ev = std::move(ev_new);
+    it->box_m = std::min(it->box_m * c_.trust_expand_ratio, 10.0 * c_.trust_box_size_m);
+    it->box_rad = std::min(it->box_rad * c_.trust_expand_ratio, 10.0 * c_.trust_box_size_rad);
+    result->merit_history.push_back(it->ev.merit(c_, it->w));
+    result->penalty_round_of_merit.push_back(it->round);
+    if (it->ev.max_collision_hinge_m - c_.d_min > p_.abandon_penetration_m) {
+      it->status = OptStatus::StuckInCollision;
+      result->abandoned_deep = true;
     }
-    if (round >= c_.max_merit_coeff_increases) {
-      status = OptStatus::ConstraintsViolated;
-      break;
-    }
-    if (ev.max_collision_hinge_m > p_.abandon_hinge_m) {
-      status = OptStatus::StuckInCollision;
-      break;
-    }
-    // Two penalty rounds in a row without a single accepted step: the linearisation gives no
-    // descent direction at any weight (e.g. a body straddling a wall), more rounds only rescale.
-    rounds_without_step = result.merit_history.size() == accepted_before ? rounds_without_step + 1 : 0;
-    if (rounds_without_step >= 2) {
-      status = OptStatus::ConstraintsViolated;
-      break;
-    }
-    // Penalty increase (Trajopt): both the constraint penalty and the collision hinge weight,
-    // so that the l1 penalty becomes exact and the hinge is driven to zero where possible.
-    ++round;
-    w.mu *= c_.merit_coeff_increase_ratio;
-    w.obstacle *= c_.merit_coeff_increase_ratio;
-    // Trajopt keeps the trust region here; a region shrunk by the last round's rejected steps
-    // would make the new round crawl, so it is reopened to at least a tenth of the initial one.
-    box_m = std::max(box_m, 0.1 * c_.trust_box_size_m);
-    box_rad = std::max(box_rad, 0.1 * c_.trust_box_size_rad);
-    resetQp();  // weights changed the problem scale: re-initialise the QP
-    result.merit_history.push_back(ev.merit(c_, w));
-    result.penalty_round_of_merit.push_back(round);
+    return false;
   }
+}
 
-  result.code = status.value_or(OptStatus::ConstraintsViolated);
-  result.status = toString(result.code);
-  result.converged = result.code == OptStatus::Converged;
-  result.iterations = iterations;
-  result.qp_solves = qp_solves_;
-  result.qp_fallbacks = qp_fallbacks_;
-  result.distance_queries = distance_queries_;
-  result.penalty_rounds = round - skip + 1;
-  result.merit = ev.merit(c_, w);
-  result.cost = ev.cost(c_, w);
-  result.collision_hinge_m = ev.collision_hinge_m;
-  result.constraint_violation = ev.violation();
-  result.min_swept_distance_m = ev.min_distance_m;
-  result.waypoint_collision_cost.assign(n, 0.0);
+std::optional<OptStatus> SqpSolver::roundEndStatus(const SqpIterate& it, bool no_step,
+                                                   int* rounds_without_step) const {
+  if (it.ev.violation() <= c_.cnt_tolerance &&
+      it.ev.max_collision_hinge_m <= kCollisionToleranceM) {
+    return OptStatus::Converged;
+  }
+  if (it.round >= c_.max_merit_coeff_increases) return OptStatus::ConstraintsViolated;
+  if (it.ev.max_collision_hinge_m > p_.abandon_hinge_m) return OptStatus::StuckInCollision;
+  // Two penalty rounds in a row without a single accepted step: the linearisation gives no
+  // descent direction at any weight (e.g. a body straddling a wall), more rounds only rescale.
+  *rounds_without_step = no_step ? *rounds_without_step + 1 : 0;
+  if (*rounds_without_step >= 2) return OptStatus::ConstraintsViolated;
+  return std::nullopt;
+}
+
+void SqpSolver::increasePenalty(SqpIterate* it, OptimizerResult* result) {
+  // Penalty increase (Trajopt): both the constraint penalty and the collision hinge weight,
+  // so that the l1 penalty becomes exact and the hinge is driven to zero where possible.
+  ++it->round;
+  it->w.mu *= c_.merit_coeff_increase_ratio;
+  it->w.obstacle *= c_.merit_coeff_increase_ratio;
+  // Trajopt keeps the trust region here; a region shrunk by the last round's rejected steps
+  // would make the new round crawl, so it is reopened to at least a tenth of the initial one.
+  it->box_m = std::max(it->box_m, 0.1 * c_.trust_box_size_m);
+  it->box_rad = std::max(it->box_rad, 0.1 * c_.trust_box_size_rad);
+  resetQp();  // weights changed the problem scale: re-initialise the QP
+  result->merit_history.push_back(it->ev.merit(c_, it->w));
+  result->penalty_round_of_merit.push_back(it->round);
+}
+
+void SqpSolver::finish(int n, int skip, SqpIterate* it, OptimizerResult* result) const {
+  const Evaluation& ev = it->ev;
+  result->code = it->status.value_or(OptStatus::ConstraintsViolated);
+  result->status = toString(result->code);
+  result->converged = result->code == OptStatus::Converged;
+  result->iterations = it->iterations;
+  result->qp_solves = qp_solves_;
+  result->qp_fallbacks = qp_fallbacks_;
+  result->distance_queries = distance_queries_;
+  result->penalty_rounds = it->round - skip + 1;
+  result->merit = ev.merit(c_, it->w);
+  result->cost = ev.cost(c_, it->w);
+  result->collision_hinge_m = ev.collision_hinge_m;
+  result->constraint_violation = ev.violation();
+  result->min_swept_distance_m = ev.min_distance_m;
+  result->waypoint_collision_cost.assign(n, 0.0);
   for (int k = 0; k + 1 < n; ++k) {
     double hinge = 0.0;
     for (const auto& d : ev.segment_distances[k]) hinge += std::max(0.0, c_.d_min - d.distance_m);
-    result.waypoint_collision_cost[k] += 0.5 * hinge;
-    result.waypoint_collision_cost[k + 1] += 0.5 * hinge;
+    result->waypoint_collision_cost[k] += 0.5 * hinge;
+    result->waypoint_collision_cost[k + 1] += 0.5 * hinge;
   }
-  result.waypoints_map = std::move(traj);
-  result.time_ms = msSince(t0_);
-  result.distance_ms = distance_ms_;
-  result.qp_ms = qp_ms_;
-  return result;
+  result->waypoints_map = std::move(it->traj);
+  result->time_ms = msSince(t0_);
+  result->distance_ms = distance_ms_;
+  result->qp_ms = qp_ms_;
 }
 
 }  // namespace
