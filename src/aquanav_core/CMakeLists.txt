@@ -53,6 +53,7 @@ endfunction()
 # ---------------------------------------------------------------- scene: model, parser, mesh/cloud IO
 aquanav_library(aquanav_scene
   src/common/log.cpp
+  src/common/param_table.cpp
   src/scene/scene.cpp
   src/scene/rotation.cpp
   src/scene/mesh_io.cpp
@@ -178,7 +179,7 @@ if(CATKIN_ENABLE_TESTING)
                              AQUANAV_MAP_BENCH_BIN="$<TARGET_FILE:aquanav_map_bench>")
   aquanav_gtest(test_camera_model aquanav_sim)
   aquanav_gtest(test_log aquanav_scene)
-  aquanav_gtest(test_parameter_docs aquanav_planning)
+  aquanav_gtest(test_parameter_docs aquanav_navigation)
   add_dependencies(test_parameter_docs aquanav_plan)
   target_compile_definitions(test_parameter_docs PRIVATE AQUANAV_PLAN_BIN="$<TARGET_FILE:aquanav_plan>")
   aquanav_gtest(test_observation_history aquanav_mapping)

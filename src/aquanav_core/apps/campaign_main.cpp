@@ -55,12 +55,11 @@ void usage(std::ostream& out) {
          "Closed-loop batches without ROS (camera, map, online planner, controller, swimmer in\n"
          "one process per job), deterministic per seed: a snapshot and a plan take effect 50 ms\n"
          "after their input (--measured-latency: after the wall time they took, / --compute-speed).\n"
-         "Defaults: online, 200 runs, seed 0, one job per core. --param\n"
-         "takes planner parameters and online navigator parameters:\n";
-  for (const auto& p : aquanav::onlineNavigatorParamInfo()) {
-    out << "  " << p.name << " (" << p.type << ", default " << p.default_value << "): " << p.doc
-        << "\n";
-  }
+         "Defaults: online, 200 runs, seed 0, one job per core. --param takes the planner\n"
+         "parameters of scripts/plan and the parameters below (name type default [unit]:\n"
+         "meaning (allowed values)).\n"
+         "Online navigator parameters:\n";
+  aquanav::cli::printParamTable(out, aquanav::onlineNavigatorParamInfo());
 }
 
 Options parse(int argc, char** argv) {

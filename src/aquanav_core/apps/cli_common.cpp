@@ -220,5 +220,15 @@ int runMain(const char* tool, int (*run)(int, char**), int argc, char** argv) {
   }
 }
 
+void printParamTable(std::ostream& out, const std::vector<ParamInfo>& params) {
+  for (const auto& p : params) {
+    out << "  " << p.name << " " << p.type << " " << p.default_value;
+    if (!p.unit.empty()) out << " [" << p.unit << "]";
+    out << ": " << p.doc;
+    if (!p.range.empty()) out << " (allowed: " << p.range << ")";
+    out << "\n";
+  }
+}
+
 }  // namespace cli
 }  // namespace aquanav

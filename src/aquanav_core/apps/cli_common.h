@@ -8,6 +8,7 @@
 #pragma once
 
 #include <memory>
+#include <ostream>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -85,6 +86,11 @@ std::string pathYaml(const std::string& scene_name, const std::string& planner,
 
 /// Median of the values (NaN when empty).
 double median(std::vector<double> values);
+
+/// A parameter table for --help, one line per parameter:
+/// `  NAME TYPE DEFAULT [UNIT]: MEANING (allowed: RANGE)`, the unit and range only when set
+/// (scripts/param_table reads these lines into docs/parameters.md).
+void printParamTable(std::ostream& out, const std::vector<ParamInfo>& params);
 
 }  // namespace cli
 }  // namespace aquanav

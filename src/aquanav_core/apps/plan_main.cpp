@@ -46,12 +46,8 @@ void printUsage(std::ostream& os) {
         "  --verbose          the core's debug messages (and OMPL's) on stderr\n"
         "Prints one JSON object per run on stdout. Exit 0: all runs succeeded, 1: some failed,\n"
         "2: bad input.\n"
-        "Planner parameters (name type default: doc):\n";
-  for (const auto& p : aquanav::plannerParamInfo()) {
-    os << "  " << p.name << " " << p.type << " " << p.default_value << ": " << p.doc;
-    if (!p.range.empty()) os << " (allowed: " << p.range << ")";
-    os << "\n";
-  }
+        "Planner parameters (name type default [unit]: meaning (allowed values)):\n";
+  aquanav::cli::printParamTable(os, aquanav::plannerParamInfo());
 }
 
 Options parseArgs(int argc, char** argv) {

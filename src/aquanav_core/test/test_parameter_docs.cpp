@@ -10,11 +10,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <string>
 
+#include "aquanav_core/navigation/online_navigator.h"
 #include "aquanav_core/planning/planner_config.h"
 
 namespace aquanav {
@@ -67,22 +69,122 @@ bool sameValue(const std::string& a, const std::string& b) {
   }
 }
 
+/// The text of docs/parameters.md's section whose heading starts with `heading` (up to the next
+/// "## " heading).
+std::string docSection(const std::string& doc, const std::string& heading) {
+  const size_t begin = doc.find("\n## " + heading);
+  if (begin == std::string::npos) return "";
+  const size_t end = doc.find("\n## ", begin + 4);
+  return doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+}
+
+/// Every parameter of a core parameter table has its row in `section` of docs/parameters.md,
+/// with the code's type, default, unit and allowed range.
+void expectDocumented(const std::string& section, const std::vector<ParamInfo>& params,
+                      const std::string& table) {
+  ASSERT_FALSE(section.empty()) << "docs/parameters.md has no section for the " << table
+                                << " table (scripts/param_table --write)";
+  ASSERT_FALSE(params.empty()) << table;
+  for (const ParamInfo& p : params) {
+    const std::regex row("\\| `" + p.name + "` \\| " + p.type +
+                         " \\| ([^|]+) \\| ([^|]+) \\| ([^|]+) \\|");
+    std::smatch m;
+    if (!std::regex_search(section, m, row)) {
+      ADD_FAILURE() << "docs/parameters.md's " << table << " table has no row for '" << p.name
+                    << "' of type " << p.type << " (scripts/param_table --write)";
+      continue;
+    }
+    auto cell = [&](int k) {
+      std::string v = m[k].str();
+      v.erase(v.find_last_not_of(' ') + 1);
+      return v;
+    };
+    EXPECT_TRUE(sameValue(cell(1), p.default_value))
+        << table << " " << p.name << ": docs/parameters.md says " << cell(1) << ", the code says "
+        << p.default_value;
+    EXPECT_EQ(cell(2), p.unit.empty() ? "-" : p.unit) << table << " " << p.name << ": unit";
+    EXPECT_EQ(cell(3), p.range.empty() ? "any" : p.range) << table << " " << p.name
+                                                           << ": allowed values";
+  }
+}
+
+/// Values a range text ("> 0", ">= 2", "< 1", "<= 1", "in [0, 2]", "in (0, 5]", "0, 4 or 8")
+/// excludes: just beyond each bound (or above the largest value of a set).
+std::vector<std::string> excludedValues(const std::string& range) {
+  std::vector<std::string> out;
+  std::smatch m;
+  auto num = [](const std::string& s) { return std::stod(s); };
+  auto text = [](double v) {
+    std::ostringstream os;
+    os.precision(17);
+    os << v;
+    return os.str();
+  };
+  if (std::regex_match(range, m, std::regex("> (\\S+)"))) {
+    out.push_back(m[1].str());
+  } else if (std::regex_match(range, m, std::regex(">= (\\S+)"))) {
+    out.push_back(text(num(m[1].str()) - 1.0));
+  } else if (std::regex_match(range, m, std::regex("< (\\S+)"))) {
+    out.push_back(m[1].str());
+  } else if (std::regex_match(range, m, std::regex("<= (\\S+)"))) {
+    out.push_back(text(num(m[1].str()) + 1.0));
+  } else if (std::regex_match(range, m, std::regex("in ([\\[(])(\\S+), (\\S+)([\\])])"))) {
+    out.push_back(m[1].str() == "(" ? m[2].str() : text(num(m[2].str()) - 1.0));
+    out.push_back(m[4].str() == ")" ? m[3].str() : text(num(m[3].str()) + 1.0));
+  } else if (!range.empty()) {
+    double largest = -std::numeric_limits<double>::infinity();
+    const std::regex value("-?[0-9.]+(?:e[-+]?[0-9]+)?");
+    for (auto it = std::sregex_iterator(range.begin(), range.end(), value);
+         it != std::sregex_iterator(); ++it) {
+      largest = std::max(largest, num(it->str()));
+    }
+    EXPECT_TRUE(std::isfinite(largest)) << "range text not understood: " << range;
+    if (std::isfinite(largest)) out.push_back(text(largest + 1.0));
+  }
+  return out;
+}
+
+/// Each documented range is the check the setter applies: a value just outside it is refused
+/// with an error naming the parameter, and the default is accepted.
+template <typename Config, typename Set>
+void expectRangesChecked(const std::vector<ParamInfo>& params, Set set, const std::string& table) {
+  int checked = 0;
+  for (const ParamInfo& p : params) {
+    Config c;
+    EXPECT_NO_THROW(set(c, p.name, p.default_value)) << table << " " << p.name << " default";
+    for (const std::string& value : excludedValues(p.range)) {
+      Config d;
+      try {
+        set(d, p.name, value);
+        ADD_FAILURE() << table << " " << p.name << " = " << value << " accepted, documented range "
+                      << p.range;
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("parameter '" + p.name + "'"), std::string::npos)
+            << e.what();
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 3) << table << ": no range checked";
+}
+
 TEST(ParameterDocs, ParametersDocListsEveryPlannerParameterWithItsDefault) {
   const std::string doc = readFile(kRepo + "/docs/parameters.md");
-  for (const ParamInfo& p : plannerParamInfo()) {
-    const std::regex row("\\| `" + p.name + "` \\| " + p.type + " \\| ([^|]+) \\| ([^|]+) \\|");
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(doc, m, row))
-        << "docs/parameters.md has no row for '" << p.name << "' (scripts/param_table --write)";
-    std::string value = m[1].str();
-    value.erase(value.find_last_not_of(' ') + 1);
-    EXPECT_TRUE(sameValue(value, p.default_value))
-        << p.name << ": docs/parameters.md says " << value << ", PlannerConfig says "
-        << p.default_value;
-    std::string allowed = m[2].str();
-    allowed.erase(allowed.find_last_not_of(' ') + 1);
-    EXPECT_EQ(allowed, p.range.empty() ? "any" : p.range) << p.name << ": allowed values";
-  }
+  expectDocumented(docSection(doc, "Planner ("), plannerParamInfo(), "planner");
+}
+
+TEST(ParameterDocs, ParametersDocListsEveryNavigatorParameterWithItsRange) {
+  // A default, unit or range changed in the online navigator's table without regenerating
+  // docs/parameters.md fails here, row by row.
+  const std::string doc = readFile(kRepo + "/docs/parameters.md");
+  expectDocumented(docSection(doc, "Online navigator ("), onlineNavigatorParamInfo(),
+                   "online navigator");
+}
+
+TEST(ParameterDocs, EveryTableRejectsWhatItsRangeExcludes) {
+  expectRangesChecked<PlannerConfig>(plannerParamInfo(), setPlannerParam, "planner");
+  expectRangesChecked<OnlineNavigatorConfig>(onlineNavigatorParamInfo(), setOnlineNavigatorParam,
+                                             "online navigator");
 }
 
 TEST(ParameterDocs, PlannerRangesRejectWhatTheyExclude) {

@@ -452,147 +452,76 @@ namespace aquanav {
 
 namespace {
 
-struct NavParam {
-  const char* name;
-  const char* type;  // "double", "int", "bool", "string"
-  const char* doc;
-  std::function<std::string(const OnlineNavigatorConfig&)> get;
-  std::function<void(OnlineNavigatorConfig&, const std::string&)> set;
-};
-
-double toDouble(const std::string& name, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) {
-    throw std::invalid_argument("parameter '" + name + "': '" + text + "' is not a finite number");
-  }
-  return v;
-}
-
-std::string fmt(double v) {
-  std::ostringstream out;
-  out << v;
-  return out.str();
-}
-
-const std::vector<NavParam>& navParams() {
+// The one table of online navigator parameters: names, units, meanings and allowed ranges.
+// Angles are given in degrees, the replanning period as a rate; the escape fields keep the
+// names of EscapeConfig.
+const ParamTable<OnlineNavigatorConfig>& navParams() {
   constexpr double kDeg = M_PI / 180.0;
   using C = OnlineNavigatorConfig;
-  auto dbl = [](const char* name, const char* doc, double C::*m, double scale = 1.0) {
-    return NavParam{name, "double", doc,
-                    [m, scale](const C& c) { return fmt(c.*m / scale); },
-                    [m, scale, name](C& c, const std::string& t) { c.*m = toDouble(name, t) * scale; }};
+  using R = ParamRange;
+  auto escape = [](double EscapeConfig::*m) {
+    return [m](auto& c) -> auto& { return c.escape.*m; };
   };
-  auto esc = [](const char* name, const char* doc, double EscapeConfig::*m) {
-    return NavParam{name, "double", doc, [m](const C& c) { return fmt(c.escape.*m); },
-                    [m, name](C& c, const std::string& t) { c.escape.*m = toDouble(name, t); }};
-  };
-  static const std::vector<NavParam> params{
-      {"planner", "string", "planner run at every replan", [](const C& c) { return c.planner; },
-       [](C& c, const std::string& t) { c.planner = t; }},
-      {"replan_rate_hz", "double", "fixed-rate replanning while a goal is active [Hz]",
-       [](const C& c) { return fmt(1.0 / c.replan_period_s); },
-       [](C& c, const std::string& t) {
-         const double hz = toDouble("replan_rate_hz", t);
-         if (!(hz > 0.0)) throw std::invalid_argument("parameter 'replan_rate_hz': must be > 0");
-         c.replan_period_s = 1.0 / hz;
-       }},
-      dbl("replan_time_limit_s", "planning time limit of one replan [s]", &C::replan_time_limit_s),
-      {"commit_observed_free", "bool",
-       "commit only to observed-free water; false = unknown counts as free everywhere",
-       [](const C& c) { return std::string(c.commit_observed_free ? "true" : "false"); },
-       [](C& c, const std::string& t) {
-         if (t == "true" || t == "1") {
-           c.commit_observed_free = true;
-         } else if (t == "false" || t == "0") {
-           c.commit_observed_free = false;
-         } else {
-           throw std::invalid_argument("parameter 'commit_observed_free': '" + t +
-                                       "' is not true/false");
-         }
-       }},
-      dbl("free_margin_m",
-          "observed-free water required around the body along the committed part; < 0 = the "
-          "body's bounding radius [m]",
-          &C::free_margin_m),
-      dbl("commit_max_m", "longest committed part [m]", &C::commit_max_m),
-      dbl("commit_min_m", "shortest committed part worth taking (else keep or look) [m]",
-          &C::commit_min_m),
-      dbl("commit_step_m", "arc-length step of the free-space check [m]", &C::commit_step_m),
-      dbl("commit_step_deg", "rotation step of the free-space check [deg]", &C::commit_step_rad,
-          kDeg),
-      dbl("camera_tilt_deg", "camera tilt below the body x axis [deg]", &C::camera_tilt_rad, kDeg),
-      dbl("look_max_pitch_deg", "largest pitch of a look [deg]", &C::look_max_pitch_rad, kDeg),
-      dbl("look_settle_deg", "a look is settled within this of its attitude [deg]",
-          &C::look_settle_rad, kDeg),
-      dbl("look_dwell_s", "a settled look lasts at least this long [s]", &C::look_dwell_s),
-      dbl("look_timeout_s", "a look not settled after this long is given up [s]",
-          &C::look_timeout_s),
-      {"max_looks", "int", "looks in a row without a commit before stopping for good",
-       [](const C& c) { return std::to_string(c.max_looks); },
-       [](C& c, const std::string& t) {
-         const double v = toDouble("max_looks", t);
-         if (v != std::floor(v) || v < 0 || v > 1e6) {
-           throw std::invalid_argument("parameter 'max_looks': '" + t + "' is not an integer >= 0");
-         }
-         c.max_looks = static_cast<int>(v);
-       }},
-      dbl("max_hold_s", "hovering without a valid plan this long stops for good [s]",
-          &C::max_hold_s),
-      dbl("goal_tolerance_m", "goal reached within this distance [m]", &C::goal_tolerance_m),
-      dbl("validator_tolerance_m", "the validator's tolerance on d_min [m]",
-          &C::validator_tolerance_m),
-      esc("escape_margin_m", "start closer than d_min: demand its clearance minus this [m]",
-          &EscapeConfig::escape_margin_m),
-      esc("escape_dip_length_m", "that relaxed clearance holds over this first arc length [m]",
-          &EscapeConfig::escape_dip_length_m),
-      esc("min_escape_clearance_m", "never demand less than this [m]",
-          &EscapeConfig::min_escape_clearance_m),
-      {"escape_max_corrections", "int", "correction rounds of an escape plan",
-       [](const C& c) { return std::to_string(c.escape.escape_max_corrections); },
-       [](C& c, const std::string& t) {
-         const double v = toDouble("escape_max_corrections", t);
-         if (v != std::floor(v) || v < 0 || v > 100) {
-           throw std::invalid_argument("parameter 'escape_max_corrections': '" + t +
-                                       "' is not an integer in [0, 100]");
-         }
-         c.escape.escape_max_corrections = static_cast<int>(v);
-       }},
-  };
+  static const ParamTable<C> params =
+      ParamTable<C>("online navigator")
+          .text("planner", &C::planner, "planner run at every replan")
+          .custom("replan_rate_hz", "Hz", "fixed-rate replanning while a goal is active",
+                  R::above(0), [](const C& c) { return 1.0 / c.replan_period_s; },
+                  [](C& c, double hz) { c.replan_period_s = 1.0 / hz; })
+          .real("replan_time_limit_s", &C::replan_time_limit_s, "s",
+                "planning time limit of one replan", R::above(0))
+          .boolean("commit_observed_free", &C::commit_observed_free,
+                   "commit only to observed-free water; false = unknown counts as free everywhere")
+          .real("free_margin_m", &C::free_margin_m, "m",
+                "observed-free water required around the body along the committed part; < 0 = "
+                "the body's bounding radius")
+          .real("commit_max_m", &C::commit_max_m, "m", "longest committed part", R::above(0))
+          .real("commit_min_m", &C::commit_min_m, "m",
+                "shortest committed part worth taking (else keep or look); at most commit_max_m",
+                R::atLeast(0))
+          .real("commit_step_m", &C::commit_step_m, "m", "arc-length step of the free-space check",
+                R::above(0))
+          .real("commit_step_deg", &C::commit_step_rad, "deg",
+                "rotation step of the free-space check", R::above(0), kDeg)
+          .real("camera_tilt_deg", &C::camera_tilt_rad, "deg",
+                "camera tilt below the body x axis", R::between(-90, 90), kDeg)
+          .real("look_max_pitch_deg", &C::look_max_pitch_rad, "deg", "largest pitch of a look",
+                R::interval(0, true, 90, false), kDeg)
+          .real("look_settle_deg", &C::look_settle_rad, "deg",
+                "a look is settled within this of its attitude", R::above(0), kDeg)
+          .real("look_dwell_s", &C::look_dwell_s, "s", "a settled look lasts at least this long",
+                R::atLeast(0))
+          .real("look_timeout_s", &C::look_timeout_s, "s",
+                "a look not settled after this long is given up", R::above(0))
+          .integer("max_looks", &C::max_looks, "",
+                   "looks in a row without a commit before stopping for good", R::atLeast(0))
+          .real("max_hold_s", &C::max_hold_s, "s",
+                "hovering without a valid plan this long stops for good", R::above(0))
+          .real("goal_tolerance_m", &C::goal_tolerance_m, "m", "goal reached within this distance",
+                R::above(0))
+          .real("validator_tolerance_m", &C::validator_tolerance_m, "m",
+                "the validator's tolerance on d_min", R::atLeast(0))
+          .real("escape_margin_m", escape(&EscapeConfig::escape_margin_m), "m",
+                "start closer than d_min: demand its clearance minus this", R::atLeast(0))
+          .real("escape_dip_length_m", escape(&EscapeConfig::escape_dip_length_m), "m",
+                "that relaxed clearance holds over this first arc length", R::atLeast(0))
+          .real("min_escape_clearance_m", escape(&EscapeConfig::min_escape_clearance_m), "m",
+                "never demand less than this", R::atLeast(0))
+          .integer("escape_max_corrections",
+                   [](auto& c) -> auto& { return c.escape.escape_max_corrections; }, "",
+                   "correction rounds of an escape plan", R::between(0, 100));
   return params;
 }
 
 }  // namespace
 
-std::vector<ParamInfo> onlineNavigatorParamInfo() {
-  const OnlineNavigatorConfig defaults;
-  std::vector<ParamInfo> out;
-  for (const auto& p : navParams()) out.push_back({p.name, p.type, p.get(defaults), p.doc});
-  return out;
-}
+std::vector<ParamInfo> onlineNavigatorParamInfo() { return navParams().info(); }
 
-bool isOnlineNavigatorParam(const std::string& name) {
-  for (const auto& p : navParams()) {
-    if (name == p.name) return true;
-  }
-  return false;
-}
+bool isOnlineNavigatorParam(const std::string& name) { return navParams().has(name); }
 
 void setOnlineNavigatorParam(OnlineNavigatorConfig& config, const std::string& name,
                              const std::string& value) {
-  for (const auto& p : navParams()) {
-    if (name != p.name) continue;
-    OnlineNavigatorConfig candidate = config;
-    p.set(candidate, value);
-    config = candidate;
-    return;
-  }
-  throw std::invalid_argument("unknown online navigator parameter '" + name + "'");
+  navParams().set(config, name, value);
 }
 
 }  // namespace aquanav

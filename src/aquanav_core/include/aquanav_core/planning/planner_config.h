@@ -2,13 +2,16 @@
  * @file planner_config.h
  * @brief PlannerConfig: every planner parameter with its documented default - the single source
  * of truth. `scripts/plan --param NAME=VALUE`, scene `planner:` overrides, ROS parameters and
- * dynamic_reconfigure all go through setPlannerParam() by these names; README's parameter table
- * is generated from plannerParamInfo().
+ * dynamic_reconfigure all go through setPlannerParam() by these names, whose table (one
+ * ParamTable: name, type, unit, meaning, allowed range) is in planner_config.cpp;
+ * docs/parameters.md is generated from plannerParamInfo().
  */
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "aquanav_core/common/param_table.h"
 
 namespace aquanav {
 
@@ -167,15 +170,6 @@ struct PlannerConfig {
   int bitstar_samples_per_batch = 100;
   /// Run OMPL's path simplification on baseline solutions.
   bool ompl_simplify = true;
-};
-
-/// Documentation of one parameter (for README, --help, ROS parameter loading).
-struct ParamInfo {
-  std::string name;
-  std::string type;  ///< "double", "int" or "bool"
-  std::string default_value;
-  std::string doc;    ///< meaning, with the unit in brackets
-  std::string range;  ///< allowed values checked by setPlannerParam ("> 0", "in [0, 2]"); "" = any
 };
 
 /// All parameters in declaration order, with defaults taken from a default PlannerConfig.
