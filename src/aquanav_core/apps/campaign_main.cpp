@@ -60,6 +60,10 @@ void usage(std::ostream& out) {
          "meaning (allowed values)).\n"
          "Online navigator parameters:\n";
   aquanav::cli::printParamTable(out, aquanav::onlineNavigatorParamInfo());
+  out << "Mover tracker parameters:\n";
+  aquanav::cli::printParamTable(out, aquanav::moverTrackerParamInfo());
+  out << "Online map parameters:\n";
+  aquanav::cli::printParamTable(out, aquanav::onlineMapParamInfo());
 }
 
 Options parse(int argc, char** argv) {
@@ -115,7 +119,7 @@ Options parse(int argc, char** argv) {
 }
 
 /// The configuration every run of a scene shares: defaults, the scene's `planner:` overrides,
-/// then --param (planner or navigator names).
+/// then --param (planner, navigator, mover tracker or online map names).
 aquanav::ClosedLoopConfig baseConfig(const aquanav::Scene& scene, const Options& o) {
   aquanav::ClosedLoopConfig c;
   c.mode = o.mode;
@@ -133,6 +137,10 @@ aquanav::ClosedLoopConfig baseConfig(const aquanav::Scene& scene, const Options&
     try {
       if (aquanav::isOnlineNavigatorParam(name)) {
         aquanav::setOnlineNavigatorParam(c.navigator, name, value);
+      } else if (aquanav::isMoverTrackerParam(name)) {
+        aquanav::setMoverTrackerParam(c.movers, name, value);
+      } else if (aquanav::isOnlineMapParam(name)) {
+        aquanav::setOnlineMapParam(c.map, name, value);
       } else {
         aquanav::setPlannerParam(c.planner, name, value);
       }

@@ -16,7 +16,9 @@
 #include <sstream>
 #include <string>
 
+#include "aquanav_core/mapping/online_map.h"
 #include "aquanav_core/navigation/online_navigator.h"
+#include "aquanav_core/planning/mover_tracker.h"
 #include "aquanav_core/planning/planner_config.h"
 
 namespace aquanav {
@@ -173,18 +175,48 @@ TEST(ParameterDocs, ParametersDocListsEveryPlannerParameterWithItsDefault) {
   expectDocumented(docSection(doc, "Planner ("), plannerParamInfo(), "planner");
 }
 
-TEST(ParameterDocs, ParametersDocListsEveryNavigatorParameterWithItsRange) {
-  // A default, unit or range changed in the online navigator's table without regenerating
-  // docs/parameters.md fails here, row by row.
+TEST(ParameterDocs, ParametersDocListsEveryNavigatorMoverAndMapParameterWithItsRange) {
+  // A default, unit or range changed in the online navigator's, the mover tracker's or the
+  // online map's table without regenerating docs/parameters.md fails here, row by row.
   const std::string doc = readFile(kRepo + "/docs/parameters.md");
   expectDocumented(docSection(doc, "Online navigator ("), onlineNavigatorParamInfo(),
                    "online navigator");
+  expectDocumented(docSection(doc, "Mover tracker ("), moverTrackerParamInfo(), "mover tracker");
+  expectDocumented(docSection(doc, "Online map ("), onlineMapParamInfo(), "online map");
 }
 
 TEST(ParameterDocs, EveryTableRejectsWhatItsRangeExcludes) {
   expectRangesChecked<PlannerConfig>(plannerParamInfo(), setPlannerParam, "planner");
   expectRangesChecked<OnlineNavigatorConfig>(onlineNavigatorParamInfo(), setOnlineNavigatorParam,
                                              "online navigator");
+  expectRangesChecked<MoverTrackerConfig>(moverTrackerParamInfo(), setMoverTrackerParam,
+                                          "mover tracker");
+  expectRangesChecked<OnlineMapConfig>(onlineMapParamInfo(), setOnlineMapParam, "online map");
+}
+
+TEST(ParameterDocs, TableSettersCommitOnlyValidValues) {
+  MoverTrackerConfig movers;
+  setMoverTrackerParam(movers, "mover_horizon_s", "2");
+  EXPECT_EQ(movers.horizon_s, 2.0);
+  EXPECT_THROW(setMoverTrackerParam(movers, "mover_horizon_s", "-1"), std::invalid_argument);
+  EXPECT_EQ(getMoverTrackerParam(movers, "mover_horizon_s"), "2");
+  EXPECT_THROW(setMoverTrackerParam(movers, "horizon_s", "1"), std::invalid_argument);
+  // One map name sets every field that must agree.
+  OnlineMapConfig map;
+  setOnlineMapParam(map, "resolution_m", "0.05");
+  EXPECT_EQ(map.history.resolution_m, 0.05);
+  EXPECT_EQ(map.hulls.resolution_m, 0.05);
+  setOnlineMapParam(map, "max_range_m", "4");
+  EXPECT_EQ(map.history.max_range_m, 4.0);
+  EXPECT_EQ(map.free.max_range_m, 4.0);
+  try {
+    setOnlineMapParam(map, "rebuild_threads", "0");
+    ADD_FAILURE() << "rebuild_threads 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "parameter 'rebuild_threads': must be in [1, 64]");
+  }
+  EXPECT_EQ(getOnlineMapParam(map, "rebuild_threads"),
+            getOnlineMapParam(OnlineMapConfig(), "rebuild_threads"));
 }
 
 TEST(ParameterDocs, PlannerRangesRejectWhatTheyExclude) {
@@ -352,8 +384,8 @@ TEST(CliDocs, EveryJsonFieldOfCampaignIsDocumented) {
 
 TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet) {
   // A misspelt <param> is silently ignored by the nodelet: each name a launch file gives a
-  // nodelet must be in that nodelet's section of docs/parameters.md (or the planner and online
-  // navigator tables).
+  // nodelet must be in that nodelet's section of docs/parameters.md (or the tables it reads: the
+  // planner, online navigator and mover tracker tables, the online map table).
   const std::string doc = readFile(kRepo + "/docs/parameters.md");
   auto section = [&](const std::string& heading) {
     const size_t begin = doc.find("\n## " + heading);
@@ -361,7 +393,9 @@ TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet
     const size_t end = doc.find("\n## ", begin + 4);
     return doc.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
   };
-  const std::string planner_table = section("Planner (") + section("Online navigator (");
+  const std::string planner_table =
+      section("Planner (") + section("Online navigator (") + section("Mover tracker (");
+  const std::string map_table = section("Online map (");
   const std::string frames = section("Frames");
   const std::regex node("<node[^>]*args=\"load aquanav_ros/(\\w+)[^\"]*\"[^>]*>([\\s\\S]*?)</node>");
   const std::regex param("<param[^>]*name=\"(\\w+)\"");
@@ -379,7 +413,8 @@ TEST(RosApiDocs, EveryParameterALaunchFileSetsIsADocumentedParameterOfItsNodelet
         const std::string row = "| `" + (*q)[1].str() + "` |";
         const bool known = own.find(row) != std::string::npos ||
                            frames.find(row) != std::string::npos ||
-                           (nodelet == "PlannerNodelet" && planner_table.find(row) != std::string::npos);
+                           (nodelet == "PlannerNodelet" && planner_table.find(row) != std::string::npos) ||
+                           (nodelet == "MapNodelet" && map_table.find(row) != std::string::npos);
         EXPECT_TRUE(known) << entry.path().filename().string() << " sets '" << (*q)[1].str()
                            << "' on " << nodelet << ", which docs/parameters.md does not list for it";
       }

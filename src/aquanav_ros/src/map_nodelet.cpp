@@ -21,15 +21,10 @@
  * clouds and clouds without a finite point change nothing but counters and throttled warnings.
  * Memory is that of the octree and of the hull blocks: bounded by the explored volume.
  *
- * Parameters (private): frames, max_points_per_cloud (20000), voxel_leaf_m (0.1), tf_wait_s
- * (0.1), markers_period_s (1.0), warn_throttle_s (5.0), use_no_return (true), scene_file (""; its
- * known floor only) and known_floor_band_m (0.15: hits this close above the known floor are free
- * rays only, see MapNodeParams), and the map's
- * Config fields: resolution_m, block_size_m, max_range_m, clear_margin_voxels
- * (ObservationHistoryConfig) and
- * concavity_tolerance_m, inflation_factor, rebuild_min_changed_voxels,
- * rebuild_max_deferred_updates, rebuild_covered_max_deferred_updates,
- * rebuild_covered_tolerance_factor, rebuild_threads (ConvexHullMapConfig). resolution_m / block_size_m set both.
+ * Parameters (private, docs/parameters.md): the nodelet's own (MapNodeParams: frames,
+ * max_points_per_cloud, tf_wait_s, markers_period_s, warn_throttle_s, use_no_return,
+ * scene_file for the known floor) and every parameter of the online map's table
+ * (aquanav::onlineMapParamInfo(): voxel filter, known floor band, history, hull map, free space).
  */
 #include <aquanav_msgs/ConvexHullMap.h>
 #include <tf2_eigen/tf2_eigen.h>
@@ -145,19 +140,11 @@ class MapNodelet : public GuardedNodelet {
     nh_ = getNodeHandle();
     pnh_ = getPrivateNodeHandle();
     params_ = loadMapNodeParams(pnh_);
-    const aquanav::ObservationHistoryConfig history_config = loadObservationHistoryConfig(pnh_);
-    const aquanav::ConvexHullMapConfig hull_config = loadConvexHullMapConfig(pnh_, history_config);
-    aquanav::OnlineMapConfig map_config;
-    map_config.history = history_config;
-    map_config.hulls = hull_config;
-    map_config.free = loadFreeSpaceMapConfig(pnh_, history_config);
-    map_config.voxel_leaf_m = params_.voxel_leaf_m;
-    map_config.known_floor_band_m = params_.known_floor_band_m;
-    pnh_.param("start_free_margin_m", map_config.start_free_margin_m, map_config.start_free_margin_m);
+    aquanav::OnlineMapConfig map_config = loadOnlineMapConfig(pnh_);
     if (!params_.scene_file.empty()) {
       try {
         const aquanav::Scene scene = aquanav::loadScene(params_.scene_file);
-        if (params_.known_floor_band_m > 0.0) map_config.known_floor_z_m = scene.floor_z;
+        if (map_config.known_floor_band_m > 0.0) map_config.known_floor_z_m = scene.floor_z;
         map_config.surface_z_m = scene.surface_z;
         body_size_m_ = scene.vehicle_size_m;
       } catch (const std::exception& e) {

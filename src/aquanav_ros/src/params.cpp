@@ -43,6 +43,19 @@ std::string paramText(const ros::NodeHandle& nh, const std::string& name) {
   }
 }
 
+/// A Config from a core parameter table: every parameter of the table set on nh goes through the
+/// table's setter, which range-checks it and names a bad one.
+template <typename Config>
+Config loadTable(const ros::NodeHandle& nh, const std::vector<aquanav::ParamInfo>& params,
+                 void (*set)(Config&, const std::string&, const std::string&)) {
+  Config c;
+  for (const auto& info : params) {
+    const std::string text = paramText(nh, info.name);
+    if (!text.empty()) set(c, info.name, text);
+  }
+  return c;
+}
+
 }  // namespace
 
 FrameParams loadFrameParams(const ros::NodeHandle& nh) {
@@ -66,32 +79,18 @@ OnlinePlannerParams loadOnlinePlannerParams(const ros::NodeHandle& nh,
 }
 
 aquanav::OnlineNavigatorConfig loadOnlineNavigatorConfig(const ros::NodeHandle& nh) {
-  aquanav::OnlineNavigatorConfig c;
-  for (const auto& info : aquanav::onlineNavigatorParamInfo()) {
-    const std::string text = paramText(nh, info.name);
-    if (!text.empty()) aquanav::setOnlineNavigatorParam(c, info.name, text);  // names the field
-  }
-  return c;
+  return loadTable<aquanav::OnlineNavigatorConfig>(nh, aquanav::onlineNavigatorParamInfo(),
+                                                   aquanav::setOnlineNavigatorParam);
 }
 
 aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh) {
-  aquanav::MoverTrackerConfig c;
-  get(nh, "mover_cluster_gap_m", c.cluster_gap_m);
-  get(nh, "mover_gate_m", c.gate_m);
-  get(nh, "mover_window_s", c.window_s);
-  get(nh, "mover_min_history_s", c.min_history_s);
-  get(nh, "mover_min_speed_mps", c.min_speed_mps);
-  get(nh, "mover_max_speed_mps", c.max_speed_mps);
-  get(nh, "mover_max_cross_section_m", c.max_cross_section_m);
-  get(nh, "mover_min_travel_m", c.min_travel_m);
-  get(nh, "mover_max_vertical_fraction", c.max_vertical_fraction);
-  get(nh, "mover_horizon_s", c.horizon_s);
-  get(nh, "mover_hold_s", c.hold_s);
-  get(nh, "mover_peak_hold_s", c.peak_hold_s);
-  get(nh, "mover_max_sweep_m", c.max_sweep_m);
-  get(nh, "mover_unseen_spread", c.unseen_spread);
-  get(nh, "mover_max_unseen_margin_m", c.max_unseen_margin_m);
-  return c;
+  return loadTable<aquanav::MoverTrackerConfig>(nh, aquanav::moverTrackerParamInfo(),
+                                                aquanav::setMoverTrackerParam);
+}
+
+aquanav::OnlineMapConfig loadOnlineMapConfig(const ros::NodeHandle& nh) {
+  return loadTable<aquanav::OnlineMapConfig>(nh, aquanav::onlineMapParamInfo(),
+                                             aquanav::setOnlineMapParam);
 }
 
 PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh) {
@@ -242,60 +241,15 @@ MapNodeParams loadMapNodeParams(const ros::NodeHandle& nh) {
   MapNodeParams p;
   p.frames = loadFrameParams(nh);
   get(nh, "max_points_per_cloud", p.max_points_per_cloud);
-  get(nh, "voxel_leaf_m", p.voxel_leaf_m);
   get(nh, "tf_wait_s", p.tf_wait_s);
   get(nh, "markers_period_s", p.markers_period_s);
   get(nh, "warn_throttle_s", p.warn_throttle_s);
   get(nh, "use_no_return", p.use_no_return);
   get(nh, "scene_file", p.scene_file);
-  get(nh, "known_floor_band_m", p.known_floor_band_m);
-  if (!(p.known_floor_band_m >= 0.0) || !std::isfinite(p.known_floor_band_m)) {
-    throw std::invalid_argument("parameter 'known_floor_band_m' must be >= 0 and finite");
-  }
   if (p.max_points_per_cloud < 1) {
     throw std::invalid_argument("parameter 'max_points_per_cloud' must be >= 1");
   }
   return p;
-}
-
-aquanav::ObservationHistoryConfig loadObservationHistoryConfig(const ros::NodeHandle& nh) {
-  aquanav::ObservationHistoryConfig c;
-  get(nh, "resolution_m", c.resolution_m);
-  get(nh, "block_size_m", c.block_size_m);
-  get(nh, "max_range_m", c.max_range_m);
-  get(nh, "clear_margin_voxels", c.clear_margin_voxels);
-  return c;
-}
-
-aquanav::ConvexHullMapConfig loadConvexHullMapConfig(const ros::NodeHandle& nh,
-                                                     const aquanav::ObservationHistoryConfig& history) {
-  aquanav::ConvexHullMapConfig c;
-  c.resolution_m = history.resolution_m;
-  c.block_size_m = history.block_size_m;
-  get(nh, "concavity_tolerance_m", c.concavity_tolerance_m);
-  get(nh, "inflation_factor", c.inflation_factor);
-  get(nh, "rebuild_min_changed_voxels", c.rebuild_min_changed_voxels);
-  get(nh, "rebuild_max_deferred_updates", c.rebuild_max_deferred_updates);
-  get(nh, "rebuild_covered_max_deferred_updates", c.rebuild_covered_max_deferred_updates);
-  get(nh, "rebuild_covered_tolerance_factor", c.rebuild_covered_tolerance_factor);
-  get(nh, "rebuild_threads", c.rebuild_threads);
-  return c;
-}
-
-}  // namespace aquanav_ros
-
-namespace aquanav_ros {
-
-aquanav::FreeSpaceMapConfig loadFreeSpaceMapConfig(const ros::NodeHandle& nh,
-                                                   const aquanav::ObservationHistoryConfig& history) {
-  aquanav::FreeSpaceMapConfig c;
-  c.max_range_m = history.max_range_m;
-  get(nh, "free_resolution_m", c.resolution_m);
-  get(nh, "free_surface_band_m", c.surface_band_m);
-  if (!(c.resolution_m > 0.0) || !std::isfinite(c.resolution_m)) {
-    throw std::invalid_argument("parameter 'free_resolution_m' must be > 0");
-  }
-  return c;
 }
 
 }  // namespace aquanav_ros

@@ -103,4 +103,94 @@ void OnlineMap::addBody(const Eigen::Isometry3d& T_map_body, const Eigen::Vector
 
 OnlineMapSnapshot OnlineMap::snapshot() const { return {hulls_->snapshot(), free_->snapshot()}; }
 
+// ------------------------------------------------------------------ parameters by name
+namespace {
+
+// The one table of online map parameters: names, units, meanings and allowed ranges (the
+// field comments of the config headers say why).
+const ParamTable<OnlineMapConfig>& mapParams() {
+  using C = OnlineMapConfig;
+  using R = ParamRange;
+  static const ParamTable<C> params =
+      ParamTable<C>("online map")
+          .real("voxel_leaf_m", &C::voxel_leaf_m, "m",
+                "leaf of the voxel filter applied to each cloud before insertion", R::above(0))
+          .real("known_floor_band_m", &C::known_floor_band_m, "m",
+                "hits less than this above a known floor are free-space ray ends only, not "
+                "mapped; 0 = map the floor",
+                R::atLeast(0))
+          .real("start_free_margin_m", &C::start_free_margin_m, "m",
+                "water within this of the body at its first pose counts as observed free; 0 = "
+                "the body's own volume only",
+                R::atLeast(0))
+          .custom("resolution_m", "m", "voxel edge of the observation history and the hull map",
+                  R::between(0.01, 5), [](const C& c) { return c.history.resolution_m; },
+                  [](C& c, double v) { c.history.resolution_m = c.hulls.resolution_m = v; })
+          .custom("block_size_m", "m",
+                  "edge of the cubic blocks of change detection and hull rebuilds; a multiple of "
+                  "resolution_m",
+                  R::above(0), [](const C& c) { return c.history.block_size_m; },
+                  [](C& c, double v) { c.history.block_size_m = c.hulls.block_size_m = v; })
+          .custom("max_range_m", "m",
+                  "hits farther than this from the sensor are not inserted; their rays clear "
+                  "free space up to this range only",
+                  R::above(0), [](const C& c) { return c.history.max_range_m; },
+                  [](C& c, double v) { c.history.max_range_m = c.free.max_range_m = v; })
+          .real("clear_margin_voxels",
+                [](auto& c) -> auto& { return c.history.clear_margin_voxels; }, "voxels",
+                "a ray clears an occupied voxel only if it leaves it at least this far before its "
+                "return; 0 = any voxel it leaves",
+                R::between(0, 100))
+          .real("concavity_tolerance_m",
+                [](auto& c) -> auto& { return c.hulls.concavity_tolerance_m; }, "m",
+                "a component is split while its hull's boundary lies farther than this from its "
+                "points",
+                R::above(0))
+          .real("inflation_factor", [](auto& c) -> auto& { return c.hulls.inflation_factor; }, "",
+                "each hull is grown by this times resolution_m in every axis direction",
+                R::interval(0, true, 5, false))
+          .integer("rebuild_min_changed_voxels",
+                   [](auto& c) -> auto& { return c.hulls.rebuild_min_changed_voxels; }, "voxels",
+                   "a block changed by fewer voxels is not rebuilt yet (grazing-angle flicker)",
+                   R::atLeast(1))
+          .integer("rebuild_max_deferred_updates",
+                   [](auto& c) -> auto& { return c.hulls.rebuild_max_deferred_updates; }, "",
+                   "a deferred block is rebuilt anyway after this many further updates",
+                   R::atLeast(0))
+          .integer("rebuild_covered_max_deferred_updates",
+                   [](auto& c) -> auto& { return c.hulls.rebuild_covered_max_deferred_updates; },
+                   "",
+                   "a block whose new voxels lie inside its polytopes is rebuilt only after this "
+                   "many further updates; 0 = off",
+                   R::atLeast(0))
+          .real("rebuild_covered_tolerance_factor",
+                [](auto& c) -> auto& { return c.hulls.rebuild_covered_tolerance_factor; }, "",
+                "the coverage test's tolerance, times resolution_m", R::between(0, 2))
+          .integer("rebuild_threads", [](auto& c) -> auto& { return c.hulls.rebuild_threads; }, "",
+                   "threads that rebuild blocks in one update (the result does not depend on it)",
+                   R::between(1, 64))
+          .real("free_resolution_m", [](auto& c) -> auto& { return c.free.resolution_m; }, "m",
+                "voxel edge of the observed-free water", R::above(0))
+          .real("free_surface_band_m", [](auto& c) -> auto& { return c.free.surface_band_m; },
+                "m",
+                "water within this of a return is not asked of the free space (the hull map "
+                "keeps d_min from seen surfaces)",
+                R::atLeast(0));
+  return params;
+}
+
+}  // namespace
+
+std::vector<ParamInfo> onlineMapParamInfo() { return mapParams().info(); }
+
+void setOnlineMapParam(OnlineMapConfig& config, const std::string& name, const std::string& value) {
+  mapParams().set(config, name, value);
+}
+
+std::string getOnlineMapParam(const OnlineMapConfig& config, const std::string& name) {
+  return mapParams().get(config, name);
+}
+
+bool isOnlineMapParam(const std::string& name) { return mapParams().has(name); }
+
 }  // namespace aquanav

@@ -451,4 +451,77 @@ std::vector<ConvexPolytope> MoverTracker::predict(const std::vector<ConvexPolyto
   return out;
 }
 
+// ------------------------------------------------------------------ parameters by name
+namespace {
+
+// The one table of mover tracker parameters: names, units, meanings and allowed ranges (the
+// field comments of mover_tracker.h say why).
+const ParamTable<MoverTrackerConfig>& moverParams() {
+  using C = MoverTrackerConfig;
+  using R = ParamRange;
+  static const ParamTable<C> params =
+      ParamTable<C>("mover tracker")
+          .real("mover_cluster_gap_m", &C::cluster_gap_m, "m",
+                "polytopes whose boxes, grown by this, overlap belong to one object",
+                R::atLeast(0))
+          .real("mover_gate_m", &C::gate_m, "m",
+                "an object continues a previous track whose box grown by this overlaps it",
+                R::atLeast(0))
+          .real("mover_window_s", &C::window_s, "s",
+                "front velocity estimated over this much of a track's history", R::above(0))
+          .real("mover_min_history_s", &C::min_history_s, "s",
+                "a track needs at least this much history to be a mover", R::atLeast(0))
+          .real("mover_min_speed_mps", &C::min_speed_mps, "m/s",
+                "slowest mover: slower centres count as static (map jitter)", R::atLeast(0))
+          .real("mover_max_speed_mps", &C::max_speed_mps, "m/s",
+                "fastest mover: faster centre motion is a mismatch or a merge; above "
+                "mover_min_speed_mps",
+                R::above(0))
+          .real("mover_max_cross_section_m", &C::max_cross_section_m, "m",
+                "objects larger than this across the motion are never movers (surfaces, floors)",
+                R::above(0))
+          .real("mover_min_travel_m", &C::min_travel_m, "m",
+                "a mover's front has advanced at least this far since its track started",
+                R::atLeast(0))
+          .real("mover_max_vertical_fraction", &C::max_vertical_fraction, "",
+                "a mover's front moves mostly horizontally: |v_z| <= this times its speed",
+                R::between(0, 1))
+          .real("mover_horizon_s", &C::horizon_s, "s",
+                "prediction horizon of the sweep; 0 = track but do not sweep", R::atLeast(0))
+          .real("mover_hold_s", &C::hold_s, "s",
+                "a mover no longer seen to advance stays a mover with its last velocity this long "
+                "(a diver alongside or above the camera's view stays unseen for many seconds)",
+                R::atLeast(0))
+          .real("mover_peak_hold_s", &C::peak_hold_s, "s",
+                "a slower front in the same direction within this time of a faster one keeps the "
+                "faster velocity",
+                R::atLeast(0))
+          .real("mover_max_sweep_m", &C::max_sweep_m, "m",
+                "longest predicted displacement over the horizon (a held mover's unseen travel "
+                "comes on top)",
+                R::atLeast(0))
+          .real("mover_unseen_spread", &C::unseen_spread, "",
+                "a held mover's predicted volume grows on every side by this fraction of its "
+                "unseen travel",
+                R::atLeast(0))
+          .real("mover_max_unseen_margin_m", &C::max_unseen_margin_m, "m",
+                "... by at most this much", R::atLeast(0));
+  return params;
+}
+
+}  // namespace
+
+std::vector<ParamInfo> moverTrackerParamInfo() { return moverParams().info(); }
+
+void setMoverTrackerParam(MoverTrackerConfig& config, const std::string& name,
+                          const std::string& value) {
+  moverParams().set(config, name, value);
+}
+
+std::string getMoverTrackerParam(const MoverTrackerConfig& config, const std::string& name) {
+  return moverParams().get(config, name);
+}
+
+bool isMoverTrackerParam(const std::string& name) { return moverParams().has(name); }
+
 }  // namespace aquanav

@@ -16,10 +16,8 @@
 
 #include "aquanav_core/control/waypoint_controller.h"
 #include "aquanav_core/estimation/primitive_estimator.h"
-#include "aquanav_core/mapping/convex_hull_map.h"
-#include "aquanav_core/mapping/free_space_map.h"
+#include "aquanav_core/mapping/online_map.h"
 #include "aquanav_core/navigation/online_navigator.h"
-#include "aquanav_core/mapping/observation_history.h"
 #include "aquanav_core/planning/mover_tracker.h"
 #include "aquanav_core/planning/planner_config.h"
 #include "aquanav_core/sim/camera_model.h"
@@ -122,9 +120,6 @@ struct MapNodeParams {
   /// Clouds with more points are subsampled by a uniform stride to at most this many before
   /// filtering (bounds the cost of one update) [-].
   int max_points_per_cloud = 20000;
-  /// Leaf of the pcl::VoxelGrid filter applied before insertion [m] (the octomap resolution:
-  /// one point per voxel is all the history needs).
-  double voxel_leaf_m = 0.1;
   /// Wall time the worker waits for the transform map <- cloud frame at the cloud's stamp [s].
   double tf_wait_s = 0.1;
   /// Smallest period between two hull marker arrays [s] (markers are built only when
@@ -134,14 +129,9 @@ struct MapNodeParams {
   double warn_throttle_s = 5.0;
   /// Use `camera/no_return` free rays (same stamp as the cloud) for free-space clearing.
   bool use_no_return = true;
-  /// Optional scene file: only its known floor (`floor_z`) is used, see known_floor_band_m
-  /// ("" = no known floor).
+  /// Optional scene file: only its known floor (`floor_z`) and surface are used, see the online
+  /// map's known_floor_band_m ("" = no known floor).
   std::string scene_file;
-  /// Hits less than this above the scene's known floor are used as free-space ray ends only,
-  /// not inserted: the planner keeps d_min from the known floor itself, and in the pools most
-  /// of the down-tilted camera's hits are on the floor. Anything lower than this on the floor
-  /// is not mapped (the floor's clearance covers all but this much of it) [m]; 0 = off.
-  double known_floor_band_m = 0.15;
 };
 
 /// PlannerNodelet settings of online navigation (besides aquanav::OnlineNavigatorConfig).
@@ -158,9 +148,12 @@ OnlinePlannerParams loadOnlinePlannerParams(const ros::NodeHandle& nh, const ros
 /// OnlineNavigatorConfig fields by their aquanav::onlineNavigatorParamInfo() names (private
 /// parameters of the planner nodelet). @throws std::invalid_argument naming a bad one.
 aquanav::OnlineNavigatorConfig loadOnlineNavigatorConfig(const ros::NodeHandle& nh);
-/// MoverTrackerConfig fields by name with a `mover_` prefix (`mover_horizon_s`, ...).
-/// @throws std::invalid_argument (from aquanav::MoverTracker) naming the field on a bad value.
+/// MoverTrackerConfig fields by their aquanav::moverTrackerParamInfo() names (`mover_horizon_s`,
+/// ...). @throws std::invalid_argument naming a bad one.
 aquanav::MoverTrackerConfig loadMoverTrackerConfig(const ros::NodeHandle& nh);
+/// OnlineMapConfig (history, hull map, free space) by its aquanav::onlineMapParamInfo() names
+/// (private parameters of the map nodelet). @throws std::invalid_argument naming a bad one.
+aquanav::OnlineMapConfig loadOnlineMapConfig(const ros::NodeHandle& nh);
 PlannerNodeParams loadPlannerNodeParams(const ros::NodeHandle& nh);
 ControllerNodeParams loadControllerNodeParams(const ros::NodeHandle& nh);
 SwimmerNodeParams loadSwimmerNodeParams(const ros::NodeHandle& nh);
@@ -178,13 +171,5 @@ aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh
 aquanav::SwimmerModelConfig loadSwimmerConfig(const ros::NodeHandle& nh);
 aquanav::PrimitiveEstimatorConfig loadEstimatorConfig(const ros::NodeHandle& nh);
 aquanav::CameraModelConfig loadCameraConfig(const ros::NodeHandle& nh);
-aquanav::ObservationHistoryConfig loadObservationHistoryConfig(const ros::NodeHandle& nh);
-/// Hull map config; resolution and block size are the history's (they must match).
-aquanav::ConvexHullMapConfig loadConvexHullMapConfig(const ros::NodeHandle& nh,
-                                                     const aquanav::ObservationHistoryConfig& history);
-/// Free-space map: `free_resolution_m`, `start_free_margin_m` (OnlineMapConfig), max range from
-/// the history's. @throws std::invalid_argument naming a bad one.
-aquanav::FreeSpaceMapConfig loadFreeSpaceMapConfig(const ros::NodeHandle& nh,
-                                                   const aquanav::ObservationHistoryConfig& history);
 
 }  // namespace aquanav_ros

@@ -16,8 +16,10 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "aquanav_core/common/param_table.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
 #include "aquanav_core/mapping/free_space_map.h"
 #include "aquanav_core/mapping/observation_history.h"
@@ -43,6 +45,23 @@ struct OnlineMapConfig {
   ConvexHullMapConfig hulls;
   FreeSpaceMapConfig free;
 };
+
+/**
+ * @brief The parameters of OnlineMapConfig and the configs it contains, by name: private
+ * parameters of the map nodelet and `scripts/campaign --param`; defaults from a default
+ * config. One name may set several fields that must agree: resolution_m and block_size_m set
+ * both the history's and the hull map's, max_range_m both the history's and the free space's.
+ * The free space's own fields are free_resolution_m and free_surface_band_m. Cross-field rules
+ * (block_size_m a multiple of resolution_m) are checked by the OnlineMap constructor.
+ */
+std::vector<ParamInfo> onlineMapParamInfo();
+/// Sets one parameter from text; std::invalid_argument naming it on an unknown name or a value
+/// outside its range (the config is unchanged then).
+void setOnlineMapParam(OnlineMapConfig& config, const std::string& name, const std::string& value);
+/// Current value of a parameter as text; std::invalid_argument on an unknown name.
+std::string getOnlineMapParam(const OnlineMapConfig& config, const std::string& name);
+/// True iff name is one of onlineMapParamInfo().
+bool isOnlineMapParam(const std::string& name);
 
 /// What one cloud did.
 struct OnlineMapUpdate {

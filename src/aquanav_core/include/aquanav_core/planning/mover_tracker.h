@@ -54,12 +54,14 @@
 #pragma once
 
 #include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/common/param_table.h"
 
 #include <Eigen/Core>
 
 #include <cstddef>
 #include <deque>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace aquanav {
@@ -108,6 +110,22 @@ struct MoverTrackerConfig {
   /// ... by at most this much [m].
   double max_unseen_margin_m = 0.5;
 };
+
+/**
+ * @brief The parameters of MoverTrackerConfig by name: the field names with a `mover_` prefix
+ * (`mover_horizon_s`, ...), as private parameters of the planner nodelet and
+ * `scripts/campaign --param`; defaults from a default config. Cross-field rules
+ * (max_speed_mps > min_speed_mps) are checked by the MoverTracker constructor.
+ */
+std::vector<ParamInfo> moverTrackerParamInfo();
+/// Sets one parameter from text; std::invalid_argument naming it on an unknown name or a value
+/// outside its range (the config is unchanged then).
+void setMoverTrackerParam(MoverTrackerConfig& config, const std::string& name,
+                          const std::string& value);
+/// Current value of a parameter as text; std::invalid_argument on an unknown name.
+std::string getMoverTrackerParam(const MoverTrackerConfig& config, const std::string& name);
+/// True iff name is one of moverTrackerParamInfo().
+bool isMoverTrackerParam(const std::string& name);
 
 /// Which volume MoverTracker::predict() gives a held mover (one whose front is not seen moving).
 enum class MoverVolume {
