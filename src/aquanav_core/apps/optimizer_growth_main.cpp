@@ -11,6 +11,7 @@
 //       NAME: all (default), waypoints, pillars, field, triangles, length; dense (not in
 //       all: the 300 and 1000 cells of the 100 x 60 m field alone, for A/Bs)
 //   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)
+//   --verbose: the core's debug messages (plan, correction and SQP traces) on stderr
 //
 // Tables go to stdout; nothing is written to disk.
 #include <algorithm>
@@ -31,6 +32,7 @@
 #include "aquanav_core/collision/path_validator.h"
 #include "aquanav_core/planning/planner.h"
 #include "aquanav_core/planning/trajectory_optimizer.h"
+#include "aquanav_core/common/log.h"
 #include "aquanav_core/common/timing.h"
 #include "aquanav_core/scene/scene.h"
 
@@ -292,9 +294,11 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--scene" && i + 1 < argc) {
       scene_file = argv[++i];
+    } else if (a == "--verbose") {
+      useStderrLogSink(LogLevel::Debug);
     } else {
       std::cerr << "aquanav_optimizer_growth: unknown option '" << a
-                << "' (usage: [--runs N] [--seed S] [--sweep NAME] [--scene FILE.yaml])\n";
+                << "' (usage: [--runs N] [--seed S] [--sweep NAME] [--scene FILE.yaml] [--verbose])\n";
       return 2;
     }
   }
