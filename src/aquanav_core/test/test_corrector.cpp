@@ -555,9 +555,9 @@ TEST(PlanRoute, LongRouteInSegmentsIsOneValidatedPathFromStartToGoal) {
 
 TEST(PlanRoute, ReoptimisedJoinsAreNeverLonger) {
   Fixture f = longRouteFixture();
-  RouteSegmentation plain;
-  plain.join_detour_m = 0.0;  // joins left as the segments end
-  const PlanResult joined = planRoute(f.context, f.config, f.request, plain);
+  PlannerConfig plain = f.config;
+  plain.route_join_detour_m = 0.0;  // joins left as the segments end
+  const PlanResult joined = planRoute(f.context, plain, f.request);
   const PlanResult smoothed = planRoute(f.context, f.config, f.request);
   ASSERT_TRUE(joined.success) << joined.reason;
   ASSERT_TRUE(smoothed.success) << smoothed.reason;
@@ -569,9 +569,9 @@ TEST(PlanRoute, ReoptimisedJoinsAreNeverLonger) {
 
 TEST(PlanRoute, ShortRouteIsPlannedInOnePieceALongGuessInSegments) {
   Fixture f = longRouteFixture();
-  RouteSegmentation one_piece;
-  one_piece.split_above_m = 1e9;
-  const PlanResult whole = planRoute(f.context, f.config, f.request, one_piece);
+  PlannerConfig one_piece = f.config;
+  one_piece.route_split_above_m = 1e9;
+  const PlanResult whole = planRoute(f.context, one_piece, f.request);
   const PlanResult direct = planWithCorrections(f.context, f.config, f.request);
   ASSERT_EQ(whole.waypoints_map.size(), direct.waypoints_map.size());
   for (size_t i = 0; i < whole.waypoints_map.size(); ++i) {
@@ -588,7 +588,7 @@ TEST(PlanRoute, ShortRouteIsPlannedInOnePieceALongGuessInSegments) {
   ASSERT_TRUE(warm_route.success) << warm_route.reason;
   EXPECT_TRUE(f.context.validator->validate(warm_route.waypoints_map, f.config.d_min, 0.01).valid);
   EXPECT_LT(warm_route.path_length_m, split.path_length_m + 0.5);
-  // A guess no longer than split_above_m is planned in one piece.
+  // A guess no longer than route_split_above_m is planned in one piece.
   PlanRequest short_warm = f.request;
   short_warm.goal_position_map = Eigen::Vector3d(30.0, 0.0, -4.0);
   short_warm.initial_guess_map = {f.request.start_map, test::at({30.0, 0.0, -4.0})};

@@ -710,7 +710,7 @@ void smoothJoins(const PlanningContext& context, const PlannerConfig& config, do
 }  // namespace
 
 PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
-                     const PlanRequest& request, const RouteSegmentation& segmentation) {
+                     const PlanRequest& request) {
   // The coarse route: the caller's guess (replanning; its ends replaced by the query's, as
   // planWithCorrections does) or the straight line.
   const bool guided = request.initial_guess_map.size() >= 2;
@@ -732,7 +732,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
     arc_m.push_back(arc_m.back() + (route[i].translation() - route[i - 1].translation()).norm());
   }
   const double route_m = arc_m.back();
-  if (!(route_m > segmentation.split_above_m) || !(segmentation.segment_m > 0.0)) {
+  if (!(route_m > config.route_split_above_m) || !(config.route_segment_m > 0.0)) {
     return planWithCorrections(context, config, request);
   }
   const auto t0 = Clock::now();
@@ -767,7 +767,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
   };
   try {
     // Via points on the coarse route, moved off obstacles.
-    const int parts = static_cast<int>(std::ceil(route_m / segmentation.segment_m));
+    const int parts = static_cast<int>(std::ceil(route_m / config.route_segment_m));
     const double part_m = route_m / parts;
     std::vector<Eigen::Vector3d> vias;
     std::vector<double> via_arc_m;
@@ -776,7 +776,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
       const Eigen::Vector3d cut = routeAt(k * part_m, &dir_map).translation();
       const std::optional<Eigen::Vector3d> via =
           freeViaPoint(context, config.d_min, cut, dir_map,
-                       segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
+                       config.route_via_clearance_ratio * config.d_min, config.route_via_search_m);
       if (via) {
         vias.push_back(*via);
         via_arc_m.push_back(k * part_m);
@@ -798,9 +798,9 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
     // side), which the next try skips.
     PlannerConfig segment_config = config;
     segment_config.max_corrections =
-        std::min(config.max_corrections, std::max(0, segmentation.segment_corrections));
+        std::min(config.max_corrections, std::max(0, config.route_segment_corrections));
     segment_config.correction_time_s =
-        std::min(config.correction_time_s, segmentation.segment_correction_time_s);
+        std::min(config.correction_time_s, config.route_segment_correction_time_s);
     result.waypoints_map.push_back(request.start_map);
     std::vector<size_t> joins = {0};  // indices of the segments' ends in the joined path
     size_t k = 0;
@@ -847,8 +847,8 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
         break;
       }
     }
-    if (result.reason.empty() && segmentation.join_detour_m > 0.0) {
-      smoothJoins(context, segment_config, segmentation.join_detour_m, joins, request.seed,
+    if (result.reason.empty() && config.route_join_detour_m > 0.0) {
+      smoothJoins(context, segment_config, config.route_join_detour_m, joins, request.seed,
                   remainingS, &result.waypoints_map);
     }
     if (result.reason.empty()) {

@@ -171,51 +171,28 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
                                const PlanRequest& request);
 
 /**
- * @brief Long routes in segments (coarse route, then one optimisation per segment), so that a
- * query's cost grows linearly with the route instead of with the cube of one QP over every
- * waypoint (a correction there re-plans the whole route). This project's addition: the paper
- * optimises one trajectory per query (section III-B) and corrects it as a whole (III-C).
+ * @brief The `aquanav` planner's query: planWithCorrections, in segments when the coarse route
+ * is longer than config.route_split_above_m, so that a query's cost grows linearly with the
+ * route instead of with the cube of one QP over every waypoint (a correction there re-plans the
+ * whole route). This project's addition: the paper optimises one trajectory per query (section
+ * III-B) and corrects it as a whole (III-C). The route_* parameters of PlannerConfig set it.
  *
  * The coarse route is the caller's initial guess (replanning: the rest of the previous plan) or
  * else the straight start-goal line, cut into equal parts (by arc length) no longer than
- * segment_m; each interior cut point is a via point, moved to the nearest free place
- * (via_clearance_ratio * d_min clear, searched up, sideways and down within via_search_m) when
- * an obstacle or the seabed covers it, and dropped when there is none. planWithCorrections then
- * plans each segment from the previous segment's final pose (attitude included) to the next via
- * point (free attitude; the request's goal attitude on the last one), from the guess's stretch
- * between them when there is a guess. The joined path is validated once more as a whole by
- * context.validator, the same check as every other plan.
- * A segment that fails (within segment_corrections) is re-planned to the via point after its
- * own; if that fails too, the rest of the route is planned in one piece. Joins where the path
+ * route_segment_m; each interior cut point is a via point, moved to the nearest free place
+ * (route_via_clearance_ratio * d_min clear, searched up, sideways and down within
+ * route_via_search_m) when an obstacle or the seabed covers it, and dropped when there is none.
+ * planWithCorrections then plans each segment from the previous segment's final pose (attitude
+ * included) to the next via point (free attitude; the request's goal attitude on the last one),
+ * from the guess's stretch between them when there is a guess, with at most
+ * route_segment_corrections corrections of route_segment_correction_time_s each. The joined path
+ * is validated once more as a whole by context.validator, the same check as every other plan.
+ * A segment that fails is re-planned to the via point after its own; if that fails too, the
+ * rest of the route is planned in one piece with the full configuration. Joins where the path
  * bends round an obstacle just before or after a via point are re-optimised over a window
- * across them (join_detour_m), so a via point does not pin the route there.
+ * across them (route_join_detour_m), so a via point does not pin the route there.
  */
-struct RouteSegmentation {
-  /// Coarse route length (guess, else straight line) above which the route is planned in
-  /// segments [m] (above every bundled scene of scenes/*.yaml, so those plan in one piece).
-  double split_above_m = 40.0;
-  /// Longest segment [m]: the optimiser's QPs stay small (about 11 waypoints). On the scenes of
-  /// scenes/large/, 15 m planned faster than 12, 20 or 25 m; at 12 m a via point fell beside the
-  /// wreck's side in terrain_wreck.
-  double segment_m = 15.0;
-  /// Farthest a covered via point is moved to find a free place [m].
-  double via_search_m = 8.0;
-  /// Body clearance of a via point, as a multiple of d_min [-].
-  double via_clearance_ratio = 1.5;
-  /// Most corrections in one segment (at most max_corrections); a segment that fails with them
-  /// is re-planned to the via point after its own, and if that fails too, the rest of the route
-  /// is planned in one piece with max_corrections.
-  int segment_corrections = 2;
-  /// Time limit of a segment's start-to-goal correction (at most correction_time_s) [s].
-  double segment_correction_time_s = 0.1;
-  /// A join whose stretch (middle of the segment before it to the middle of the one after) is
-  /// longer than its chord by more than this is re-optimised from that stretch [m]; 0: never.
-  double join_detour_m = 0.3;
-};
-
-/// The `aquanav` planner's query: planWithCorrections, in segments (RouteSegmentation) when the
-/// coarse route (initial guess, else the straight line) is longer than split_above_m.
 PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
-                     const PlanRequest& request, const RouteSegmentation& segmentation = {});
+                     const PlanRequest& request);
 
 }  // namespace aquanav

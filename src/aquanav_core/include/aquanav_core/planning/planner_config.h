@@ -135,6 +135,30 @@ struct PlannerConfig {
   /// every side [m]; must be > 0.
   double correction_local_margin_m = 6.0;
 
+  // ---------------------------------------------------------------- long routes in segments
+  // (planRoute, corrector.h: this project's addition; the paper optimises one trajectory per
+  // query)
+  /// Coarse route length (initial guess, else the straight line) above which `aquanav` plans
+  /// the route in segments [m]; above every scene of scenes/*.yaml, so those plan in one piece.
+  double route_split_above_m = 40.0;
+  /// Longest segment of a split route [m]: each segment's QPs stay small (about 11 waypoints).
+  /// On the scenes of scenes/large/, 15 m planned faster than 12, 20 or 25 m; at 12 m a via
+  /// point fell beside the wreck's side in terrain_wreck.
+  double route_segment_m = 15.0;
+  /// Farthest a via point covered by an obstacle or the seabed is moved to a free place [m].
+  double route_via_search_m = 8.0;
+  /// Body clearance a via point needs, as a multiple of d_min [-].
+  double route_via_clearance_ratio = 1.5;
+  /// Most corrections in one segment (at most max_corrections); a segment that fails with them
+  /// is re-planned to the via point after its own, and if that fails too, the rest of the route
+  /// is planned in one piece with max_corrections.
+  int route_segment_corrections = 2;
+  /// Time budget of a segment's start-to-goal correction (at most correction_time_s) [s].
+  double route_segment_correction_time_s = 0.1;
+  /// A join whose stretch (middle of the segment before it to the middle of the one after) is
+  /// longer than its chord by more than this is re-optimised from that stretch [m]; 0: never.
+  double route_join_detour_m = 0.3;
+
   // ---------------------------------------------------------------- OMPL baselines
   /// Tree extension range of RRT-family planners [m]. For BiT-RRT it must exceed its frontier
   /// threshold (bitrrt_frontier_threshold_m; by default 1 % of the SE(3) space extent, 0.46 m on
