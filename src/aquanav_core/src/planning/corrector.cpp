@@ -69,6 +69,7 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
   if (worst <= 0 || worst + 1 >= n) return Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> normals;
   std::vector<int> obstacles;
+  std::vector<double> distances;
   for (int k = worst - 1; k <= worst; ++k) {
     for (const auto& d : world.sweptDistances(traj[k], traj[k + 1], d_min)) {
       if (d.obstacle_index < 0 || !(d.distance_m < d_min) || !d.normal_map.allFinite() ||
@@ -77,10 +78,12 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
       }
       normals.push_back(d.normal_map.normalized());
       obstacles.push_back(d.obstacle_index);
+      distances.push_back(d.distance_m);
     }
   }
   double most_opposed = -0.5;
   Eigen::Vector3d across = Eigen::Vector3d::Zero();
+  double pair_distance_m = 0.0;  // the two obstacles' distances to the body, summed
   for (size_t i = 0; i < normals.size(); ++i) {
     for (size_t j = i + 1; j < normals.size(); ++j) {
       // One obstacle pushing both ways is the body crossing it (the two segments either side
@@ -90,13 +93,24 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
       if (c < most_opposed) {
         most_opposed = c;
         across = (normals[i] - normals[j]).normalized();
+        pair_distance_m = distances[i] + distances[j];
       }
     }
   }
   if (across.isZero()) return across;
-  if (std::abs(traj[worst].linear().col(2).dot(across)) > std::cos(25.0 * M_PI / 180.0)) {
+  const Eigen::Matrix3d& R = traj[worst].linear();
+  if (std::abs(R.col(2).dot(across)) > std::cos(25.0 * M_PI / 180.0)) {
     return Eigen::Vector3d::Zero();
   }
+  // The gap across: the two distances plus the body's extent along `across`. When it is
+  // narrower than the thin side needs (its height plus d_min each side), turning cannot make
+  // the body fit; such pinches between random pillars are a wrong gap for the correction to
+  // leave, and a turned optimisation there costs most of the plan's SQP iterations
+  // (aquanav_optimizer_growth --sweep dense).
+  const Eigen::Vector3d size = world.bodySize();
+  double extent_m = 0.0;
+  for (int a = 0; a < 3; ++a) extent_m += std::abs(R.col(a).dot(across)) * size[a];
+  if (pair_distance_m + extent_m < 2.0 * d_min + size.minCoeff()) return Eigen::Vector3d::Zero();
   return across;
 }
 
@@ -527,10 +541,12 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
       // the rolled body): when the failed optimum is pinched between two obstacles at its worst
       // waypoint, optimise once more from the same initialisation with the body turned thin
       // side across the gap there (a 90 deg roll for a vertical slot), before placing a virtual
-      // obstacle in the gap. Not counted as a correction (it places no virtual obstacle).
+      // obstacle in the gap. Not counted as a correction (it places no virtual obstacle). Not
+      // when the optimum was abandoned deep inside an obstacle (its initialisation runs through
+      // one, which no turn gets it through): the correction's way round comes first.
       const Eigen::Vector3d across =
           need_optimise && !last_was_roll_seed && roll_seeds < kMaxRollSeeds &&
-                  problem.initial_map.size() == opt.waypoints_map.size()
+                  !opt.abandoned_deep && problem.initial_map.size() == opt.waypoints_map.size()
               ? pinchDirection(world, opt.waypoints_map, worst, config.d_min)
               : Eigen::Vector3d::Zero();
       if (!across.isZero()) {
