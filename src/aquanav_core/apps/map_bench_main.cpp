@@ -14,12 +14,19 @@
  *     +-2 cm / +-1 deg: octree nodes, occupied voxels, octree and hull-map memory, polytopes and
  *     the process's resident memory (VmRSS of /proc/self/status) at 1, 5 and 10 minutes, and
  *     the update time of each interval (issue 5: memory bounded by the explored volume).
+ *  4. Explore (--only explore; not in the default run): the whole per-cloud pipeline of online
+ *     navigation (OnlineMap: observation history, hulls, observed-free water, and the snapshot,
+ *     as runClosedLoop times it) with the camera at 5 Hz, 0.5 m/s along the scene's start-goal
+ *     line, the scene's floor known, the online map's default configuration: every 10 m swum, the observed-free volume, the per-cloud
+ *     wall and CPU time over that stretch (median, p90, and p90 as a share of the 100 ms
+ *     replanning cycle) and the memory of the three maps and the process (issue 19: does the map
+ *     keep up on real-scale terrain, and does its memory follow the explored volume).
  *  Times are wall clock; "CPU ms" is the mapping thread's CPU time, which does not include
  *  waiting for a core (the 2-core machine is shared) - compare both.
  *  --clearing raycast runs ObservationHistoryConfig::FreeSpace::ClearOccupiedRayCast (the former
  *  ray-casting implementation of free-space clearing) for A/B comparisons.
  *
- * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size|hover] [--samples N]
+ * Usage: aquanav_map_bench [--scene FILE] [--quick] [--only swim|size|hover|explore] [--samples N]
  *                          [--resolution M] [--block M] [--clearing projective|raycast]
  *                          [--threads N]   (ConvexHullMapConfig::rebuild_threads, default 1)
  *                          [--covered-deferral N] [--covered-tolerance F]
@@ -40,7 +47,9 @@
 
 #include "aquanav_core/common/timing.h"
 #include "aquanav_core/mapping/convex_hull_map.h"
+#include "aquanav_core/mapping/free_space_map.h"
 #include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_core/mapping/online_map.h"
 #include "aquanav_core/scene/scene.h"
 #include "aquanav_core/sim/camera_model.h"
 
@@ -58,7 +67,7 @@ struct Options {
   int samples = 15;
   double resolution_m = 0.1;
   double block_m = 1.0;
-  std::string only;  ///< "", "swim", "size" or "hover"
+  std::string only;  ///< "", "swim", "size", "hover" or "explore"
   bool ray_cast = false;  ///< --clearing raycast
   int threads = ConvexHullMapConfig().rebuild_threads;  ///< --threads
   int covered_deferral = ConvexHullMapConfig().rebuild_covered_max_deferred_updates;
@@ -300,9 +309,59 @@ void hoverTable(const Options& opt, const ObservationHistoryConfig& hc, const Co
   }
 }
 
+/// The online map's own defaults (OnlineMapConfig, as scripts/campaign runs it), so the map
+/// options of this tool (--resolution, --block, ...) do not apply here.
+void exploreTable(const Scene& scene, const Options& opt) {
+  const double speed_mps = 0.5, rate_hz = 5.0, report_every_m = 10.0;
+  OnlineMapConfig mc;
+  mc.surface_z_m = scene.surface_z;
+  mc.known_floor_z_m = scene.floor_z;
+  OnlineMap map(mc);
+  CameraModel camera(scene);
+  const Eigen::Vector3d a = scene.start.position_map, b = scene.goal.position_map;
+  const double length_m = (b - a).norm();
+  const double yaw = std::atan2(b.y() - a.y(), b.x() - a.x());
+  const int frames = std::max(1, static_cast<int>(std::ceil(length_m / (speed_mps / rate_hz))));
+  const int last = opt.quick ? std::min(frames, 100) : frames;
+  std::printf("\n4) Explore: OnlineMap per cloud (history + hulls + observed-free water + snapshot), "
+              "camera at %.0f Hz, %.1f m/s along %s's start-goal line (%.1f m, %d clouds)\n",
+              rate_hz, speed_mps, scene.name.c_str(), length_m, last);
+  std::printf("%7s %7s %10s %9s | %13s %13s %9s | %8s %8s %8s %8s\n", "swum m", "clouds",
+              "free m^3", "polytopes", "wall ms", "CPU ms", "p90 share", "hist MB", "hulls MB",
+              "free MB", "RSS MB");
+  std::printf("%7s %7s %10s %9s | %6s %6s %6s %6s %9s |\n", "", "", "", "", "median", "p90",
+              "median", "p90", "of 100ms");
+  std::vector<double> wall, cpu;
+  double next_report_m = report_every_m;
+  for (int k = 0; k < last; ++k) {
+    const double swum_m = std::min(length_m, k * speed_mps / rate_hz);
+    const Eigen::Isometry3d T = bodyPose(a + (b - a) * (swum_m / length_m), yaw);
+    const CameraFrame f = camera.capture(T);
+    const double cpu0 = threadCpuMs();
+    const auto t0 = std::chrono::steady_clock::now();
+    map.addBody(T, scene.vehicle_size_m);
+    const OnlineMapUpdate up = map.integrate(f.points_camera, T * f.T_body_camera, f.no_return_camera);
+    const OnlineMapSnapshot snap = map.snapshot();
+    wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    cpu.push_back(threadCpuMs() - cpu0 + up.hulls.helper_cpu_ms);
+    if (swum_m + 1e-9 >= next_report_m || k + 1 == last) {
+      const double res = map.free().config().resolution_m;
+      std::printf("%7.1f %7d %10.0f %9zu | %6.1f %6.1f %6.1f %6.1f %8.0f%% | %8.2f %8.2f %8.2f %8.1f\n",
+                  swum_m, k + 1, static_cast<double>(snap.free->numFreeVoxels()) * res * res * res,
+                  snap.hulls->polytopes.size(), percentile(wall, 0.5), percentile(wall, 0.9),
+                  percentile(cpu, 0.5), percentile(cpu, 0.9), percentile(wall, 0.9),
+                  map.history().memoryBytes() / 1e6, map.hulls().memory().bytes / 1e6,
+                  map.free().memoryBytes() / 1e6, residentKb() / 1e3);
+      wall.clear();
+      cpu.clear();
+      next_report_m += report_every_m;
+    }
+  }
+}
+
 int usage(const char* why) {
   std::fprintf(stderr, "aquanav_map_bench: %s\nusage: aquanav_map_bench [--scene FILE] [--quick] "
-                       "[--only swim|size|hover] [--samples N] [--resolution M] [--block M] "
+                       "[--only swim|size|hover|explore] [--samples N] [--resolution M] [--block M] "
                        "[--clearing projective|raycast] [--threads N] [--covered-deferral N] "
                        "[--covered-tolerance F]\n", why);
   return 2;
@@ -323,8 +382,9 @@ int main(int argc, char** argv) {
       opt.quick = true;
     } else if (a == "--only") {
       const char* v = value("--only");
-      if (!v || (std::string(v) != "swim" && std::string(v) != "size" && std::string(v) != "hover")) {
-        return usage("--only needs swim, size or hover");
+      if (!v || (std::string(v) != "swim" && std::string(v) != "size" && std::string(v) != "hover" &&
+                 std::string(v) != "explore")) {
+        return usage("--only needs swim, size, hover or explore");
       }
       opt.only = v;
     } else if (a == "--clearing") {
@@ -391,6 +451,10 @@ int main(int argc, char** argv) {
                 opt.only == "hover" ? std::size_t{1} : scene.obstacles.size());
     if (opt.only == "hover") {
       hoverTable(opt, hc, cc);
+      return 0;
+    }
+    if (opt.only == "explore") {
+      exploreTable(scene, opt);
       return 0;
     }
     if (opt.only != "size") swimTable(scene, opt, hc, cc);
