@@ -11,6 +11,7 @@
 //       NAME: all (default), waypoints, pillars, field, triangles, length; dense (not in
 //       all: the 300 and 1000 cells of the 100 x 60 m field alone, for A/Bs)
 //   aquanav_optimizer_growth --scene FILE.yaml [--runs N]  profile of one scene (straight line)
+//   --param NAME=VALUE: a planner parameter (docs/parameters.md) for every table (A/B runs)
 //   --verbose: the core's debug messages (plan, correction and SQP traces) on stderr
 //
 // Tables go to stdout; nothing is written to disk.
@@ -24,6 +25,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <time.h>
@@ -173,6 +175,11 @@ Scene corridorScene(double length_m, unsigned seed, int rows = 5) {
   return s;
 }
 
+/// The planner configuration every table starts from: the defaults, then --param NAME=VALUE
+/// (g_params, in order; with --scene after the scene's planner: block).
+PlannerConfig g_base_config;
+std::vector<std::pair<std::string, std::string>> g_params;
+
 struct Row {
   std::vector<double> plan_ms, plan_cpu_ms, corrections;
   int plan_successes = 0;
@@ -294,11 +301,22 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--scene" && i + 1 < argc) {
       scene_file = argv[++i];
+    } else if (a == "--param" && i + 1 < argc) {
+      const std::string kv = argv[++i];
+      const size_t eq = kv.find('=');
+      try {
+        if (eq == std::string::npos) throw std::invalid_argument("--param needs NAME=VALUE, got '" + kv + "'");
+        setPlannerParam(g_base_config, kv.substr(0, eq), kv.substr(eq + 1));
+        g_params.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+      } catch (const std::exception& e) {
+        std::cerr << "aquanav_optimizer_growth: " << e.what() << "\n";
+        return 2;
+      }
     } else if (a == "--verbose") {
       useStderrLogSink(LogLevel::Debug);
     } else {
       std::cerr << "aquanav_optimizer_growth: unknown option '" << a
-                << "' (usage: [--runs N] [--seed S] [--sweep NAME] [--scene FILE.yaml] [--verbose])\n";
+                << "' (usage: [--runs N] [--seed S] [--sweep NAME] [--scene FILE.yaml] [--param NAME=VALUE] [--verbose])\n";
       return 2;
     }
   }
@@ -307,6 +325,7 @@ int main(int argc, char** argv) {
       const Scene scene = loadScene(scene_file);
       PlannerConfig config;
       for (const auto& [name, value] : scene.planner_params) setPlannerParam(config, name, value);
+      for (const auto& [name, value] : g_params) setPlannerParam(config, name, value);
       std::printf("scene %s, optimiser from the straight line, median of %d runs\n",
                   scene.name.c_str(), runs);
       header("scene");
@@ -319,7 +338,7 @@ int main(int argc, char** argv) {
     header("waypoints");
     const Scene scene20 = pillarScene(20, seed);
     for (int n : {10, 20, 40, 80}) {
-      PlannerConfig config;
+      PlannerConfig config = g_base_config;
       config.max_waypoints = 200;
       config.waypoint_spacing_m = 30.0 / (n - 1);
       print(std::to_string(n), profile(scene20, config, runs), runs);
@@ -331,7 +350,7 @@ int main(int argc, char** argv) {
                 runs);
     header("pillars");
     for (int count : {10, 30, 100, 300, 1000}) {
-      PlannerConfig config;
+      PlannerConfig config = g_base_config;
       print(std::to_string(count), profile(pillarScene(count, seed), config, runs), runs);
     }
     // The same counts in a field large enough to stay passable at 1000 (0.17 pillars per m^2
@@ -342,7 +361,7 @@ int main(int argc, char** argv) {
                 runs);
     header("pillars");
     for (int count : {10, 30, 100, 300, 1000}) {
-      PlannerConfig config;
+      PlannerConfig config = g_base_config;
       print(std::to_string(count), profile(pillarScene(count, seed, 100.0, 60.0), config, runs),
             runs);
     }
@@ -354,7 +373,7 @@ int main(int argc, char** argv) {
       for (int t : {1000, 3000, 10000, 30000, 100000, 200000}) {
         const Scene scene = terrainScene(t);
         print(std::to_string(scene.obstacles[0].mesh_triangles.size()),
-              profile(scene, PlannerConfig{}, runs), runs);
+              profile(scene, g_base_config, runs), runs);
       }
     }
     if (sweep == "dense") {
@@ -363,7 +382,7 @@ int main(int argc, char** argv) {
       header("pillars");
       for (int count : {300, 1000}) {
         print(std::to_string(count),
-              profile(pillarScene(count, seed, 100.0, 60.0), PlannerConfig{}, runs, false), runs);
+              profile(pillarScene(count, seed, 100.0, 60.0), g_base_config, runs, false), runs);
       }
     }
     if (all || sweep == "field") {
@@ -373,7 +392,7 @@ int main(int argc, char** argv) {
       header("pillars");
       for (int rows : {1, 5, 15, 51, 101}) {
         const Scene scene = corridorScene(30.0, seed, rows);
-        print(std::to_string(scene.obstacles.size()), profile(scene, PlannerConfig{}, runs), runs);
+        print(std::to_string(scene.obstacles.size()), profile(scene, g_base_config, runs), runs);
       }
     }
     if (all || sweep == "length") {
@@ -383,7 +402,7 @@ int main(int argc, char** argv) {
       header("route_m");
       for (double length_m : {10.0, 25.0, 50.0, 100.0, 200.0}) {
         print(std::to_string(static_cast<int>(length_m)),
-              profile(corridorScene(length_m, seed), PlannerConfig{}, runs, false), runs);
+              profile(corridorScene(length_m, seed), g_base_config, runs, false), runs);
       }
     }
   } catch (const std::exception& e) {
