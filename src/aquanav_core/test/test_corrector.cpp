@@ -600,5 +600,50 @@ TEST(PlanRoute, ShortRouteIsPlannedInOnePieceALongGuessInSegments) {
   }
 }
 
+/// A 30 m route (x 0 -> 30 at z = -4) along a double row of thin pillars (r 0.15 m) every 2 m
+/// at y = +-row_y_m on alternating sides, plus one pillar 0.1 m off the line at x = 10 so that
+/// the optimiser has work.
+Fixture pillarRowFixture(double row_y_m) {
+  Scene s = test::sceneWithQuery("rows", {-5, -6, -8}, {35, 6, 0}, {0, 0, -4}, {30, 0, -4});
+  s.floor_z = -8.0;
+  for (int k = 1; k < 15; ++k) {
+    s.obstacles.push_back(test::cylinder("row_" + std::to_string(k), 0.15, 8.4,
+                                         Eigen::Vector3d(2.0 * k + 1.0, k % 2 ? row_y_m : -row_y_m, -4.0)));
+  }
+  s.obstacles.push_back(test::cylinder("on_line", 0.15, 8.4, Eigen::Vector3d(10.0, 0.1, -4.0)));
+  Fixture f = makeFixture(std::move(s));
+  f.request.time_limit_s = 10.0;
+  return f;
+}
+
+bool samePath(const PlanResult& a, const PlanResult& b) {
+  if (a.waypoints_map.size() != b.waypoints_map.size()) return false;
+  for (size_t i = 0; i < a.waypoints_map.size(); ++i) {
+    if (!a.waypoints_map[i].isApprox(b.waypoints_map[i], 1e-12)) return false;
+  }
+  return true;
+}
+
+TEST(PlanRoute, ShortRouteThroughDenseClutterIsPlannedInSegments) {
+  // Rows 1.2 m off the line: 15 obstacles within d_min + collision_margin_m (1.1 m) of the
+  // swept body on 30 m, 5 per 10 m, above route_dense_obstacles_per_10m (4); 30 m is above
+  // route_dense_split_above_m (20) and below route_split_above_m (40).
+  Fixture dense = pillarRowFixture(1.2);
+  const PlanResult split = planRoute(dense.context, dense.config, dense.request);
+  ASSERT_TRUE(split.success) << split.reason;
+  EXPECT_TRUE(dense.context.validator->validate(split.waypoints_map, dense.config.d_min, 0.01).valid);
+  EXPECT_LT((split.waypoints_map.back().translation() - dense.request.goal_position_map).norm(), 1e-9);
+  const PlanResult whole = planWithCorrections(dense.context, dense.config, dense.request);
+  EXPECT_FALSE(samePath(split, whole));
+  PlannerConfig never = dense.config;
+  never.route_dense_obstacles_per_10m = 0.0;  // the density rule off: one piece
+  EXPECT_TRUE(samePath(planRoute(dense.context, never, dense.request), whole));
+  // Rows 2.5 m off the line are beyond 1.1 m of the body: only the one pillar on the line is
+  // near it, and the route is planned in one piece.
+  Fixture sparse = pillarRowFixture(2.5);
+  EXPECT_TRUE(samePath(planRoute(sparse.context, sparse.config, sparse.request),
+                       planWithCorrections(sparse.context, sparse.config, sparse.request)));
+}
+
 }  // namespace
 }  // namespace aquanav

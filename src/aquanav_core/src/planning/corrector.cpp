@@ -723,6 +723,22 @@ void smoothJoins(const PlanningContext& context, const PlannerConfig& config, do
   }
 }
 
+/// Obstacles (the floor included) within radius_m of the body swept along the coarse route's
+/// edges (CollisionWorld::sweptDistances), each counted once: those the optimiser would
+/// linearise there with radius d_min + collision_margin_m.
+size_t obstaclesNearRoute(const PlanningContext& context, double radius_m,
+                          const std::vector<Eigen::Isometry3d>& route) {
+  std::vector<int> seen;
+  for (size_t i = 1; i < route.size(); ++i) {
+    for (const DistanceResult& d : context.world->sweptDistances(route[i - 1], route[i], radius_m)) {
+      if (std::find(seen.begin(), seen.end(), d.obstacle_index) == seen.end()) {
+        seen.push_back(d.obstacle_index);
+      }
+    }
+  }
+  return seen.size();
+}
+
 }  // namespace
 
 PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
@@ -748,7 +764,19 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
     arc_m.push_back(arc_m.back() + (route[i].translation() - route[i - 1].translation()).norm());
   }
   const double route_m = arc_m.back();
-  if (!(route_m > config.route_split_above_m) || !(config.route_segment_m > 0.0)) {
+  // A long route is split; so is a shorter one through dense clutter, where one QP over every
+  // waypoint carries a hinge row per obstacle and segment and a correction re-plans the whole.
+  bool split = route_m > config.route_split_above_m;
+  if (!split && config.route_dense_obstacles_per_10m > 0.0 &&
+      route_m > config.route_dense_split_above_m) {
+    const size_t near = obstaclesNearRoute(context, config.d_min + config.collision_margin_m, route);
+    split = 10.0 * static_cast<double>(near) / route_m >= config.route_dense_obstacles_per_10m;
+    if (logEnabled(LogLevel::Debug)) {
+      logPrintf(LogLevel::Debug, "route", "%.1f m, %zu obstacles near the coarse route: %s", route_m,
+                near, split ? "dense, in segments" : "in one piece");
+    }
+  }
+  if (!split || !(config.route_segment_m > 0.0)) {
     return planWithCorrections(context, config, request);
   }
   const auto t0 = Clock::now();

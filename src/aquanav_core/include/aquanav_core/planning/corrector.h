@@ -172,7 +172,8 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
 
 /**
  * @brief The `aquanav` planner's query: planWithCorrections, in segments when the coarse route
- * is longer than config.route_split_above_m, so that a query's cost grows linearly with the
+ * is longer than config.route_split_above_m, or longer than route_dense_split_above_m with
+ * route_dense_obstacles_per_10m or more obstacles near it per 10 m (dense clutter), so that a query's cost grows linearly with the
  * route instead of with the cube of one QP over every waypoint (a correction there re-plans the
  * whole route). This project's addition: the paper optimises one trajectory per query (section
  * III-B) and corrects it as a whole (III-C). The route_* parameters of PlannerConfig set it.

@@ -141,6 +141,17 @@ struct PlannerConfig {
   /// Coarse route length (initial guess, else the straight line) above which `aquanav` plans
   /// the route in segments [m]; above every scene of scenes/*.yaml, so those plan in one piece.
   double route_split_above_m = 40.0;
+  /// A route longer than this but not longer than route_split_above_m is split too when it is
+  /// dense: route_dense_obstacles_per_10m or more obstacles within d_min + collision_margin_m of
+  /// the coarse route per 10 m of it [m].
+  double route_dense_split_above_m = 20.0;
+  /// Obstacles near the coarse route per 10 m at which a route longer than
+  /// route_dense_split_above_m counts as dense [1 / 10 m]; 0 = never. Tuned with
+  /// `aquanav_optimizer_growth --sweep dense --param route_dense_obstacles_per_10m=V`: the
+  /// 1000-pillar field of 100 x 60 m has 5.7 per 10 m along its 30 m query (planned 2.4 x faster
+  /// in two segments), every bundled scene of scenes/*.yaml at most 2.1 (cluttered, whose
+  /// segments plan slower than the whole), the forest and survey line 2.8.
+  double route_dense_obstacles_per_10m = 4.0;
   /// Longest segment of a split route [m]: each segment's QPs stay small (about 11 waypoints).
   /// On the scenes of scenes/large/, 15 m planned faster than 12, 20 or 25 m; at 12 m a via
   /// point fell beside the wreck's side in terrain_wreck.
