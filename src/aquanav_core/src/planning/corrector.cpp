@@ -608,6 +608,9 @@ PlanResult planWithCorrections(const PlanningContext& context, const PlannerConf
       if (step.local) step.path_map = corrector.shortcut(step.path_map);
       const int n = std::max(num_waypoints, waypointCount(pathLength(step.path_map), config));
       problem.initial_map = resamplePath(step.path_map, n);
+      // The correction's path keeps a share of d_min: its optimisation starts at a later penalty
+      // round, so that it stays clear instead of being pulled back into the obstacles.
+      problem.skip_penalty_rounds = config.correction_skip_penalty_rounds;
     }
     for (const auto& v : corrector.virtualObstacles()) {
       result.virtual_obstacles_map.push_back(v.center_map);

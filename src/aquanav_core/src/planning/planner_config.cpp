@@ -114,6 +114,8 @@ const std::vector<Entry>& table() {
        "budget of the local correction around the blocked stretch before the full query [s], 0 = off", atLeast(0)},
       {"correction_local_margin_m", &PlannerConfig::correction_local_margin_m,
        "margin of the local correction's sampling box around the blocked stretch [m]", above(0)},
+      {"correction_skip_penalty_rounds", &PlannerConfig::correction_skip_penalty_rounds,
+       "penalty rounds the optimisation from a correction's path starts after", atLeast(0)},
       {"route_split_above_m", &PlannerConfig::route_split_above_m,
        "plan routes longer than this in segments [m] (coarse route: guess, else straight line)", atLeast(0)},
       {"route_dense_split_above_m", &PlannerConfig::route_dense_split_above_m,

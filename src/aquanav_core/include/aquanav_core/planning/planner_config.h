@@ -135,6 +135,14 @@ struct PlannerConfig {
   /// every side [m]; must be > 0.
   double correction_local_margin_m = 6.0;
 
+  /// Penalty rounds skipped by the optimisation from a correction's path (it starts with
+  /// obstacle_coeff and initial_merit_coeff times merit_coeff_increase_ratio^k): that path keeps
+  /// correction_clearance_ratio of d_min from every obstacle, and at the first round's weights
+  /// the length cost pulls it back into them, which the later rounds undo (wreck: 3 rounds, 8
+  /// iterations). Tuned with `scripts/plan SCENE --param correction_skip_penalty_rounds=V` on
+  /// window and wreck; at most max_merit_coeff_increases.
+  int correction_skip_penalty_rounds = 1;
+
   // ---------------------------------------------------------------- long routes in segments
   // (planRoute, corrector.h: this project's addition; the paper optimises one trajectory per
   // query)
