@@ -69,6 +69,7 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
   if (worst <= 0 || worst + 1 >= n) return Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> normals;
   std::vector<int> obstacles;
+  std::vector<double> distances;
   for (int k = worst - 1; k <= worst; ++k) {
     for (const auto& d : world.sweptDistances(traj[k], traj[k + 1], d_min)) {
       if (d.obstacle_index < 0 || !(d.distance_m < d_min) || !d.normal_map.allFinite() ||
@@ -77,10 +78,12 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
       }
       normals.push_back(d.normal_map.normalized());
       obstacles.push_back(d.obstacle_index);
+      distances.push_back(d.distance_m);
     }
   }
   double most_opposed = -0.5;
   Eigen::Vector3d across = Eigen::Vector3d::Zero();
+  double pair_distance_m = 0.0;  // the two obstacles' distances to the body, summed
   for (size_t i = 0; i < normals.size(); ++i) {
     for (size_t j = i + 1; j < normals.size(); ++j) {
       // One obstacle pushing both ways is the body crossing it (the two segments either side
@@ -90,13 +93,24 @@ Eigen::Vector3d pinchDirection(const CollisionWorld& world, const std::vector<Ei
       if (c < most_opposed) {
         most_opposed = c;
         across = (normals[i] - normals[j]).normalized();
+        pair_distance_m = distances[i] + distances[j];
       }
     }
   }
   if (across.isZero()) return across;
-  if (std::abs(traj[worst].linear().col(2).dot(across)) > std::cos(25.0 * M_PI / 180.0)) {
+  const Eigen::Matrix3d& R = traj[worst].linear();
+  if (std::abs(R.col(2).dot(across)) > std::cos(25.0 * M_PI / 180.0)) {
     return Eigen::Vector3d::Zero();
   }
+  // The gap across: the two distances plus the body's extent along `across`. When it is
+  // narrower than the thin side needs (its height plus d_min each side), turning cannot make
+  // the body fit; such pinches between random pillars are a wrong gap for the correction to
+  // leave, and a turned optimisation there costs most of the plan's SQP iterations
+  // (aquanav_optimizer_growth --sweep dense).
+  const Eigen::Vector3d size = world.bodySize();
+  double extent_m = 0.0;
+  for (int a = 0; a < 3; ++a) extent_m += std::abs(R.col(a).dot(across)) * size[a];
+  if (pair_distance_m + extent_m < 2.0 * d_min + size.minCoeff()) return Eigen::Vector3d::Zero();
   return across;
 }
 
@@ -577,13 +591,15 @@ class CorrectionLoop {
    * the rolled body): when the failed optimum is pinched between two obstacles at its worst
    * waypoint, optimise once more from the same initialisation with the body turned thin side
    * across the gap there (a 90 deg roll for a vertical slot), before placing a virtual obstacle
-   * in the gap. Not counted as a correction (it places no virtual obstacle). True when it set
-   * up such an optimisation.
+   * in the gap. Not counted as a correction (it places no virtual obstacle). Not when the
+   * optimum was abandoned deep inside an obstacle (its initialisation runs through one, which no
+   * turn gets it through): the correction's way round comes first. True when it set up such an
+   * optimisation.
    */
   bool turnAcrossGap(int worst) {
     const Eigen::Vector3d across =
         need_optimise_ && !last_was_roll_seed_ && roll_seeds_ < kMaxRollSeeds &&
-                problem_.initial_map.size() == opt_.waypoints_map.size()
+                !opt_.abandoned_deep && problem_.initial_map.size() == opt_.waypoints_map.size()
             ? pinchDirection(*context_.world, opt_.waypoints_map, worst, config_.d_min)
             : Eigen::Vector3d::Zero();
     if (!across.isZero()) {
@@ -630,6 +646,9 @@ class CorrectionLoop {
     if (step.local) step.path_map = corrector_.shortcut(step.path_map);
     const int n = std::max(num_waypoints_, waypointCount(pathLength(step.path_map), config_));
     problem_.initial_map = resamplePath(step.path_map, n);
+    // The correction's path keeps a share of d_min: its optimisation starts at a later penalty
+    // round, so that it stays clear instead of being pulled back into the obstacles.
+    problem_.skip_penalty_rounds = config_.correction_skip_penalty_rounds;
   }
 
   /// Local correction first: BiT-RRT only across the blocked stretch around the worst
@@ -795,10 +814,26 @@ void smoothJoins(const PlanningContext& context, const PlannerConfig& config, do
   }
 }
 
+/// Obstacles (the floor included) within radius_m of the body swept along the coarse route's
+/// edges (CollisionWorld::sweptDistances), each counted once: those the optimiser would
+/// linearise there with radius d_min + collision_margin_m.
+size_t obstaclesNearRoute(const PlanningContext& context, double radius_m,
+                          const std::vector<Eigen::Isometry3d>& route) {
+  std::vector<int> seen;
+  for (size_t i = 1; i < route.size(); ++i) {
+    for (const DistanceResult& d : context.world->sweptDistances(route[i - 1], route[i], radius_m)) {
+      if (std::find(seen.begin(), seen.end(), d.obstacle_index) == seen.end()) {
+        seen.push_back(d.obstacle_index);
+      }
+    }
+  }
+  return seen.size();
+}
+
 }  // namespace
 
 PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config,
-                     const PlanRequest& request, const RouteSegmentation& segmentation) {
+                     const PlanRequest& request) {
   // The coarse route: the caller's guess (replanning; its ends replaced by the query's, as
   // planWithCorrections does) or the straight line.
   const bool guided = request.initial_guess_map.size() >= 2;
@@ -820,7 +855,19 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
     arc_m.push_back(arc_m.back() + (route[i].translation() - route[i - 1].translation()).norm());
   }
   const double route_m = arc_m.back();
-  if (!(route_m > segmentation.split_above_m) || !(segmentation.segment_m > 0.0)) {
+  // A long route is split; so is a shorter one through dense clutter, where one QP over every
+  // waypoint carries a hinge row per obstacle and segment and a correction re-plans the whole.
+  bool split = route_m > config.route_split_above_m;
+  if (!split && config.route_dense_obstacles_per_10m > 0.0 &&
+      route_m > config.route_dense_split_above_m) {
+    const size_t near = obstaclesNearRoute(context, config.d_min + config.collision_margin_m, route);
+    split = 10.0 * static_cast<double>(near) / route_m >= config.route_dense_obstacles_per_10m;
+    if (logEnabled(LogLevel::Debug)) {
+      logPrintf(LogLevel::Debug, "route", "%.1f m, %zu obstacles near the coarse route: %s", route_m,
+                near, split ? "dense, in segments" : "in one piece");
+    }
+  }
+  if (!split || !(config.route_segment_m > 0.0)) {
     return planWithCorrections(context, config, request);
   }
   const auto t0 = Clock::now();
@@ -855,7 +902,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
   };
   try {
     // Via points on the coarse route, moved off obstacles.
-    const int parts = static_cast<int>(std::ceil(route_m / segmentation.segment_m));
+    const int parts = static_cast<int>(std::ceil(route_m / config.route_segment_m));
     const double part_m = route_m / parts;
     std::vector<Eigen::Vector3d> vias;
     std::vector<double> via_arc_m;
@@ -864,7 +911,7 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
       const Eigen::Vector3d cut = routeAt(k * part_m, &dir_map).translation();
       const std::optional<Eigen::Vector3d> via =
           freeViaPoint(context, config.d_min, cut, dir_map,
-                       segmentation.via_clearance_ratio * config.d_min, segmentation.via_search_m);
+                       config.route_via_clearance_ratio * config.d_min, config.route_via_search_m);
       if (via) {
         vias.push_back(*via);
         via_arc_m.push_back(k * part_m);
@@ -886,9 +933,9 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
     // side), which the next try skips.
     PlannerConfig segment_config = config;
     segment_config.max_corrections =
-        std::min(config.max_corrections, std::max(0, segmentation.segment_corrections));
+        std::min(config.max_corrections, std::max(0, config.route_segment_corrections));
     segment_config.correction_time_s =
-        std::min(config.correction_time_s, segmentation.segment_correction_time_s);
+        std::min(config.correction_time_s, config.route_segment_correction_time_s);
     result.waypoints_map.push_back(request.start_map);
     std::vector<size_t> joins = {0};  // indices of the segments' ends in the joined path
     size_t k = 0;
@@ -935,8 +982,8 @@ PlanResult planRoute(const PlanningContext& context, const PlannerConfig& config
         break;
       }
     }
-    if (result.reason.empty() && segmentation.join_detour_m > 0.0) {
-      smoothJoins(context, segment_config, segmentation.join_detour_m, joins, request.seed,
+    if (result.reason.empty() && config.route_join_detour_m > 0.0) {
+      smoothJoins(context, segment_config, config.route_join_detour_m, joins, request.seed,
                   remainingS, &result.waypoints_map);
     }
     if (result.reason.empty()) {

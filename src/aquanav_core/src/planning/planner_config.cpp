@@ -87,6 +87,33 @@ const ParamTable<PlannerConfig>& table() {
             R::atLeast(0))
       .real("correction_local_margin_m", &C::correction_local_margin_m, "m",
             "margin of the local correction's sampling box around the blocked stretch", R::above(0))
+      .integer("correction_skip_penalty_rounds", &C::correction_skip_penalty_rounds, "",
+               "penalty rounds the optimisation from a correction's path starts after",
+               R::atLeast(0))
+      .real("route_split_above_m", &C::route_split_above_m, "m",
+            "plan routes longer than this in segments (coarse route: guess, else straight line)",
+            R::atLeast(0))
+      .real("route_dense_split_above_m", &C::route_dense_split_above_m, "m",
+            "also split routes longer than this when dense (route_dense_obstacles_per_10m)",
+            R::atLeast(0))
+      .real("route_dense_obstacles_per_10m", &C::route_dense_obstacles_per_10m, "1/(10 m)",
+            "obstacles within d_min + collision_margin_m of the coarse route per 10 m that make "
+            "it dense, 0 = never",
+            R::atLeast(0))
+      .real("route_segment_m", &C::route_segment_m, "m", "longest segment of a split route",
+            R::above(0))
+      .real("route_via_search_m", &C::route_via_search_m, "m",
+            "farthest a covered via point is moved to a free place", R::atLeast(0))
+      .real("route_via_clearance_ratio", &C::route_via_clearance_ratio, "",
+            "body clearance of a via point, multiple of d_min", R::atLeast(0))
+      .integer("route_segment_corrections", &C::route_segment_corrections, "",
+               "most corrections per segment (at most max_corrections)", R::atLeast(0))
+      .real("route_segment_correction_time_s", &C::route_segment_correction_time_s, "s",
+            "budget of a segment's start-to-goal correction (at most correction_time_s)",
+            R::above(0))
+      .real("route_join_detour_m", &C::route_join_detour_m, "m",
+            "re-optimise a join whose stretch exceeds its chord by this, 0 = never",
+            R::atLeast(0))
       .real("ompl_range_m", &C::ompl_range_m, "m", "RRT-family extension range")
       .real("ompl_motion_resolution", &C::ompl_motion_resolution, "",
             "motion check resolution, fraction of the space extent (upper bound)")
