@@ -57,12 +57,15 @@ void usage(std::ostream& out) {
          "one process per job), deterministic per seed: a snapshot and a plan take effect 50 ms\n"
          "after their input (--measured-latency: after the wall time they took, / --compute-speed).\n"
          "Defaults: online, 200 runs, seed 0, one job per core. --first-run K: runs K..K+N-1\n"
-         "(run r of a batch is reproduced by --first-run r --runs 1). --param\n"
-         "takes planner parameters and online navigator parameters:\n";
-  for (const auto& p : aquanav::onlineNavigatorParamInfo()) {
-    out << "  " << p.name << " (" << p.type << ", default " << p.default_value << "): " << p.doc
-        << "\n";
-  }
+         "(run r of a batch is reproduced by --first-run r --runs 1). --param takes the planner\n"
+         "parameters of scripts/plan and the parameters below (name type default [unit]:\n"
+         "meaning (allowed values)).\n"
+         "Online navigator parameters:\n";
+  aquanav::cli::printParamTable(out, aquanav::onlineNavigatorParamInfo());
+  out << "Mover tracker parameters:\n";
+  aquanav::cli::printParamTable(out, aquanav::moverTrackerParamInfo());
+  out << "Online map parameters:\n";
+  aquanav::cli::printParamTable(out, aquanav::onlineMapParamInfo());
 }
 
 Options parse(int argc, char** argv) {
@@ -122,7 +125,7 @@ Options parse(int argc, char** argv) {
 }
 
 /// The configuration every run of a scene shares: defaults, the scene's `planner:` overrides,
-/// then --param (planner or navigator names).
+/// then --param (planner, navigator, mover tracker or online map names).
 aquanav::ClosedLoopConfig baseConfig(const aquanav::Scene& scene, const Options& o) {
   aquanav::ClosedLoopConfig c;
   c.mode = o.mode;
@@ -140,6 +143,10 @@ aquanav::ClosedLoopConfig baseConfig(const aquanav::Scene& scene, const Options&
     try {
       if (aquanav::isOnlineNavigatorParam(name)) {
         aquanav::setOnlineNavigatorParam(c.navigator, name, value);
+      } else if (aquanav::isMoverTrackerParam(name)) {
+        aquanav::setMoverTrackerParam(c.movers, name, value);
+      } else if (aquanav::isOnlineMapParam(name)) {
+        aquanav::setOnlineMapParam(c.map, name, value);
       } else {
         aquanav::setPlannerParam(c.planner, name, value);
       }

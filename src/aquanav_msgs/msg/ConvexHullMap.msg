@@ -16,5 +16,5 @@ uint32 clouds_integrated
 uint8[] free_space
 # voxel edge of free_space [m]
 float64 free_space_resolution_m
-# water within this of a return is not asked of free_space (FreeSpaceMapConfig::surface_band_m) [m]
+# depth of the returns' shadows that free_space holds (FreeSpaceMapConfig::surface_band_m), for display [m]
 float64 free_space_band_m

@@ -2,13 +2,16 @@
  * @file planner_config.h
  * @brief PlannerConfig: every planner parameter with its documented default - the single source
  * of truth. `scripts/plan --param NAME=VALUE`, scene `planner:` overrides, ROS parameters and
- * dynamic_reconfigure all go through setPlannerParam() by these names; README's parameter table
- * is generated from plannerParamInfo().
+ * dynamic_reconfigure all go through setPlannerParam() by these names, whose table (one
+ * ParamTable: name, type, unit, meaning, allowed range) is in planner_config.cpp;
+ * docs/parameters.md is generated from plannerParamInfo().
  */
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "aquanav_core/common/param_table.h"
 
 namespace aquanav {
 
@@ -135,6 +138,49 @@ struct PlannerConfig {
   /// every side [m]; must be > 0.
   double correction_local_margin_m = 6.0;
 
+  /// Penalty rounds skipped by the optimisation from a correction's path (it starts with
+  /// obstacle_coeff and initial_merit_coeff times merit_coeff_increase_ratio^k): that path keeps
+  /// correction_clearance_ratio of d_min from every obstacle, and at the first round's weights
+  /// the length cost pulls it back into them, which the later rounds undo (wreck: 3 rounds, 8
+  /// iterations). Tuned with `scripts/plan SCENE --param correction_skip_penalty_rounds=V` on
+  /// window and wreck; at most max_merit_coeff_increases.
+  int correction_skip_penalty_rounds = 1;
+
+  // ---------------------------------------------------------------- long routes in segments
+  // (planRoute, corrector.h: this project's addition; the paper optimises one trajectory per
+  // query)
+  /// Coarse route length (initial guess, else the straight line) above which `aquanav` plans
+  /// the route in segments [m]; above every scene of scenes/*.yaml, so those plan in one piece.
+  double route_split_above_m = 40.0;
+  /// A route longer than this but not longer than route_split_above_m is split too when it is
+  /// dense: route_dense_obstacles_per_10m or more obstacles within d_min + collision_margin_m of
+  /// the coarse route per 10 m of it [m].
+  double route_dense_split_above_m = 20.0;
+  /// Obstacles near the coarse route per 10 m at which a route longer than
+  /// route_dense_split_above_m counts as dense [1 / 10 m]; 0 = never. Tuned with
+  /// `aquanav_optimizer_growth --sweep dense --param route_dense_obstacles_per_10m=V`: the
+  /// 1000-pillar field of 100 x 60 m has 5.7 per 10 m along its 30 m query (planned 2.4 x faster
+  /// in two segments), every bundled scene of scenes/*.yaml at most 2.1 (cluttered, whose
+  /// segments plan slower than the whole), the forest and survey line 2.8.
+  double route_dense_obstacles_per_10m = 4.0;
+  /// Longest segment of a split route [m]: each segment's QPs stay small (about 11 waypoints).
+  /// On the scenes of scenes/large/, 15 m planned faster than 12, 20 or 25 m; at 12 m a via
+  /// point fell beside the wreck's side in terrain_wreck.
+  double route_segment_m = 15.0;
+  /// Farthest a via point covered by an obstacle or the seabed is moved to a free place [m].
+  double route_via_search_m = 8.0;
+  /// Body clearance a via point needs, as a multiple of d_min [-].
+  double route_via_clearance_ratio = 1.5;
+  /// Most corrections in one segment (at most max_corrections); a segment that fails with them
+  /// is re-planned to the via point after its own, and if that fails too, the rest of the route
+  /// is planned in one piece with max_corrections.
+  int route_segment_corrections = 2;
+  /// Time budget of a segment's start-to-goal correction (at most correction_time_s) [s].
+  double route_segment_correction_time_s = 0.1;
+  /// A join whose stretch (middle of the segment before it to the middle of the one after) is
+  /// longer than its chord by more than this is re-optimised from that stretch [m]; 0: never.
+  double route_join_detour_m = 0.3;
+
   // ---------------------------------------------------------------- OMPL baselines
   /// Tree extension range of RRT-family planners [m]. For BiT-RRT it must exceed its frontier
   /// threshold (bitrrt_frontier_threshold_m; by default 1 % of the SE(3) space extent, 0.46 m on
@@ -167,15 +213,6 @@ struct PlannerConfig {
   int bitstar_samples_per_batch = 100;
   /// Run OMPL's path simplification on baseline solutions.
   bool ompl_simplify = true;
-};
-
-/// Documentation of one parameter (for README, --help, ROS parameter loading).
-struct ParamInfo {
-  std::string name;
-  std::string type;  ///< "double", "int" or "bool"
-  std::string default_value;
-  std::string doc;    ///< meaning, with the unit in brackets
-  std::string range;  ///< allowed values checked by setPlannerParam ("> 0", "in [0, 2]"); "" = any
 };
 
 /// All parameters in declaration order, with defaults taken from a default PlannerConfig.
