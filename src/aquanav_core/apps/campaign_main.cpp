@@ -9,6 +9,7 @@
 #include "cli_common.h"
 
 #include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/common/log.h"
 #include "aquanav_core/sim/closed_loop.h"
 
 #include <nlohmann/json.hpp>
@@ -288,6 +289,9 @@ std::vector<json> runBatch(const aquanav::Scene& scene, const aquanav::ClosedLoo
 
 int run(int argc, char** argv) {
   const Options o = parse(argc, argv);
+  // --verbose: the decisions the closed loop logs at debug level (and the core's other debug
+  // messages) on stderr.
+  if (o.verbose) aquanav::useStderrLogSink(aquanav::LogLevel::Debug);
   std::ofstream runs_out;
   if (!o.runs_out.empty()) {
     runs_out.open(o.runs_out);

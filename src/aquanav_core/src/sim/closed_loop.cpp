@@ -1,12 +1,12 @@
 #include "aquanav_core/sim/closed_loop.h"
 
 #include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/common/log.h"
 #include "aquanav_core/collision/path_validator.h"
 #include "aquanav_core/planning/planner.h"
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -217,9 +217,10 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         const double map_ms = update.time_ms + snapshot_ms;
         if (config.verbose && step % (camera_every * 10) == 0) {
-          std::fprintf(stderr, "t %.2f map %.1f ms: history %.1f, hulls %.1f (%zu blocks), free %.1f, "
-                       "snapshot %.1f\n", t, map_ms, update.insert.time_ms, update.hulls.time_ms,
-                       update.hulls.blocks_rebuilt, update.free.time_ms, snapshot_ms);
+          logPrintf(LogLevel::Debug, "closed_loop",
+                    "t %.2f map %.1f ms: history %.1f, hulls %.1f (%zu blocks), free %.1f, "
+                    "snapshot %.1f", t, map_ms, update.insert.time_ms, update.hulls.time_ms,
+                    update.hulls.blocks_rebuilt, update.free.time_ms, snapshot_ms);
         }
         out.map_ms.push_back(map_ms);
         const double latency_s =
@@ -257,12 +258,11 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
           if (d.mode == NavMode::Look) ++out.looks;
           if (config.verbose) {
             const Eigen::Vector3d p = T.translation();
-            std::fprintf(stderr,
-                         "t %.2f at (%.2f %.2f %.2f) clearance %.2f: %s, committed %.2f m of "
-                         "%.2f m%s%s\n",
-                         t, p.x(), p.y(), p.z(), clearance, toString(d.mode), d.committed_length_m,
-                         pathLength(d.optimistic_map), d.reason.empty() ? "" : ": ",
-                         d.reason.c_str());
+            logPrintf(LogLevel::Debug, "closed_loop",
+                      "t %.2f at (%.2f %.2f %.2f) clearance %.2f: %s, committed %.2f m of %.2f m%s%s",
+                      t, p.x(), p.y(), p.z(), clearance, toString(d.mode), d.committed_length_m,
+                      pathLength(d.optimistic_map), d.reason.empty() ? "" : ": ",
+                      d.reason.c_str());
           }
           const double latency_s =
               config.measured_latency

@@ -61,7 +61,8 @@ struct ClosedLoopConfig {
   CameraModelConfig camera;
   WaypointControllerConfig controller;
   SwimmerModelConfig swimmer;
-  /// Print every decision that changes the committed part to stderr (debugging a run).
+  /// Log every decision that changes the committed part, and the map's timing every 2 s, at
+  /// debug level (common/log.h; `scripts/campaign --verbose` shows them).
   bool verbose = false;
   /// Known mode: planner and time limit of the one plan.
   std::string known_planner = "aquanav";
