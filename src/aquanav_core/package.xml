@@ -29,8 +29,11 @@
        rosdep key where a distro ships it (ROS Noetic: ros-noetic-proxsuite); on Debian 12, which
        has no package, scripts/lib.sh (aquanav_install) unpacks the headers of the PyPI wheel
        proxsuite==0.8.0 into .deps/proxsuite and CMakeLists.txt puts it on CMAKE_PREFIX_PATH.
-       Its CMake config also needs cereal (Debian libcereal-dev). -->
+       Its CMake config also needs cereal. -->
   <build_depend>proxsuite</build_depend>
+  <!-- cereal (header-only serialisation), which ProxSuite's CMake config finds; rosdep key and
+       Debian/Ubuntu package libcereal-dev. -->
+  <build_depend>libcereal-dev</build_depend>
   <!-- DAQP 0.11.0 (dual active-set QP solver, MIT), the optimiser's default QP solver: no
        rosdep key and no distro package; scripts/lib.sh fetches its C sources from PyPI, checks
        their SHA-256 and puts them into .deps/daqp, and CMakeLists.txt compiles them. -->
