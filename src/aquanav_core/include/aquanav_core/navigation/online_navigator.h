@@ -225,9 +225,9 @@ class OnlineNavigator {
    * @brief The start clearance the escape rule refers to. The rule lets a plan dip
    * escape_margin_m below its start over escape_dip_length_m, and each replan starts a few cm
    * further on: referred to the present clearance, the body crept towards a wall plan by plan
-   * (on the wreck from 0.37 to 0.24 m of the hulls in 1.4 s, true clearance 0.30 m with d_min
-   * 0.6). So an escape episode latches the clearance it began with and the rule refers to it
-   * while the body keeps within escape_margin_m of it: a plan may dip that much below the
+   * (`scripts/campaign scenes/wreck.yaml`, runs below the clearance target). So an escape
+   * episode latches the clearance it began with and the rule refers to it while the body keeps
+   * within escape_margin_m of it: a plan may dip that much below the
    * episode's start and must then keep the start's clearance. A body closer than that anyway
    * (the hull map grew onto it) starts a new episode there, and so does hovering without an
    * accepted plan for EscapeConfig::escape_relatch_hold_s. The episode ends at D_min.
