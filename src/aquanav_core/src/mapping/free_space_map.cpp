@@ -173,39 +173,6 @@ bool FreeSpaceSnapshot::boxFree(const Eigen::Isometry3d& T_map_box, const Eigen:
   return true;
 }
 
-double FreeSpaceSnapshot::returnClearance(const Eigen::Isometry3d& T_map_box,
-                                          const Eigen::Vector3d& size_m, double max_m) const {
-  if (grid_->returns.empty() || !(max_m > 0.0)) return std::max(0.0, max_m);
-  const Eigen::Vector3d half = 0.5 * size_m;
-  // The voxels of the box's map-frame bounding box grown by max_m.
-  const Eigen::Vector3d extent = T_map_box.linear().cwiseAbs() * half +
-                                 Eigen::Vector3d::Constant(max_m);
-  const Eigen::Vector3d lo = T_map_box.translation() - extent;
-  const Eigen::Vector3d hi = T_map_box.translation() + extent;
-  const double factor = 1.0 / resolution_m_;
-  octomap::OcTreeKey klo, khi;
-  if (!keyOf(factor, lo, klo) || !keyOf(factor, hi, khi)) return 0.0;
-  const Eigen::Isometry3d T_box_map = T_map_box.inverse();
-  double best2 = max_m * max_m;
-  for (unsigned kz = klo[2]; kz <= khi[2]; ++kz) {
-    for (unsigned ky = klo[1]; ky <= khi[1]; ++ky) {
-      for (unsigned kx = klo[0]; kx <= khi[0]; ++kx) {
-        const octomap::OcTreeKey k(static_cast<octomap::key_type>(kx),
-                                   static_cast<octomap::key_type>(ky),
-                                   static_cast<octomap::key_type>(kz));
-        if (!test(grid_->returns, k)) continue;
-        const Eigen::Vector3d c_map((static_cast<double>(kx) - 32768.0 + 0.5) * resolution_m_,
-                                    (static_cast<double>(ky) - 32768.0 + 0.5) * resolution_m_,
-                                    (static_cast<double>(kz) - 32768.0 + 0.5) * resolution_m_);
-        const Eigen::Vector3d c = T_box_map * c_map;
-        const Eigen::Vector3d outside = (c.cwiseAbs() - half).cwiseMax(0.0);
-        best2 = std::min(best2, outside.squaredNorm());
-      }
-    }
-  }
-  return std::sqrt(best2);
-}
-
 std::string FreeSpaceSnapshot::toBinary() const {
   // Free chunks, then return chunks (index bit 63 set), then shadow chunks (bit 62 set).
   std::string out;
@@ -305,8 +272,6 @@ FreeSpaceInsertStats FreeSpaceMap::insert(const std::vector<Eigen::Vector3d>& hi
   octomap::KeyRay ray;
   std::vector<octomap::OcTreeKey> returns;
   returns.reserve(hits_map.size());
-  std::vector<std::pair<octomap::point3d, octomap::point3d>> shadows;  // behind each return
-  shadows.reserve(hits_map.size());
   std::size_t updated = 0;
   auto cast = [&](const Eigen::Vector3d& end_in, bool is_return) {
     if (!end_in.allFinite()) {
@@ -328,24 +293,23 @@ FreeSpaceInsertStats FreeSpaceMap::insert(const std::vector<Eigen::Vector3d>& hi
     octomap::OcTreeKey end_key;
     if (is_return && tree.coordToKeyChecked(e, end_key)) {
       returns.push_back(end_key);
+      // The shadow: the voxels the ray would cross next, surface_band_m deep behind the return
+      // (only the shadow table is written, so the order against the free rays does not matter).
       if (config_.surface_band_m > 0.0 && length > 0.0) {
         const Eigen::Vector3d behind = end + d * (config_.surface_band_m / length);
-        shadows.emplace_back(e, octomap::point3d(static_cast<float>(behind.x()),
-                                                 static_cast<float>(behind.y()),
-                                                 static_cast<float>(behind.z())));
+        const octomap::point3d b(static_cast<float>(behind.x()), static_cast<float>(behind.y()),
+                                 static_cast<float>(behind.z()));
+        if (tree.computeRayKeys(e, b, ray)) {
+          for (const auto& k : ray) impl_->setShadow(k);
+        }
+        octomap::OcTreeKey behind_key;
+        if (tree.coordToKeyChecked(b, behind_key)) impl_->setShadow(behind_key);
       }
     }
   };
   for (const auto& p : hits_map) cast(p, true);
   for (const auto& p : free_ray_ends_map) cast(p, false);
   for (const auto& k : returns) impl_->setReturn(k);
-  // The shadow: the voxels a return's ray would cross next, surface_band_m deep behind it.
-  for (const auto& [from, to] : shadows) {
-    if (!tree.computeRayKeys(from, to, ray)) continue;
-    for (const auto& k : ray) impl_->setShadow(k);
-    octomap::OcTreeKey end_key;
-    if (tree.coordToKeyChecked(to, end_key)) impl_->setShadow(end_key);
-  }
   stats.rays = hits_map.size() + free_ray_ends_map.size() - stats.nonfinite;
   stats.free_voxels_updated = updated;
   stats.time_ms =
@@ -370,12 +334,13 @@ void FreeSpaceMap::addBox(const Eigen::Isometry3d& T_map_box, const Eigen::Vecto
 
 std::shared_ptr<const FreeSpaceSnapshot> FreeSpaceMap::snapshot() const {
   auto grid = std::make_shared<FreeSpaceSnapshot::Grid>();
-  grid->free.reserve(impl_->free.size());
-  for (const auto& [index, chunk] : impl_->free) grid->free.emplace(index, chunk);
-  grid->returns.reserve(impl_->returns.size());
-  for (const auto& [index, chunk] : impl_->returns) grid->returns.emplace(index, chunk);
-  grid->shadow.reserve(impl_->shadow.size());
-  for (const auto& [index, chunk] : impl_->shadow) grid->shadow.emplace(index, chunk);
+  auto share = [](const ChunkTable& from, auto& to) {
+    to.reserve(from.size());
+    for (const auto& [index, chunk] : from) to.emplace(index, chunk);
+  };
+  share(impl_->free, grid->free);
+  share(impl_->returns, grid->returns);
+  share(impl_->shadow, grid->shadow);
   impl_->resetCaches();  // the cached chunks are shared now: the next write copies them
   return std::shared_ptr<const FreeSpaceSnapshot>(
       new FreeSpaceSnapshot(std::move(grid), config_.resolution_m, surface_z_m_, floor_z_m_));

@@ -252,12 +252,14 @@ bool OnlineNavigator::committedStillValid(const Eigen::Isometry3d& T_map_body) c
       .valid;
 }
 
+bool OnlineNavigator::inEscapeEpisode(double body_clearance_m) const {
+  return body_clearance_m < planner_config_.d_min && !std::isnan(escape_reference_m_) &&
+         body_clearance_m >= escape_reference_m_ - config_.escape.escape_margin_m;
+}
+
 double OnlineNavigator::escapeReference(double body_clearance_m) const {
-  if (!(body_clearance_m < planner_config_.d_min) || std::isnan(escape_reference_m_) ||
-      body_clearance_m < escape_reference_m_ - config_.escape.escape_margin_m) {
-    return body_clearance_m;
-  }
-  return std::max(body_clearance_m, escape_reference_m_);
+  return inEscapeEpisode(body_clearance_m) ? std::max(body_clearance_m, escape_reference_m_)
+                                           : body_clearance_m;
 }
 
 NavDecision OnlineNavigator::decision(NavMode mode, bool changed, const std::string& reason) const {
@@ -304,8 +306,7 @@ NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double 
   // An escape episode latches the clearance its rule refers to (escapeReference).
   if (!(body_m < d_min)) {
     escape_reference_m_ = std::numeric_limits<double>::quiet_NaN();
-  } else if (std::isnan(escape_reference_m_) ||
-             body_m < escape_reference_m_ - config_.escape.escape_margin_m ||
+  } else if (!inEscapeEpisode(body_m) ||
              (mode_ == NavMode::Hold && !std::isnan(hold_since_s_) &&
               now_s - hold_since_s_ >= config_.escape.escape_relatch_hold_s &&
               now_s - escape_latched_s_ >= config_.escape.escape_relatch_hold_s)) {

@@ -49,7 +49,7 @@ class GroundTruth {
     return world_.bodyDistance(T_map_body).distance_m;
   }
   double clearance(const Eigen::Isometry3d& T_map_body, double t_s) const {
-    double d = world_.bodyDistance(T_map_body).distance_m;
+    double d = staticClearance(T_map_body);
     const auto poses = moverPoses(t_s);
     for (std::size_t i = 0; i < poses.size(); ++i) {
       d = std::min(d, mover_worlds_[i]->bodyDistance(poses[i].inverse() * T_map_body).distance_m);

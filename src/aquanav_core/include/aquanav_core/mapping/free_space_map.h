@@ -87,15 +87,6 @@ class FreeSpaceSnapshot {
                const Eigen::Vector3d& exempt_center_map = Eigen::Vector3d::Zero(),
                double exempt_radius_m = -1.0, Eigen::Vector3d* first_unknown_map = nullptr) const;
 
-  /**
-   * @brief Distance from the box of size_m [m] at T_map_box to the nearest return (the centre of
-   * a voxel holding a seen surface point), looked for up to max_m [m]; max_m when there is none
-   * that close. The raw evidence, whatever the hull map made of it. A surface point lies within
-   * half a voxel diagonal of its voxel's centre.
-   */
-  double returnClearance(const Eigen::Isometry3d& T_map_box, const Eigen::Vector3d& size_m,
-                         double max_m) const;
-
   /// Serialises the free voxels (per chunk: its index and 512 bits; little-endian).
   std::string toBinary() const;
 

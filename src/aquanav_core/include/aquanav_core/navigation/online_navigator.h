@@ -233,6 +233,9 @@ class OnlineNavigator {
    * accepted plan for EscapeConfig::escape_relatch_hold_s. The episode ends at D_min.
    */
   double escapeReference(double body_clearance_m) const;
+  /// The body, this far from the hulls, is inside d_min and within escape_margin_m of the
+  /// latched clearance: the present escape episode goes on.
+  bool inEscapeEpisode(double body_clearance_m) const;
   /// The rest of the committed part from the body still keeps the demanded clearance.
   bool committedStillValid(const Eigen::Isometry3d& T_map_body) const;
   NavDecision decision(NavMode mode, bool changed, const std::string& reason) const;
