@@ -174,9 +174,10 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_definitions(test_bench_log PRIVATE
     AQUANAV_BENCH_BIN="$<TARGET_FILE:aquanav_bench>")
   aquanav_gtest(test_plan_cli nlohmann_json::nlohmann_json yaml-cpp)
-  add_dependencies(test_plan_cli aquanav_plan aquanav_map_bench)
+  add_dependencies(test_plan_cli aquanav_plan aquanav_map_bench aquanav_campaign)
   target_compile_definitions(test_plan_cli PRIVATE AQUANAV_PLAN_BIN="$<TARGET_FILE:aquanav_plan>"
-                             AQUANAV_MAP_BENCH_BIN="$<TARGET_FILE:aquanav_map_bench>")
+                             AQUANAV_MAP_BENCH_BIN="$<TARGET_FILE:aquanav_map_bench>"
+                             AQUANAV_CAMPAIGN_BIN="$<TARGET_FILE:aquanav_campaign>")
   aquanav_gtest(test_camera_model aquanav_sim)
   aquanav_gtest(test_log aquanav_scene)
   aquanav_gtest(test_parameter_docs aquanav_navigation)

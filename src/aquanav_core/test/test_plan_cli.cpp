@@ -22,6 +22,9 @@ namespace fs = std::filesystem;
 #ifndef AQUANAV_PLAN_BIN
 #error "AQUANAV_PLAN_BIN (path of the built aquanav_plan) must be defined by CMake"
 #endif
+#ifndef AQUANAV_CAMPAIGN_BIN
+#error "AQUANAV_CAMPAIGN_BIN (path of the built aquanav_campaign) must be defined by CMake"
+#endif
 #ifndef AQUANAV_MAP_BENCH_BIN
 #error "AQUANAV_MAP_BENCH_BIN (path of the built aquanav_map_bench) must be defined by CMake"
 #endif
@@ -246,6 +249,42 @@ TEST_F(PlanCli, MapBenchBadOptionsExitTwoNamingTheOption) {
     const std::string option = args.substr(0, args.find(' '));
     EXPECT_NE(first_line.find(option), std::string::npos) << r.stderr_text;
   }
+}
+
+TEST_F(PlanCli, CampaignBadInputExitsTwoAndFirstRunReproducesARunByItsIndex) {
+  const std::string scene =
+      (fs::path(AQUANAV_SOURCE_DIR).parent_path().parent_path() / "scenes" / "pool_a.yaml")
+          .string();
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"'" + scene + "' --first-run -1", "--first-run"},
+      {"'" + scene + "' --first-run x", "--first-run"},
+      {"'" + scene + "' --runs 0", "--runs"},
+      {"'" + scene + "' --param bogus=1", "bogus"},
+      {"/nonexistent/scene.yaml", "/nonexistent/scene.yaml"}};
+  for (const auto& [args, expected] : cases) {
+    SCOPED_TRACE(args);
+    const CliRun r = run(AQUANAV_CAMPAIGN_BIN, args);
+    EXPECT_EQ(r.status, 2);
+    EXPECT_TRUE(r.stdout_lines.empty());
+    const std::string first_line = r.stderr_text.substr(0, r.stderr_text.find('\n'));
+    EXPECT_NE(first_line.find(expected), std::string::npos) << r.stderr_text;
+  }
+  // Run 3 of a batch alone (known map, a fraction of a second): its line says run 3 and carries
+  // the true clearance of the path it was given.
+  const fs::path runs = dir_ / "runs.jsonl";
+  const CliRun r = run(AQUANAV_CAMPAIGN_BIN, "'" + scene + "' --mode known --runs 1 --first-run 3"
+                                             " --jobs 1 --runs-out '" + runs.string() + "'");
+  ASSERT_EQ(r.status, 0) << r.stderr_text;
+  std::ifstream in(runs);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  const auto j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["run"].get<int>(), 3);
+  ASSERT_TRUE(j["min_path_clearance_m"].is_number());
+  // The body swims that path: its own clearance is the path's less the tracking error.
+  EXPECT_GE(j["min_path_clearance_m"].get<double>(), 0.6 - 0.02);
+  EXPECT_LE(j["min_clearance_m"].get<double>(), j["min_path_clearance_m"].get<double>() + 0.2);
+  EXPECT_FALSE(std::getline(in, line)) << "one run only";
 }
 
 TEST_F(PlanCli, SimBadOptionsExitTwoNamingTheOptionBeforeStartingRos) {
