@@ -373,6 +373,61 @@ TEST(TrajectoryOptimizer, KeepLevelDrivesRollAndPitchToZero) {
   EXPECT_GT(std::abs(rpyFromRotation(r0.waypoints_map.back().linear()).x()), 0.3);
 }
 
+/// Largest elevation of the next segment above the body's x-y plane over the waypoints with a
+/// free attitude (start and goal excluded), as the sine: > 0 means the camera (tilt 40, vfov 90:
+/// top edge 5 deg above the body x axis) cannot see it with the 5 deg margin.
+double worstNextSegmentRise(const std::vector<Eigen::Isometry3d>& traj) {
+  double worst = -1.0;
+  for (size_t k = 1; k + 2 < traj.size(); ++k) {
+    const Eigen::Vector3d u = (traj[k + 1].translation() - traj[k].translation()).normalized();
+    worst = std::max(worst, (traj[k].linear().transpose() * u).z());
+  }
+  return worst;
+}
+
+TEST(TrajectoryOptimizer, VisibilityPitchesAClimbSoTheCameraSeesTheNextSegment) {
+  PlannerConfig c;
+  c.visibility_coeff = 200.0;
+  OptimizerProblem p = lineProblem({0, 0, -8}, {9, 0, -3}, 8);  // a 29 deg climb
+  p.goal_orientation_map.reset();
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  ASSERT_TRUE(r.converged) << r.status;
+  EXPECT_LT(worstNextSegmentRise(r.waypoints_map), 0.02);
+  for (size_t k = 2; k + 2 < r.waypoints_map.size(); ++k) {
+    const double pitch_up = -rpyFromRotation(r.waypoints_map[k].linear()).y();
+    EXPECT_GT(pitch_up, 0.4) << k;  // about the climb's 0.51 rad
+  }
+  // Control: without the term the body stays level and the climb is out of view.
+  c.visibility_coeff = 0.0;
+  const OptimizerResult r0 = TrajectoryOptimizer(c).optimize(p);
+  ASSERT_TRUE(r0.converged) << r0.status;
+  EXPECT_GT(worstNextSegmentRise(r0.waypoints_map), 0.4);
+  // keep_level leaves the camera no freedom: the term is off, the body level.
+  c.visibility_coeff = 200.0;
+  c.keep_level = true;
+  const OptimizerResult rl = TrajectoryOptimizer(c).optimize(p);
+  ASSERT_TRUE(rl.converged) << rl.status;
+  for (size_t k = 1; k < rl.waypoints_map.size(); ++k) {
+    EXPECT_LT(std::abs(rpyFromRotation(rl.waypoints_map[k].linear()).y()), 1e-2) << k;
+  }
+}
+
+TEST(TrajectoryOptimizer, VisibilityAsksForNoMoreThanTheMaximumPitch) {
+  PlannerConfig c;
+  c.visibility_coeff = 200.0;
+  c.visibility_max_pitch_deg = 30.0;
+  OptimizerProblem p = lineProblem({0, 0, -9}, {3, 0, -1}, 8);  // a 69 deg climb
+  p.goal_orientation_map.reset();
+  const OptimizerResult r = TrajectoryOptimizer(c).optimize(p);
+  ASSERT_TRUE(r.converged) << r.status;
+  double max_pitch_up = 0.0;
+  for (size_t k = 1; k + 1 < r.waypoints_map.size(); ++k) {
+    max_pitch_up = std::max(max_pitch_up, -rpyFromRotation(r.waypoints_map[k].linear()).y());
+  }
+  EXPECT_GT(max_pitch_up, 25.0 * M_PI / 180.0);
+  EXPECT_LT(max_pitch_up, 32.0 * M_PI / 180.0);
+}
+
 TEST(TrajectoryOptimizer, SkippedPenaltyRoundsStartAtLaterWeights) {
   // A ball on the straight line: the first round starts at the weights of round `skip`, so the
   // merit of the same initial trajectory is higher (hinge weight x10 per skipped round).

@@ -30,6 +30,19 @@ const ParamTable<PlannerConfig>& table() {
       .real("max_depth_m", &C::max_depth_m, "m", "maximum depth below the surface, 0 = off")
       .boolean("keep_level", &C::keep_level, "constrain roll and pitch to zero")
       .boolean("face_floor", &C::face_floor, "keep the camera facing the floor")
+      .real("visibility_coeff", &C::visibility_coeff, "",
+            "weight of the look-where-you-go hinges (AquaVis), 0 = off; not with keep_level "
+            "or face_floor", R::atLeast(0))
+      .real("visibility_tilt_deg", &C::visibility_tilt_deg, "deg",
+            "camera axis below the body x axis, for the visibility term", R::between(-90, 90))
+      .real("visibility_hfov_deg", &C::visibility_hfov_deg, "deg",
+            "camera horizontal field of view, for the visibility term", R::interval(0, true, 180, true))
+      .real("visibility_vfov_deg", &C::visibility_vfov_deg, "deg",
+            "camera vertical field of view, for the visibility term", R::interval(0, true, 180, true))
+      .real("visibility_margin_deg", &C::visibility_margin_deg, "deg",
+            "margin inside every edge of the field of view", R::atLeast(0))
+      .real("visibility_max_pitch_deg", &C::visibility_max_pitch_deg, "deg",
+            "steepest climb or dive the visibility term looks along", R::between(0, 90))
       .real("trust_box_size_m", &C::trust_box_size_m, "m", "initial trust region, positions")
       .real("trust_box_size_rad", &C::trust_box_size_rad, "rad", "initial trust region, rotations")
       .real("min_trust_box_ratio", &C::min_trust_box_ratio, "",

@@ -130,6 +130,7 @@ struct Evaluation {
   double length_cost = 0.0;
   double rotation_cost = 0.0;
   double depth_hinge_m = 0.0;
+  double visibility_cost = 0.0;  ///< visibility_coeff x the visibility hinges (0 when off)
   double collision_hinge_m = 0.0;
   double max_collision_hinge_m = 0.0;
   double surface_violation_m = 0.0;
@@ -137,7 +138,7 @@ struct Evaluation {
   double min_distance_m = kInf;
 
   double cost(const PlannerConfig& c, const Weights& w) const {
-    return length_cost + rotation_cost + c.depth_coeff * depth_hinge_m +
+    return length_cost + rotation_cost + c.depth_coeff * depth_hinge_m + visibility_cost +
            w.obstacle * collision_hinge_m;
   }
   double violation() const { return surface_violation_m + level_violation; }
@@ -206,6 +207,7 @@ class SqpSolver {
     }
     lower_ = p_.bounds_map.min();
     upper_ = p_.bounds_map.max();
+    setUpVisibility();
     if (c_.max_depth_m > 0.0) lower_.z() = std::max(lower_.z(), p_.surface_z - c_.max_depth_m);
     upper_ = upper_.cwiseMax(lower_);
   }
@@ -252,6 +254,14 @@ class SqpSolver {
   bool solveQp(const std::vector<Eigen::Isometry3d>& traj, const ConvexModel& model,
                bool model_changed, double box_m, double box_rad, Eigen::VectorXd* dz);
   double topOffset(const Eigen::Matrix3d& R, Eigen::Vector3d* corner_body) const;
+  /// The visibility term's frustum planes (PlannerConfig visibility_*); off when its weight is
+  /// 0, with keep_level or face_floor, or when the margin closes the field of view.
+  void setUpVisibility();
+  /// Direction waypoint k must see: the next segment's, its elevation clamped to
+  /// visibility_max_pitch_deg; false for a segment without length. *clamped: the elevation
+  /// was clamped (the direction then does not follow the positions to first order).
+  bool viewDirection(const std::vector<Eigen::Isometry3d>& traj, int k, Eigen::Vector3d* u,
+                     double* length_m, bool* clamped) const;
   bool timeUp() const {
     return p_.time_limit_s > 0.0 && msSince(t0_) > 1e3 * p_.time_limit_s;
   }
@@ -261,6 +271,10 @@ class SqpSolver {
   Layout layout_;
   std::vector<Eigen::Vector3d> corners_body_;
   Eigen::Vector3d lower_, upper_;
+  /// Outward unit normals of the shrunk camera frustum's four side planes, body frame; empty
+  /// when the visibility term is off.
+  std::vector<Eigen::Vector3d> frustum_normals_body_;
+  double max_view_elevation_rad_ = 0.0;
   Clock::time_point t0_ = Clock::now();
   int distance_queries_ = 0;
   int qp_solves_ = 0;
@@ -304,6 +318,48 @@ std::vector<Eigen::Isometry3d> SqpSolver::initialTrajectory(
   return traj;
 }
 
+void SqpSolver::setUpVisibility() {
+  frustum_normals_body_.clear();
+  if (c_.visibility_coeff <= 0.0 || c_.keep_level || c_.face_floor) return;
+  const double deg = M_PI / 180.0;
+  const double h = (0.5 * c_.visibility_hfov_deg - c_.visibility_margin_deg) * deg;
+  const double v = (0.5 * c_.visibility_vfov_deg - c_.visibility_margin_deg) * deg;
+  if (h <= 0.0 || v <= 0.0) return;
+  // Camera axes in the body frame (x forward, y left, z up): optical axis a tilted down about
+  // body y, image up b, image left l. A side plane through the camera centre at angle h from
+  // the axis has the outward normal cos(h) e - sin(h) a for its edge direction e in {b, -b, l, -l}:
+  // a direction d is inside iff n . d <= 0.
+  const double t = c_.visibility_tilt_deg * deg;
+  const Eigen::Vector3d a(std::cos(t), 0.0, -std::sin(t));
+  const Eigen::Vector3d b(std::sin(t), 0.0, std::cos(t));
+  const Eigen::Vector3d l = Eigen::Vector3d::UnitY();
+  frustum_normals_body_ = {std::cos(v) * b - std::sin(v) * a, -std::cos(v) * b - std::sin(v) * a,
+                           std::cos(h) * l - std::sin(h) * a, -std::cos(h) * l - std::sin(h) * a};
+  max_view_elevation_rad_ = c_.visibility_max_pitch_deg * deg;
+}
+
+bool SqpSolver::viewDirection(const std::vector<Eigen::Isometry3d>& traj, int k,
+                              Eigen::Vector3d* u, double* length_m, bool* clamped) const {
+  const Eigen::Vector3d d = traj[k + 1].translation() - traj[k].translation();
+  *length_m = d.norm();
+  if (*length_m < 1e-3) return false;
+  *u = d / *length_m;
+  const double horizontal = std::hypot(u->x(), u->y());
+  *clamped = std::atan2(std::abs(u->z()), horizontal) > max_view_elevation_rad_;
+  if (*clamped) {
+    // Steeper than the vehicle may pitch: look along the steepest allowed elevation, towards
+    // the segment's heading (the body's heading for a vertical segment).
+    Eigen::Vector2d heading = horizontal > 1e-6 ? Eigen::Vector2d(u->x(), u->y())
+                                                : traj[k].linear().col(0).head<2>();
+    if (heading.norm() < 1e-6) heading = Eigen::Vector2d::UnitX();
+    heading.normalize();
+    const double e = max_view_elevation_rad_;
+    *u = Eigen::Vector3d(std::cos(e) * heading.x(), std::cos(e) * heading.y(),
+                         std::copysign(std::sin(e), d.z()));
+  }
+  return true;
+}
+
 double SqpSolver::topOffset(const Eigen::Matrix3d& R, Eigen::Vector3d* corner_body) const {
   double best = -kInf;
   for (const auto& cb : corners_body_) {
@@ -338,6 +394,16 @@ Evaluation SqpSolver::evaluate(const std::vector<Eigen::Isometry3d>& traj, doubl
     if ((c_.keep_level || c_.face_floor) && layout_.rot[k] >= 0) {
       const Eigen::Vector3d up_body_map = traj[k].linear().col(2);
       ev.level_violation += std::abs(up_body_map.x()) + std::abs(up_body_map.y());
+    }
+    Eigen::Vector3d u;
+    double length_m = 0.0;
+    bool clamped = false;
+    if (!frustum_normals_body_.empty() && layout_.rot[k] >= 0 && k + 1 < n &&
+        viewDirection(traj, k, &u, &length_m, &clamped)) {
+      const Eigen::Vector3d u_body = traj[k].linear().transpose() * u;
+      for (const auto& nj : frustum_normals_body_) {
+        ev.visibility_cost += c_.visibility_coeff * std::max(0.0, nj.dot(u_body));
+      }
     }
   }
   ev.segment_distances.resize(n - 1);
@@ -377,7 +443,8 @@ ConvexModel SqpSolver::convexify(const std::vector<Eigen::Isometry3d>& traj, con
   ConvexModel m;
   m.H = Eigen::MatrixXd::Zero(nv, nv);
   m.g = Eigen::VectorXd::Zero(nv);
-  m.max_hinge_weight = std::max({w.obstacle, w.mu, c_.depth_coeff});
+  m.max_hinge_weight = std::max({w.obstacle, w.mu, c_.depth_coeff,
+                                 frustum_normals_body_.empty() ? 0.0 : c_.visibility_coeff});
 
   // Quadratic sum weight * |r0 + sum_j J_j dz_j|^2 for one residual with blocks at offsets:
   // exact gradient 2 weight J^T r0; Hessian 2 weight J^T J, or, with hessian_signs, the one of
@@ -493,6 +560,35 @@ ConvexModel SqpSolver::convexify(const std::vector<Eigen::Isometry3d>& traj, con
           h.weight = w.mu;
           m.hinges.push_back(std::move(h));
         }
+      }
+    }
+    // Visibility (AquaVis): visibility_coeff * max(0, (R_k n_j) . u_k) per frustum plane j,
+    // linearised in omega_k (d/dw (R Exp(w) n) . u = (n x R^T u) . w) and, unless the elevation
+    // was clamped, in both ends' positions (du = (I - u u^T) / L (dp_{k+1} - dp_k)).
+    Eigen::Vector3d u;
+    double length_m = 0.0;
+    bool clamped = false;
+    if (!frustum_normals_body_.empty() && ir >= 0 && k + 1 < n &&
+        viewDirection(traj, k, &u, &length_m, &clamped)) {
+      const Eigen::Matrix3d& R = traj[k].linear();
+      const Eigen::Vector3d u_body = R.transpose() * u;
+      const Eigen::Matrix3d P = (Eigen::Matrix3d::Identity() - u * u.transpose()) / length_m;
+      for (const auto& nj : frustum_normals_body_) {
+        Hinge h;
+        h.a = nj.dot(u_body);
+        h.weight = c_.visibility_coeff;
+        const Eigen::Vector3d grad_rot = nj.cross(u_body);
+        for (int i = 0; i < 3; ++i) h.coeffs.emplace_back(ir + i, grad_rot[i]);
+        if (!clamped) {
+          const Eigen::Vector3d grad_pos = P * (R * nj);
+          if (layout_.pos[k + 1] >= 0) {
+            for (int i = 0; i < 3; ++i) h.coeffs.emplace_back(layout_.pos[k + 1] + i, grad_pos[i]);
+          }
+          if (ip >= 0) {
+            for (int i = 0; i < 3; ++i) h.coeffs.emplace_back(ip + i, -grad_pos[i]);
+          }
+        }
+        m.hinges.push_back(std::move(h));
       }
     }
   }

@@ -48,6 +48,29 @@ struct PlannerConfig {
   /// Keep the body's z axis pointing down... i.e. camera faces the floor (pool set-up a).
   bool face_floor = false;
 
+  // ---------------------------------------------------------------- look where you go
+  // (AquaVis, Xanthidis et al., IROS 2021: visibility objectives in the Trajopt formulation.)
+  // At every waypoint k whose attitude is optimised, the direction u_k of the next segment
+  // (p_{k+1} - p_k, its elevation clamped to +-visibility_max_pitch_deg) must lie inside the
+  // camera's frustum shrunk by visibility_margin_deg: for each of the frustum's four side
+  // planes, of outward unit normal n_j in the body frame, the hinge max(0, (R_k n_j) . u_k) is
+  // charged visibility_coeff. With the Aqua2 camera (tilt 40, vfov 90) and a 5 deg margin the top
+  // plane is the body's x-y plane: a climb is pitched at least as steeply as it climbs, so the
+  // water it climbs into is in view before the body enters it.
+  /// Weight of the visibility hinges (0 = off: the paper's formulation). Not applied with
+  /// keep_level or face_floor, whose attitude constraints leave the camera no freedom [-].
+  double visibility_coeff = 0.0;
+  /// Camera optical axis below the body x axis, about the body y axis [deg].
+  double visibility_tilt_deg = 40.0;
+  /// Camera horizontal / vertical field of view [deg].
+  double visibility_hfov_deg = 120.0;
+  double visibility_vfov_deg = 90.0;
+  /// Margin inside every edge of the field of view [deg].
+  double visibility_margin_deg = 5.0;
+  /// Steepest climb or dive the visibility term asks the body to look along (the vehicle's
+  /// attitude limit; a steeper segment is looked at along this elevation) [deg].
+  double visibility_max_pitch_deg = 45.0;
+
   // ---------------------------------------------------------------- SQP (Trajopt defaults)
   /// Initial trust-region half-size for positions [m].
   double trust_box_size_m = 0.5;
