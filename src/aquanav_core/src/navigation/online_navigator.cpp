@@ -339,6 +339,11 @@ NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double 
     const auto rest = remainingPath(optimistic_map_, T_map_body);
     if (rest.size() >= 2) request.initial_guess_map = rest;
     PlannerConfig pc = planner_config_;
+    if (config_.look_ahead_coeff > 0.0) {
+      pc.visibility_coeff = config_.look_ahead_coeff;
+      pc.visibility_tilt_deg = config_.camera_tilt_rad * 180.0 / M_PI;
+      pc.visibility_max_pitch_deg = config_.look_max_pitch_rad * 180.0 / M_PI;
+    }
     if (escape) pc.max_corrections = std::min(pc.max_corrections, config_.escape.escape_max_corrections);
     try {
       result = makePlanner(config_.planner, context_, pc)->plan(request);
@@ -508,6 +513,9 @@ const ParamTable<OnlineNavigatorConfig>& navParams() {
                 "camera tilt below the body x axis", R::between(-90, 90), kDeg)
           .real("look_max_pitch_deg", &C::look_max_pitch_rad, "deg", "largest pitch of a look",
                 R::interval(0, true, 90, false), kDeg)
+          .real("look_ahead_coeff", &C::look_ahead_coeff, "",
+                "weight of the planner's visibility term in online plans (the next segment in "
+                "the camera's view); 0 = the planner's visibility_coeff", R::atLeast(0))
           .real("look_settle_deg", &C::look_settle_rad, "deg",
                 "a look is settled within this of its attitude", R::above(0), kDeg)
           .real("look_dwell_s", &C::look_dwell_s, "s", "a settled look lasts at least this long",

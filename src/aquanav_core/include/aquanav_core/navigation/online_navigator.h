@@ -73,8 +73,16 @@ struct OnlineNavigatorConfig {
   double commit_step_rad = 0.15;
   /// Camera tilt below the body x axis (the simulated Aqua2 camera: 40 deg) [rad].
   double camera_tilt_rad = 40.0 * 3.14159265358979323846 / 180.0;
-  /// Largest nose-up or nose-down pitch of a look [rad].
+  /// Largest nose-up or nose-down pitch of a look [rad]; also the steepest elevation the
+  /// visibility term looks along (PlannerConfig::visibility_max_pitch_deg of online plans).
   double look_max_pitch_rad = 45.0 * 3.14159265358979323846 / 180.0;
+  /// Weight of the planner's look-where-you-go term in online plans (PlannerConfig::
+  /// visibility_coeff, AquaVis): every waypoint's camera frustum, tilted camera_tilt_rad,
+  /// contains the next segment, so the committed part runs into water the camera has had in
+  /// view. 0 = the planner's own visibility_coeff. Off by default: on the failure-mode scenes
+  /// it made no run safer and stopped more under wall_roof's roof (docs/online-navigation.md,
+  /// `scripts/campaign scenes/online/wall_roof.yaml --param look_ahead_coeff=200`) [-].
+  double look_ahead_coeff = 0.0;
   /// A look is done when the attitude is within this of its target... [rad]
   double look_settle_rad = 5.0 * 3.14159265358979323846 / 180.0;
   /// ...and this long has passed since it started (camera frames at 5 Hz) [s].
