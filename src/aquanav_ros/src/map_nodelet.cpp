@@ -214,11 +214,9 @@ class MapNodelet : public GuardedNodelet {
     }
   }
 
-  void integrate(const sensor_msgs::PointCloud2& cloud,
-                 const sensor_msgs::PointCloud2::ConstPtr& no_return) {
-    // update_ms counts from the moment the cloud's transform is available: waiting for the
-    // odometry/tf of another node is latency (reported as tf_wait_ms), not map work.
-    const auto t_received = std::chrono::steady_clock::now();
+  /// Waits up to tf_wait_s (wall time) for the cloud's transform to the map frame: the tf may be
+  /// a few milliseconds behind the cloud. False (counted, warned) when it does not come.
+  bool waitForCloudTransform(const sensor_msgs::PointCloud2& cloud) {
     std::string tf_error;
     if (!tf_buffer_->canTransform(params_.frames.map_frame, cloud.header.frame_id,
                                   cloud.header.stamp, ros::Duration(0.0), &tf_error)) {
@@ -243,9 +241,18 @@ class MapNodelet : public GuardedNodelet {
                               cloud.header.frame_id.c_str(), cloud.header.stamp.toSec(),
                               params_.frames.map_frame.c_str(), clouds_missing_tf_,
                               tf_error.c_str());
-        return;
+        return false;
       }
     }
+    return true;
+  }
+
+  void integrate(const sensor_msgs::PointCloud2& cloud,
+                 const sensor_msgs::PointCloud2::ConstPtr& no_return) {
+    // update_ms counts from the moment the cloud's transform is available: waiting for the
+    // odometry/tf of another node is latency (reported as tf_wait_ms), not map work.
+    const auto t_received = std::chrono::steady_clock::now();
+    if (!waitForCloudTransform(cloud)) return;
     const auto t0 = std::chrono::steady_clock::now();
     const double cpu0_ms = aquanav::threadCpuMs();
     const double tf_wait_ms = std::chrono::duration<double, std::milli>(t0 - t_received).count();
@@ -311,16 +318,35 @@ class MapNodelet : public GuardedNodelet {
     // Voxel filter, known floor, octomap history, hull map and free space (aquanav::OnlineMap,
     // the same pipeline as the campaign runner's).
     const aquanav::OnlineMapUpdate result = map_->integrate(points_sensor, T_map_sensor, free_sensor);
-    const aquanav::InsertStats& insert = result.insert;
-    const aquanav::HullMapUpdateStats& update = result.hulls;
-    const std::size_t on_floor = result.points_on_floor;
     const aquanav::OnlineMapSnapshot both = map_->snapshot();
     const std::shared_ptr<const aquanav::MapSnapshot> snapshot = both.hulls;
     const double update_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     // CPU time of this thread over the same span, plus the map's block-rebuild helper threads
     // (~rebuild_threads): the update's cost, whatever the machine's other load.
-    const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms + update.helper_cpu_ms;
+    const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms + result.hulls.helper_cpu_ms;
+    recordUpdate(result, *snapshot, update_ms, update_cpu_ms, tf_wait_ms);
+    std_msgs::Float64 ms;
+    ms.data = update_ms;
+    update_ms_pub_.publish(ms);
+    ms.data = update_cpu_ms;
+    update_cpu_ms_pub_.publish(ms);
+    // Every cloud adds observed-free water, so every cloud publishes a snapshot.
+    publishSnapshot(*snapshot, *both.free, cloud.header.stamp, update_ms);
+    if (markers_pub_.getNumSubscribers() > 0 &&
+        (ros::WallTime::now() - last_markers_).toSec() >= params_.markers_period_s &&
+        snapshot->version != markers_version_) {
+      markers_version_ = snapshot->version;
+      last_markers_ = ros::WallTime::now();
+      publishMarkers(*snapshot, cloud.header.stamp);
+    }
+  }
+
+  /// The diagnostics' figures of one integrated cloud.
+  void recordUpdate(const aquanav::OnlineMapUpdate& result, const aquanav::MapSnapshot& snapshot,
+                    double update_ms, double update_cpu_ms, double tf_wait_ms) {
+    const aquanav::InsertStats& insert = result.insert;
+    const aquanav::HullMapUpdateStats& update = result.hulls;
     // Map size for the diagnostics, outside the lock: the occupied count is O(1); octomap's
     // memoryUsage() traverses the tree, so it is refreshed at most once per second.
     const std::size_t occupied_voxels = map_->history().numIndexedVoxels();
@@ -343,24 +369,10 @@ class MapNodelet : public GuardedNodelet {
       last_points_ = result.points_filtered;
       last_free_ms_ = result.free.time_ms;
       free_bytes_ = free_bytes_now_;
-      points_on_known_floor_ += on_floor;
-      polytopes_ = snapshot->polytopes.size();
+      points_on_known_floor_ += result.points_on_floor;
+      polytopes_ = snapshot.polytopes.size();
       occupied_voxels_ = occupied_voxels;
       octree_bytes_ = octree_bytes_now_;
-    }
-    std_msgs::Float64 ms;
-    ms.data = update_ms;
-    update_ms_pub_.publish(ms);
-    ms.data = update_cpu_ms;
-    update_cpu_ms_pub_.publish(ms);
-    // Every cloud adds observed-free water, so every cloud publishes a snapshot.
-    publishSnapshot(*snapshot, *both.free, cloud.header.stamp, update_ms);
-    if (markers_pub_.getNumSubscribers() > 0 &&
-        (ros::WallTime::now() - last_markers_).toSec() >= params_.markers_period_s &&
-        snapshot->version != markers_version_) {
-      markers_version_ = snapshot->version;
-      last_markers_ = ros::WallTime::now();
-      publishMarkers(*snapshot, cloud.header.stamp);
     }
   }
 

@@ -183,11 +183,7 @@ class PlannerNodelet : public GuardedNodelet {
     if (!goal) return;
     Request r;
     tf2::fromMsg(goal->target.pose.position, r.position_map);
-    if (!goal->free_attitude) {
-      Eigen::Quaterniond q;
-      tf2::fromMsg(goal->target.pose.orientation, q);
-      if (q.norm() > 1e-6) r.orientation_map = q.normalized();
-    }
+    if (!goal->free_attitude) r.orientation_map = toOrientation(goal->target.pose.orientation);
     r.from_action = true;
     r.source = "action";
     if (!goal->target.header.frame_id.empty() &&
@@ -222,9 +218,7 @@ class PlannerNodelet : public GuardedNodelet {
     preemptActive("preempted by a goal on topic 'goal'");
     Request r;
     tf2::fromMsg(msg->pose.position, r.position_map);
-    Eigen::Quaterniond q;
-    tf2::fromMsg(msg->pose.orientation, q);
-    if (q.norm() > 1e-6) r.orientation_map = q.normalized();
+    r.orientation_map = toOrientation(msg->pose.orientation);
     r.source = "topic";
     enqueue(r);
   }
@@ -338,16 +332,11 @@ class PlannerNodelet : public GuardedNodelet {
                                       params_.frames.base_frame, max_pose_age_s_, T_map_base);
     if (snapshot && have_pose) {
       const double floor_z = online_scene_->floor_z.value_or(-std::numeric_limits<double>::infinity());
-      const std::string free_bytes(snapshot->free_space.begin(), snapshot->free_space.end());
-      std::shared_ptr<const aquanav::FreeSpaceSnapshot> free;
-      try {
-        free = aquanav::FreeSpaceSnapshot::fromBinary(free_bytes, snapshot->free_space_resolution_m,
-                                                      online_scene_->surface_z, floor_z);
-      } catch (const std::exception& e) {
-        // Nothing counts as observed: the vehicle commits to nothing new (it looks, then stops).
+      std::string free_error;  // then nothing counts as observed: the vehicle looks, then stops
+      const auto free = toFreeSpace(*snapshot, online_scene_->surface_z, floor_z, &free_error);
+      if (!free_error.empty()) {
         NODELET_ERROR_THROTTLE(5.0, "map/snapshot v%lu: free_space: %s",
-                               static_cast<unsigned long>(snapshot->version), e.what());
-        free = aquanav::FreeSpaceSnapshot::fromBinary("", 0.2, online_scene_->surface_z, floor_z);
+                               static_cast<unsigned long>(snapshot->version), free_error.c_str());
       }
       try {
         navigator_->setMap(toPolytopes(*snapshot), free, snapshot->header.stamp.toSec(), T_map_base);
@@ -607,12 +596,7 @@ class PlannerNodelet : public GuardedNodelet {
                   result.min_clearance_m, result.corrections);
   }
 
-  void publishEmptyPath() {
-    nav_msgs::Path path;
-    path.header.stamp = ros::Time::now();
-    path.header.frame_id = params_.frames.map_frame;
-    path_pub_.publish(path);
-  }
+  void publishEmptyPath() { path_pub_.publish(toPath({})); }  // the controller holds
 
   // ------------------------------------------------------------------ diagnostics
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {

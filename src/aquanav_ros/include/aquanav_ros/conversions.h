@@ -12,10 +12,13 @@
 #include <tf2_eigen/tf2_eigen.h>
 
 #include <Eigen/Geometry>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/mapping/free_space_map.h"
 #include "aquanav_core/planning/planner.h"
 
 namespace aquanav_ros {
@@ -55,6 +58,29 @@ inline std::vector<aquanav::ConvexPolytope> toPolytopes(const aquanav_msgs::Conv
     for (const auto& v : msg.polytopes[i].vertices) polytopes[i].vertices_map.emplace_back(v.x, v.y, v.z);
   }
   return polytopes;
+}
+
+/// The observed-free water of a map snapshot message. A field that does not decode gives an
+/// empty table (nothing counts as observed: the vehicle commits to nothing new) and the cause in
+/// *error.
+inline std::shared_ptr<const aquanav::FreeSpaceSnapshot> toFreeSpace(
+    const aquanav_msgs::ConvexHullMap& msg, double surface_z, double floor_z, std::string* error) {
+  const std::string bytes(msg.free_space.begin(), msg.free_space.end());
+  try {
+    return aquanav::FreeSpaceSnapshot::fromBinary(bytes, msg.free_space_resolution_m, surface_z,
+                                                  floor_z);
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return aquanav::FreeSpaceSnapshot::fromBinary("", 0.2, surface_z, floor_z);
+  }
+}
+
+/// A goal attitude message: empty when it is not a rotation (all zeros: none given).
+inline std::optional<Eigen::Quaterniond> toOrientation(const geometry_msgs::Quaternion& msg) {
+  Eigen::Quaterniond q;
+  tf2::fromMsg(msg, q);
+  if (!(q.norm() > 1e-6)) return std::nullopt;
+  return q.normalized();
 }
 
 /// The PlanStatus message of a plan (the fields of scripts/plan's JSON line).
