@@ -472,5 +472,38 @@ TEST(RosApiDocs, EveryTopicOfTheNodeletsIsInTheReadme) {
   EXPECT_GE(topics, 10) << "no topics parsed from src/aquanav_ros/src";
 }
 
+TEST(RepositoryDocs, NoFilePointsOutsideTheRepository) {
+  // The team's contracts live outside the repository; a clone has none of them, so no file
+  // (recorded bags included: they embed message definitions) may name them. The names are
+  // split here so that this file does not match itself.
+  const std::vector<std::string> outside = {std::string("../") + "shared",
+                                            std::string("INTERFACES") + ".md",
+                                            std::string("STYLE") + ".md",
+                                            std::string("ENVIRONMENT") + ".md",
+                                            std::string("ARCHITECTURE") + ".md"};
+  const std::set<std::string> skipped = {".git", "build", "devel", "logs", "install", ".deps"};
+  namespace fs = std::filesystem;
+  const fs::path root = fs::weakly_canonical(fs::path(kRepo));
+  int files = 0;
+  for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator();
+       ++it) {
+    if (it->is_directory()) {
+      if (it.depth() == 0 && skipped.count(it->path().filename().string())) {
+        it.disable_recursion_pending();
+      }
+      continue;
+    }
+    if (!it->is_regular_file()) continue;
+    ++files;
+    const std::string text = readFile(it->path().string());
+    for (const auto& name : outside) {
+      EXPECT_EQ(text.find(name), std::string::npos)
+          << fs::relative(it->path(), root).string() << " names " << name
+          << ", which a clone of the repository does not have";
+    }
+  }
+  EXPECT_GT(files, 100) << "the repository was not found at " << root;
+}
+
 }  // namespace
 }  // namespace aquanav
