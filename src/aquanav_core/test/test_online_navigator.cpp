@@ -218,6 +218,36 @@ TEST(OnlineNavigator, PaperRuleCommitsTheWholePlanThroughUnknownWater) {
   EXPECT_NEAR(d.committed_map.back().translation().x(), 20.0, 1e-6);
 }
 
+/// Largest rise of the next segment above the body's x-y plane (sine) over the plan's
+/// interior waypoints: > 0 is above the top edge of the camera (tilt 40, vfov 90) less 5 deg.
+double worstNextSegmentRise(const std::vector<Eigen::Isometry3d>& plan) {
+  double worst = -1.0;
+  for (std::size_t k = 1; k + 2 < plan.size(); ++k) {
+    const Eigen::Vector3d u = (plan[k + 1].translation() - plan[k].translation()).normalized();
+    worst = std::max(worst, (plan[k].linear().transpose() * u).z());
+  }
+  return worst;
+}
+
+TEST(OnlineNavigator, LookAheadCoeffPitchesOnlinePlansAlongTheirClimb) {
+  OnlineNavigatorConfig config = quickConfig();
+  config.commit_observed_free = false;  // the plan alone matters here
+  const Eigen::Vector3d goal(12, 0, -2);  // a 18 deg climb from (0, 0, -6)
+  double rise[2];
+  for (int on = 0; on < 2; ++on) {
+    config.look_ahead_coeff = on ? 200.0 : 0.0;
+    OnlineNavigator nav(channel(), PlannerConfig(), config);
+    ASSERT_EQ(nav.setGoal(goal), "");
+    nav.setMap({}, nullptr, 0.0, at(0, 0, -6));
+    const NavDecision d = nav.step(at(0, 0, -6), 0.0);
+    ASSERT_TRUE(d.plan.success) << d.plan.reason;
+    rise[on] = worstNextSegmentRise(d.optimistic_map);
+    EXPECT_EQ(nav.plannerConfig().visibility_coeff, 0.0) << "the planner's own config is kept";
+  }
+  EXPECT_GT(rise[0], 0.2);   // level body, the climb above the camera's view
+  EXPECT_LT(rise[1], 0.03);  // pitched along it
+}
+
 TEST(OnlineNavigator, KeepsTheCommittedPartWhenANewPlanCannotCommitAndReplansOnLoss) {
   OnlineNavigator nav(channel(), PlannerConfig(), quickConfig());
   nav.setGoal({20, 0, -6});
