@@ -74,6 +74,19 @@ inline Eigen::Matrix3d rollRotation(double roll_rad) {
   return Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()).toRotationMatrix();
 }
 
+/// Largest rise of the next segment above the body's x-y plane (its sine) over a path's
+/// interior waypoints (start and goal excluded): > 0 means the camera of the visibility term's
+/// defaults (tilt 40, vfov 90, 5 deg margin: top edge on the body's x-y plane) cannot see it.
+inline double worstNextSegmentRise(const std::vector<Eigen::Isometry3d>& path_map) {
+  double worst = -1.0;
+  for (std::size_t k = 1; k + 2 < path_map.size(); ++k) {
+    const Eigen::Vector3d u =
+        (path_map[k + 1].translation() - path_map[k].translation()).normalized();
+    worst = std::max(worst, (path_map[k].linear().transpose() * u).z());
+  }
+  return worst;
+}
+
 /// Obstacle of the given type and name placed at T_map_obstacle, its shape fields left at their
 /// defaults (the box, sphere and cylinder builders below fill them in).
 inline Obstacle obstacleAt(Obstacle::Type type, const std::string& name,

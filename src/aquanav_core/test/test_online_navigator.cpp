@@ -20,6 +20,7 @@ namespace {
 
 using test::at;
 using test::kBodySize_m;
+using test::worstNextSegmentRise;
 
 /// 30 x 10 x 8 m channel, floor at -8, start (0, 0, -6) facing +x, goal (20, 0, -6).
 Scene channel() {
@@ -216,17 +217,6 @@ TEST(OnlineNavigator, PaperRuleCommitsTheWholePlanThroughUnknownWater) {
   EXPECT_EQ(d.mode, NavMode::Follow) << d.reason;
   EXPECT_NEAR(d.committed_length_m, pathLength(d.optimistic_map), 1e-9);
   EXPECT_NEAR(d.committed_map.back().translation().x(), 20.0, 1e-6);
-}
-
-/// Largest rise of the next segment above the body's x-y plane (sine) over the plan's
-/// interior waypoints: > 0 is above the top edge of the camera (tilt 40, vfov 90) less 5 deg.
-double worstNextSegmentRise(const std::vector<Eigen::Isometry3d>& plan) {
-  double worst = -1.0;
-  for (std::size_t k = 1; k + 2 < plan.size(); ++k) {
-    const Eigen::Vector3d u = (plan[k + 1].translation() - plan[k].translation()).normalized();
-    worst = std::max(worst, (plan[k].linear().transpose() * u).z());
-  }
-  return worst;
 }
 
 TEST(OnlineNavigator, LookAheadCoeffPitchesOnlinePlansAlongTheirClimb) {

@@ -54,6 +54,7 @@ SweptDistanceFn ballOracle(std::vector<Ball> balls, double body_radius_m = 0.0) 
 using test::at;
 using test::atRpy;
 using test::box;
+using test::worstNextSegmentRise;
 
 OptimizerProblem lineProblem(const Eigen::Vector3d& start, const Eigen::Vector3d& goal, int n) {
   OptimizerProblem p;
@@ -371,18 +372,6 @@ TEST(TrajectoryOptimizer, KeepLevelDrivesRollAndPitchToZero) {
   c.keep_level = false;
   const OptimizerResult r0 = TrajectoryOptimizer(c).optimize(p);
   EXPECT_GT(std::abs(rpyFromRotation(r0.waypoints_map.back().linear()).x()), 0.3);
-}
-
-/// Largest elevation of the next segment above the body's x-y plane over the waypoints with a
-/// free attitude (start and goal excluded), as the sine: > 0 means the camera (tilt 40, vfov 90:
-/// top edge 5 deg above the body x axis) cannot see it with the 5 deg margin.
-double worstNextSegmentRise(const std::vector<Eigen::Isometry3d>& traj) {
-  double worst = -1.0;
-  for (size_t k = 1; k + 2 < traj.size(); ++k) {
-    const Eigen::Vector3d u = (traj[k + 1].translation() - traj[k].translation()).normalized();
-    worst = std::max(worst, (traj[k].linear().transpose() * u).z());
-  }
-  return worst;
 }
 
 TEST(TrajectoryOptimizer, VisibilityPitchesAClimbSoTheCameraSeesTheNextSegment) {
