@@ -339,7 +339,7 @@ int run(int argc, char** argv) {
     int paths_below_target = 0;
     double sim_total_s = 0.0;
     std::map<std::string, int> reasons;
-    const double target_m = base.planner.d_min - 0.15;
+    const double target_m = base.planner.d_min - aquanav::kClearanceAllowanceM;
     for (const auto& r : results) {
       if (r.is_null() || r.contains("error")) {
         ++errors;

@@ -32,6 +32,10 @@
 
 namespace aquanav {
 
+/// A run should keep a true clearance of at least D_min minus this: the controller's tracking
+/// error is the only allowance (the clearance target `scripts/campaign` counts against) [m].
+constexpr double kClearanceAllowanceM = 0.15;
+
 /// One closed-loop run.
 struct ClosedLoopConfig {
   /// "online" (camera + map + OnlineNavigator) or "known" (one plan on the known scene).
@@ -61,7 +65,8 @@ struct ClosedLoopConfig {
   CameraModelConfig camera;
   WaypointControllerConfig controller;
   SwimmerModelConfig swimmer;
-  /// Log every decision that changes the committed part, and the map's timing every 2 s, at
+  /// Log every decision that changes the committed part, the map's timing every 2 s, and why a
+  /// path given to the controller came closer to the truth than D_min - kClearanceAllowanceM, at
   /// debug level (common/log.h; `scripts/campaign --verbose` shows them).
   bool verbose = false;
   /// Known mode: planner and time limit of the one plan.
