@@ -253,7 +253,9 @@ TEST(ConvexHullMap, RebuildThreadsDoNotChangeTheMap) {
       const CameraFrame f = camera.capture(T);
       const InsertStats ins = history.insert(f.points_camera, T * f.T_body_camera, f.no_return_camera);
       const HullMapUpdateStats up = map.update(history, ins.changed_blocks);
-      if (threads == 1) EXPECT_EQ(up.helper_cpu_ms, 0.0);
+      if (threads == 1) {
+        EXPECT_EQ(up.helper_cpu_ms, 0.0);
+      }
       if (threads == 3) helper_cpu_ms += up.helper_cpu_ms;
     }
     snapshots.push_back(map.snapshot());

@@ -286,7 +286,9 @@ TEST(MoverTracker, AFrontSeenAgainAfterAGapKeepsTheHeldVelocityAgainstItsReveal)
     slow.update(t, {box({1.7, -4.0, -2.3}, {2.3, front_y, -1.7}, "front_and_trail")});
     const TrackedObject& o = slow.objects()[0];
     EXPECT_TRUE(o.mover) << "t " << t;
-    if (t < t0 + 0.4 + 2.5 - 1e-9) EXPECT_NEAR(o.velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
+    if (t < t0 + 0.4 + 2.5 - 1e-9) {
+      EXPECT_NEAR(o.velocity_map_mps.y(), 0.3, 1e-6) << "t " << t;
+    }
   }
   EXPECT_NEAR(slow.objects()[0].velocity_map_mps.y(), 0.14, 1e-6);
 }

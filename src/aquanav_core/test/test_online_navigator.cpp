@@ -315,7 +315,9 @@ TEST(OnlineNavigator, MoverIsSweptAlongItsVelocityBeforePlanning) {
   ASSERT_TRUE(d.plan.success) << d.plan.reason;
   for (std::size_t i = 0; i + 1 < d.committed_map.size(); ++i) {
     const Eigen::Vector3d p = d.committed_map[i].translation();
-    if (std::abs(p.x() - 6.25) < 0.3) EXPECT_GT(std::abs(p.y()) + std::abs(p.z() + 6), 0.5);
+    if (std::abs(p.x() - 6.25) < 0.3) {
+      EXPECT_GT(std::abs(p.y()) + std::abs(p.z() + 6), 0.5);
+    }
   }
 }
 

@@ -233,10 +233,18 @@ TEST(ParameterDocs, PlannerRangesRejectWhatTheyExclude) {
     EXPECT_STREQ(e.what(), "parameter 'init_bulge_directions': must be 0, 4 or 8");
   }
   for (const ParamInfo& p : plannerParamInfo()) {
-    if (p.name == "d_min") EXPECT_EQ(p.range, "> 0");
-    if (p.name == "min_waypoints") EXPECT_EQ(p.range, ">= 2");
-    if (p.name == "correction_check_step_ratio") EXPECT_EQ(p.range, "in [0, 2]");
-    if (p.name == "length_coeff") EXPECT_EQ(p.range, "");
+    if (p.name == "d_min") {
+      EXPECT_EQ(p.range, "> 0");
+    }
+    if (p.name == "min_waypoints") {
+      EXPECT_EQ(p.range, ">= 2");
+    }
+    if (p.name == "correction_check_step_ratio") {
+      EXPECT_EQ(p.range, "in [0, 2]");
+    }
+    if (p.name == "length_coeff") {
+      EXPECT_EQ(p.range, "");
+    }
   }
 }
 
