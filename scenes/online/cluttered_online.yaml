@@ -1,8 +1,11 @@
-# Online variant of scenes/cluttered.yaml (paper Fig. 4b), for scripts/sim --mode online and the
-# online rostest: the same obstacles, start and goal, with d_min 0.45 m instead of 0.6 m. Why: the
-# online map's hulls are grown by half a voxel and may bridge gaps up to ~0.4 m (concavity
-# tolerance 0.2 m), so with d_min 0.6 m the gaps of this scene close in the map and the vehicle
-# holds (stuck, no contact); with 0.45 m it gets through (scripts/sim ... --mode online).
+# Online variant of scenes/cluttered.yaml (paper Fig. 4b), for scripts/sim --mode online, the
+# online rostest and scripts/campaign: the same obstacles, start and goal, with d_min 0.45 m
+# instead of the paper's 0.6 m. Why: at 0.6 m the vehicle keeps the clearance target
+# (d_min - 0.15 m) in too few runs: `scripts/campaign scenes/online/cluttered_online.yaml --runs 10
+# --param d_min=0.6` reached the goal in 8 of 10 runs and came closer than 0.45 m to a pipe in 2
+# (closest 0.31 m). The pipes across the route are seen from below and in front only (the
+# camera's view ends 5 deg above the body's x axis), and their hulls lie inside the unseen upper
+# and far sides. At 0.45 m the real-time online rostest reaches the goal with the target kept.
 # Paper Fig. 4 (right): a channel cluttered with pipes and pillars - vertical, horizontal and
 # tilted - that force fast heading and attitude changes. d_min = 0.6 m in the original, 0.45 m here.
 #
