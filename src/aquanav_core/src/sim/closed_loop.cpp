@@ -44,6 +44,8 @@ class GroundTruth {
     }
     return poses;
   }
+  /// The static obstacles and the floor.
+  const CollisionWorld& staticWorld() const { return world_; }
   /// Distance of the body from the static obstacles only [m].
   double staticClearance(const Eigen::Isometry3d& T_map_body) const {
     return world_.bodyDistance(T_map_body).distance_m;
@@ -63,13 +65,21 @@ class GroundTruth {
   std::vector<std::unique_ptr<CollisionWorld>> mover_worlds_;
 };
 
+/// What explainPathClearance compares the truth with: the navigator's latest map and the world
+/// it plans in (those hulls, movers swept, unseen-water blocks).
+struct NavigatorView {
+  const OnlineMapSnapshot* map = nullptr;
+  const CollisionWorld* planning_world = nullptr;
+};
+
 /// Why a path given to the controller came closer to the truth than target_m (debug log,
 /// `scripts/campaign --verbose`): the true obstacle point nearest to the path pose, whether the
-/// map's hulls cover it and how far the pose keeps from them (below D_min: an escape), and what
-/// the free space says of that point (a voxel seen free, a seen surface or its shadow, or
-/// water never observed).
-void explainPathClearance(const CollisionWorld& truth_world, const OnlineMapSnapshot& map,
+/// map's hulls cover it and how far the pose keeps from the planning world (below D_min: an
+/// escape), and what the free space says of that point (a voxel seen free, a seen surface or its
+/// shadow, or water never observed).
+void explainPathClearance(const CollisionWorld& truth_world, const NavigatorView& view,
                           const Eigen::Isometry3d& T_map_body, double clearance_m, double t_s) {
+  const OnlineMapSnapshot& map = *view.map;
   if (!map.hulls || !map.free) return;
   const DistanceResult w = truth_world.bodyDistance(T_map_body);
   CollisionWorld point_world(Eigen::Vector3d::Constant(0.002));  // a point, nearly
@@ -77,9 +87,7 @@ void explainPathClearance(const CollisionWorld& truth_world, const OnlineMapSnap
   Eigen::Isometry3d T_point = Eigen::Isometry3d::Identity();
   T_point.translation() = w.point_obstacle_map;
   const double point_to_hulls_m = point_world.bodyDistance(T_point).distance_m;
-  CollisionWorld body_world(truth_world.bodySize());
-  body_world.addPolytopes(map.hulls->polytopes);
-  const double body_to_hulls_m = body_world.bodyDistance(T_map_body).distance_m;
+  const double body_to_map_m = view.planning_world->bodyDistance(T_map_body).distance_m;
   const char* free_space = map.free->isFree(w.point_obstacle_map) ? "a voxel seen free"
                            : map.free->boxFree(T_point, Eigen::Vector3d::Constant(0.001), 0.0)
                                ? "a seen surface or its shadow"
@@ -87,18 +95,18 @@ void explainPathClearance(const CollisionWorld& truth_world, const OnlineMapSnap
   const Eigen::Vector3d p = T_map_body.translation(), q = w.point_obstacle_map;
   logPrintf(LogLevel::Debug, "closed_loop",
             "t %.2f path pose (%.2f %.2f %.2f) %.3f m from '%s' at (%.2f %.2f %.2f): that point "
-            "is %.3f m %s the hulls, the pose %.3f m from them; the free space has it in %s",
+            "is %.3f m %s the hulls, the pose %.3f m from the planner's map; the free space has "
+            "it in %s",
             t_s, p.x(), p.y(), p.z(), clearance_m, truth_world.obstacleName(w.obstacle_index).c_str(),
             q.x(), q.y(), q.z(), std::abs(point_to_hulls_m),
-            point_to_hulls_m <= 0.0 ? "inside" : "outside", body_to_hulls_m, free_space);
+            point_to_hulls_m <= 0.0 ? "inside" : "outside", body_to_map_m, free_space);
 }
 
-/// Records the smallest true static clearance along a path given to the controller; with
-/// explain_map, a new smallest below target_m is explained in the debug log.
+/// Records the smallest true static clearance along a path given to the controller; with a
+/// navigator view, a new smallest below target_m is explained in the debug log.
 void notePathClearance(const GroundTruth& truth, const std::vector<Eigen::Isometry3d>& path,
-                       double t_s, ClosedLoopResult& out,
-                       const OnlineMapSnapshot* explain_map = nullptr, double target_m = 0.0,
-                       const CollisionWorld* truth_world = nullptr) {
+                       double t_s, ClosedLoopResult& out, const NavigatorView* explain = nullptr,
+                       double target_m = 0.0) {
   constexpr double kStepM = 0.1;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const double seg_m = (path[i + 1].translation() - path[i].translation()).norm();
@@ -110,8 +118,8 @@ void notePathClearance(const GroundTruth& truth, const std::vector<Eigen::Isomet
         out.min_path_clearance_m = d;
         out.min_path_clearance_t_s = t_s;
         out.min_path_clearance_position_m = T.translation();
-        if (explain_map && truth_world && d < target_m) {
-          explainPathClearance(*truth_world, *explain_map, T, d, t_s);
+        if (explain && d < target_m) {
+          explainPathClearance(truth.staticWorld(), *explain, T, d, t_s);
         }
       }
     }
@@ -143,8 +151,7 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
   Scene scene = scene_in;
   for (auto& m : scene.movers) m.start_time_s = std::max(0.0, m.start_time_s + config.mover_start_shift_s);
   const GroundTruth truth(scene);
-  const CollisionWorld truth_world(scene);  // static obstacles: explainPathClearance
-  OnlineMapSnapshot nav_snapshot;           // the map the navigator has
+  OnlineMapSnapshot nav_snapshot;  // the map the navigator has (explainPathClearance)
   ClosedLoopResult out;
   out.min_clearance_m = std::numeric_limits<double>::infinity();
 
@@ -312,9 +319,10 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
       }
       while (!pending_paths.empty() && pending_paths.front().ready_s <= t) {
         if (pending_paths.front().path.size() >= 2) {
+          const NavigatorView view{&nav_snapshot, navigator->context().world.get()};
           notePathClearance(truth, pending_paths.front().path, t, out,
-                            config.verbose ? &nav_snapshot : nullptr,
-                            config.planner.d_min - kClearanceAllowanceM, &truth_world);
+                            config.verbose ? &view : nullptr,
+                            config.planner.d_min - kClearanceAllowanceM);
           controller.setPath(pending_paths.front().path, t);
         } else {
           controller.clearPath();
