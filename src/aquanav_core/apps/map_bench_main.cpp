@@ -32,6 +32,8 @@
  *                          [--covered-deferral N] [--covered-tolerance F]
  *                          (ConvexHullMapConfig::rebuild_covered_max_deferred_updates /
  *                           rebuild_covered_tolerance_factor; --covered-deferral 0: rule off)
+ *                          [--param NAME=VALUE ...]  (--only explore: an online map parameter,
+ *                           the names of docs/parameters.md and scripts/campaign --param)
  * Output: tables on stdout. Exit status 2 on bad input (one-line cause on stderr).
  */
 #include <algorithm>
@@ -43,6 +45,7 @@
 #include <exception>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "aquanav_core/common/timing.h"
@@ -72,6 +75,7 @@ struct Options {
   int threads = ConvexHullMapConfig().rebuild_threads;  ///< --threads
   int covered_deferral = ConvexHullMapConfig().rebuild_covered_max_deferred_updates;
   double covered_tolerance = ConvexHullMapConfig().rebuild_covered_tolerance_factor;
+  std::vector<std::pair<std::string, std::string>> params;  ///< --param NAME=VALUE (explore)
 };
 
 /// Resident set size of this process [kB] (VmRSS of /proc/self/status; 0 if unreadable).
@@ -316,6 +320,7 @@ void exploreTable(const Scene& scene, const Options& opt) {
   OnlineMapConfig mc;
   mc.surface_z_m = scene.surface_z;
   mc.known_floor_z_m = scene.floor_z;
+  for (const auto& [name, value] : opt.params) setOnlineMapParam(mc, name, value);
   OnlineMap map(mc);
   CameraModel camera(scene);
   const Eigen::Vector3d a = scene.start.position_map, b = scene.goal.position_map;
@@ -326,12 +331,12 @@ void exploreTable(const Scene& scene, const Options& opt) {
   std::printf("\n4) Explore: OnlineMap per cloud (history + hulls + observed-free water + snapshot), "
               "camera at %.0f Hz, %.1f m/s along %s's start-goal line (%.1f m, %d clouds)\n",
               rate_hz, speed_mps, scene.name.c_str(), length_m, last);
-  std::printf("%7s %7s %10s %9s | %13s %13s %9s | %8s %8s %8s %8s\n", "swum m", "clouds",
-              "free m^3", "polytopes", "wall ms", "CPU ms", "p90 share", "hist MB", "hulls MB",
-              "free MB", "RSS MB");
-  std::printf("%7s %7s %10s %9s | %6s %6s %6s %6s %9s |\n", "", "", "", "", "median", "p90",
-              "median", "p90", "of 100ms");
-  std::vector<double> wall, cpu;
+  std::printf("%7s %7s %10s %9s | %13s %13s %9s | %23s | %8s %8s %8s %8s\n", "swum m", "clouds",
+              "free m^3", "polytopes", "wall ms", "CPU ms", "p90 share", "median ms of the stages",
+              "hist MB", "hulls MB", "free MB", "RSS MB");
+  std::printf("%7s %7s %10s %9s | %6s %6s %6s %6s %9s | %5s %5s %5s %5s |\n", "", "", "", "", "median",
+              "p90", "median", "p90", "of 100ms", "hist", "surf", "decomp", "free");
+  std::vector<double> wall, cpu, hist_ms, surf_ms, decomp_ms, free_ms;
   double next_report_m = report_every_m;
   for (int k = 0; k < last; ++k) {
     const double swum_m = std::min(length_m, k * speed_mps / rate_hz);
@@ -343,17 +348,23 @@ void exploreTable(const Scene& scene, const Options& opt) {
     const OnlineMapUpdate up = map.integrate(f.points_camera, T * f.T_body_camera, f.no_return_camera);
     const OnlineMapSnapshot snap = map.snapshot();
     wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    cpu.push_back(threadCpuMs() - cpu0 + up.hulls.helper_cpu_ms);
+    cpu.push_back(threadCpuMs() - cpu0 + up.helper_cpu_ms);
+    hist_ms.push_back(up.insert.time_ms);
+    surf_ms.push_back(up.hulls.reconstruction_ms);
+    decomp_ms.push_back(up.hulls.decomposition_ms);
+    free_ms.push_back(up.free.time_ms);
     if (swum_m + 1e-9 >= next_report_m || k + 1 == last) {
       const double res = map.free().config().resolution_m;
-      std::printf("%7.1f %7d %10.0f %9zu | %6.1f %6.1f %6.1f %6.1f %8.0f%% | %8.2f %8.2f %8.2f %8.1f\n",
+      std::printf("%7.1f %7d %10.0f %9zu | %6.1f %6.1f %6.1f %6.1f %8.0f%% | %5.1f %5.1f %6.1f %5.1f | "
+                  "%8.2f %8.2f %8.2f %8.1f\n",
                   swum_m, k + 1, static_cast<double>(snap.free->numFreeVoxels()) * res * res * res,
                   snap.hulls->polytopes.size(), percentile(wall, 0.5), percentile(wall, 0.9),
                   percentile(cpu, 0.5), percentile(cpu, 0.9), percentile(wall, 0.9),
-                  map.history().memoryBytes() / 1e6, map.hulls().memory().bytes / 1e6,
-                  map.free().memoryBytes() / 1e6, residentKb() / 1e3);
-      wall.clear();
-      cpu.clear();
+                  percentile(hist_ms, 0.5), percentile(surf_ms, 0.5), percentile(decomp_ms, 0.5),
+                  percentile(free_ms, 0.5), map.history().memoryBytes() / 1e6,
+                  map.hulls().memory().bytes / 1e6, map.free().memoryBytes() / 1e6,
+                  residentKb() / 1e3);
+      for (auto* v : {&wall, &cpu, &hist_ms, &surf_ms, &decomp_ms, &free_ms}) v->clear();
       next_report_m += report_every_m;
     }
   }
@@ -363,7 +374,7 @@ int usage(const char* why) {
   std::fprintf(stderr, "aquanav_map_bench: %s\nusage: aquanav_map_bench [--scene FILE] [--quick] "
                        "[--only swim|size|hover|explore] [--samples N] [--resolution M] [--block M] "
                        "[--clearing projective|raycast] [--threads N] [--covered-deferral N] "
-                       "[--covered-tolerance F]\n", why);
+                       "[--covered-tolerance F] [--param NAME=VALUE]\n", why);
   return 2;
 }
 
@@ -418,6 +429,15 @@ int main(int argc, char** argv) {
         return usage("--covered-tolerance needs a number in [0, 2]");
       }
       opt.covered_tolerance = x;
+    } else if (a == "--param") {
+      const char* v = value("--param");
+      const std::string kv = v ? v : "";
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0) return usage("--param needs NAME=VALUE");
+      if (!isOnlineMapParam(kv.substr(0, eq))) {
+        return usage(("--param: '" + kv.substr(0, eq) + "' is not an online map parameter").c_str());
+      }
+      opt.params.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     } else if (a == "--samples" || a == "--resolution" || a == "--block") {
       const char* v = value(a.c_str());
       char* end = nullptr;
