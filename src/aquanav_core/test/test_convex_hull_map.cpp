@@ -3,7 +3,8 @@
  * @brief ConvexHullMap: polytopes of scanned obstacles contain the true surface and give the
  * true body distance within ~one voxel; concave shapes are split; only touched blocks are
  * rebuilt; snapshots are immutable and consistent under a concurrent writer;
- * polytopesFromPoints; memory bounded while hovering ten simulated minutes; config errors.
+ * polytopesFromPoints; memory bounded while hovering ten simulated minutes; config errors; the
+ * whole-component fast path; OnlineMap's free-space thread leaves the maps unchanged.
  */
 #include "aquanav_core/mapping/convex_hull_map.h"
 
@@ -19,6 +20,7 @@
 
 #include "aquanav_core/collision/collision_world.h"
 #include "aquanav_core/mapping/observation_history.h"
+#include "aquanav_core/mapping/online_map.h"
 #include "aquanav_core/sim/camera_model.h"
 
 #include "test_builders.h"
@@ -182,6 +184,96 @@ TEST(ConvexHullMap, ConcaveCornerIsSplitSoItsFreeSpaceStaysFree) {
   w_whole.addPolytopes(whole.snapshot()->polytopes);
   EXPECT_LT(pointDistance(w_whole, inside_corner), 1e-3) << "control: the hull of an L fills its corner";
   EXPECT_GT(pointDistance(w_split, inside_corner), 0.25);
+}
+
+/// Scans a scene like scan() and sums the triangles the greedy projection made.
+std::size_t scanTriangles(const Scene& scene, const std::vector<Eigen::Isometry3d>& poses,
+                          ObservationHistory* history, ConvexHullMap* map) {
+  CameraModel camera(scene);
+  std::size_t triangles = 0;
+  for (const Eigen::Isometry3d& T_map_body : poses) {
+    const CameraFrame f = camera.capture(T_map_body);
+    const InsertStats s = history->insert(f.points_camera, T_map_body * f.T_body_camera, f.no_return_camera);
+    triangles += map->update(*history, s.changed_blocks).triangles;
+  }
+  return triangles + map->flush(*history).triangles;
+}
+
+TEST(ConvexHullMap, WholeComponentHullsSkipTheTriangulationOnlyWhereTheyHugTheSurface) {
+  // A seabed patch seen from above: a block's voxels form one flat component, so its hull is
+  // kept without the triangulation, and the hulls still cover every seen voxel.
+  Scene seabed;
+  seabed.obstacles.push_back(box("seabed", {6.0, 6.0, 0.3}, pose({3.0, 0.0, -3.15})));
+  const std::vector<Eigen::Isometry3d> poses = {pose({0.0, 0.0, -1.5}), pose({1.0, 0.3, -1.5}, 0.3)};
+  ConvexHullMapConfig fast = hulls2m(), full = hulls2m();
+  full.whole_hull_tolerance_m = 0.0;
+  ObservationHistory h_fast(history2m()), h_full(history2m());
+  ConvexHullMap m_fast(fast), m_full(full);
+  const std::size_t tri_fast = scanTriangles(seabed, poses, &h_fast, &m_fast);
+  const std::size_t tri_full = scanTriangles(seabed, poses, &h_full, &m_full);
+  // Far blocks, seen at grazing angles, have gaps wider than the tolerance between their rays'
+  // voxels and are still triangulated; most of the patch is not.
+  EXPECT_GT(tri_full, 1000u) << "control: the full pipeline triangulates the seabed";
+  EXPECT_LT(4 * tri_fast, tri_full) << "most seabed blocks must take the whole-component path";
+  {
+    CollisionWorld w(Eigen::Vector3d::Constant(0.001));
+    w.addPolytopes(m_fast.snapshot()->polytopes);
+    std::size_t outside = 0, voxels = 0;
+    for (const auto& kv : m_fast.snapshot()->block_ranges) {
+      for (const Eigen::Vector3d& v : h_fast.occupiedVoxelsInBlock(kv.first)) {
+        ++voxels;
+        if (pointDistance(w, v) > 1e-3) ++outside;
+      }
+    }
+    EXPECT_GT(voxels, 500u);
+    EXPECT_EQ(outside, 0u) << "seen voxels outside the whole-component hulls";
+  }
+  // Both maps keep the water 0.5 m above the seabed free.
+  CollisionWorld w_fast(Eigen::Vector3d::Constant(0.001)), w_full(Eigen::Vector3d::Constant(0.001));
+  w_fast.addPolytopes(m_fast.snapshot()->polytopes);
+  w_full.addPolytopes(m_full.snapshot()->polytopes);
+  EXPECT_GT(pointDistance(w_fast, {2.0, 0.0, -2.5}), 0.35);
+  EXPECT_NEAR(pointDistance(w_fast, {2.0, 0.0, -2.5}), pointDistance(w_full, {2.0, 0.0, -2.5}), 0.05);
+
+  // The L of two walls: its whole hull would fill the corner, so the full pipeline runs.
+  Scene corner;
+  corner.obstacles.push_back(box("wall_x", {0.1, 1.8, 1.8}, pose({3.0, 0.9, -2.0})));
+  corner.obstacles.push_back(box("wall_y", {1.8, 0.1, 1.8}, pose({2.1, 1.8, -2.0})));
+  ObservationHistory h_corner(history2m());
+  ConvexHullMap m_corner(fast);
+  EXPECT_GT(scanTriangles(corner, {pose({0.9, 0.0, -0.9}, 0.6), pose({1.2, 0.2, -0.8}, 0.9)},
+                          &h_corner, &m_corner),
+            0u);
+}
+
+TEST(OnlineMap, TheFreeSpaceThreadDoesNotChangeTheMaps) {
+  Scene scene;
+  scene.floor_z = -4.0;
+  scene.obstacles.push_back(box("seabed", {6.0, 6.0, 0.3}, pose({3.0, 0.0, -3.15})));
+  scene.obstacles.push_back(cylinder("pillar", 0.3, 2.0, pose({2.5, 0.4, -2.0})));
+  CameraModel camera(scene);
+  OnlineMapConfig threaded, serial;
+  threaded.free_space_thread = true;
+  serial.free_space_thread = false;
+  OnlineMap a(threaded), b(serial);
+  std::size_t free_voxels = 0;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Isometry3d T = pose({0.2 * k, 0.1 * k, -1.5}, 0.1 * k);
+    const CameraFrame f = camera.capture(T);
+    a.addBody(T, scene.vehicle_size_m);
+    b.addBody(T, scene.vehicle_size_m);
+    const OnlineMapUpdate ua = a.integrate(f.points_camera, T * f.T_body_camera, f.no_return_camera);
+    const OnlineMapUpdate ub = b.integrate(f.points_camera, T * f.T_body_camera, f.no_return_camera);
+    EXPECT_EQ(ua.free.free_voxels_updated, ub.free.free_voxels_updated);
+    EXPECT_EQ(ua.hulls.polytopes_total, ub.hulls.polytopes_total);
+    free_voxels = a.snapshot().free->numFreeVoxels();
+  }
+  EXPECT_GT(free_voxels, 1000u);
+  EXPECT_EQ(a.snapshot().free->toBinary(), b.snapshot().free->toBinary());
+  const auto pa = a.snapshot().hulls->polytopes, pb = b.snapshot().hulls->polytopes;
+  ASSERT_EQ(pa.size(), pb.size());
+  ASSERT_GT(pa.size(), 0u);
+  for (std::size_t i = 0; i < pa.size(); ++i) EXPECT_EQ(pa[i].vertices_map, pb[i].vertices_map);
 }
 
 TEST(ConvexHullMap, OnlyTouchedBlocksAreRebuilt) {
@@ -560,6 +652,14 @@ TEST(ConvexHullMap, BadConfigAndMismatchedHistoryAreClearErrors) {
     FAIL() << "no throw";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("gp3_mu"), std::string::npos);
+  }
+  ConvexHullMapConfig nan_cfg;
+  nan_cfg.whole_hull_tolerance_m = std::nan("");
+  try {
+    ConvexHullMap map(nan_cfg);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("whole_hull_tolerance_m"), std::string::npos);
   }
   ObservationHistoryConfig hcfg;
   hcfg.resolution_m = 0.2;

@@ -322,9 +322,9 @@ class MapNodelet : public GuardedNodelet {
     const std::shared_ptr<const aquanav::MapSnapshot> snapshot = both.hulls;
     const double update_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    // CPU time of this thread over the same span, plus the map's block-rebuild helper threads
-    // (~rebuild_threads): the update's cost, whatever the machine's other load.
-    const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms + result.hulls.helper_cpu_ms;
+    // CPU time of this thread over the same span, plus the map's helper threads (~free_space_thread,
+    // ~rebuild_threads): the update's cost, whatever the machine's other load.
+    const double update_cpu_ms = aquanav::threadCpuMs() - cpu0_ms + result.helper_cpu_ms;
     recordUpdate(result, *snapshot, update_ms, update_cpu_ms, tf_wait_ms);
     std_msgs::Float64 ms;
     ms.data = update_ms;

@@ -28,6 +28,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <unordered_map>
 #include <unordered_set>
 
 namespace aquanav {
@@ -35,6 +36,9 @@ namespace aquanav {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+/// The whole-component fast path takes only sheets that are height fields (the seabed): their
+/// normal within 30 deg of vertical.
+constexpr double kHeightFieldMinNormalZ = 0.8660254037844386;
 
 
 class UnionFind {
@@ -126,6 +130,8 @@ class BlockDecomposer {
       return r;
     }
 
+    if (cfg_.whole_hull_tolerance_m > 0.0 && wholeComponentHulls()) return r;
+
     // 1-2. Normals and greedy projection triangulation (Marton et al. 2009).
     auto t0 = Clock::now();
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = toCloud(pts, all);
@@ -203,12 +209,89 @@ class BlockDecomposer {
   }
 
  private:
-  /// Recursive concavity-driven decomposition of one component (see the header).
-  void decompose(const std::vector<int>& idx, int depth) {
-    if (static_cast<int>(idx.size()) <= cfg_.small_cluster_max_points) {
-      emitBox(idx);
-      return;
+  /**
+   * Fast path (ConvexHullMapConfig::whole_hull_tolerance_m): the block's voxel-connected
+   * components (26-neighbourhood), each as one hull, when every component is a near-horizontal
+   * sheet (normal within 30 deg of vertical, its points within whole_hull_tolerance_m of a plane)
+   * whose hull hugs its points (hullGap within the same tolerance) - the seabed. A point off the
+   * sheet (noise, an edge, a second surface) fails the sheet test, so the hull never tents over
+   * it. Steps 1-3 could then only split the
+   * component into mesh pieces whose hulls lie inside this one, which is itself within the
+   * tolerance of the surface. Emits them and returns true; else emits nothing and returns false
+   * (the full pipeline runs).
+   */
+  bool wholeComponentHulls() {
+    const auto t0 = Clock::now();
+    const std::vector<Eigen::Vector3d>& pts = *pts_;
+    const int n = static_cast<int>(pts.size());
+    std::unordered_map<std::uint64_t, int> voxel_of;
+    voxel_of.reserve(2 * pts.size());
+    auto key = [this](const Eigen::Vector3d& p, int dx, int dy, int dz) {
+      const auto c = [this](double v, int d) {
+        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cfg_.resolution_m)) + d + (1 << 20)) &
+               0x1fffffu;
+      };
+      return c(p.x(), dx) << 42 | c(p.y(), dy) << 21 | c(p.z(), dz);
+    };
+    for (int i = 0; i < n; ++i) voxel_of.emplace(key(pts[i], 0, 0, 0), i);
+    UnionFind uf(n);
+    for (int i = 0; i < n; ++i) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = voxel_of.find(key(pts[i], dx, dy, dz));
+            if (it != voxel_of.end()) uf.unite(i, it->second);
+          }
+        }
+      }
     }
+    std::map<int, std::vector<int>> components;
+    for (int i = 0; i < n; ++i) components[uf.find(i)].push_back(i);
+    struct Piece {
+      const std::vector<int>* idx;
+      std::vector<Eigen::Vector3d> vertices;
+      std::vector<Eigen::Vector3i> facets;
+      bool box = false;
+    };
+    std::vector<Piece> pieces;
+    for (const auto& kv : components) {
+      Piece piece{&kv.second, {}, {}, false};
+      if (static_cast<int>(kv.second.size()) <= cfg_.small_cluster_max_points) {
+        piece.box = true;
+      } else {
+        double thickness_m = 0.0;
+        Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+        const HullKind kind = hullOf(kv.second, &piece.vertices, &piece.facets, nullptr, nullptr,
+                                     &thickness_m, &normal);
+        const double tol = cfg_.whole_hull_tolerance_m;
+        if (kind == HullKind::Failed ||
+            (kind == HullKind::Solid &&
+             (thickness_m > tol || std::abs(normal.z()) < kHeightFieldMinNormalZ ||
+              hullGap(kv.second, piece.vertices, piece.facets, tol) > tol))) {
+          result_->decomposition_ms += msSince(t0);
+          return false;
+        }
+      }
+      pieces.push_back(std::move(piece));
+    }
+    for (const Piece& piece : pieces) {
+      if (piece.box) {
+        emitBox(*piece.idx);
+      } else {
+        emitGrown(piece.vertices, piece.facets.empty() ? nullptr : &piece.facets);
+      }
+    }
+    result_->decomposition_ms += msSince(t0);
+    return true;
+  }
+
+  enum class HullKind { Solid, Collinear, Failed };
+  /// The hull of idx's points: a 3D hull (a thin prism for a planar patch) with its triangles;
+  /// Collinear: the two extreme points along the principal axis (no facets).
+  HullKind hullOf(const std::vector<int>& idx, std::vector<Eigen::Vector3d>* vertices,
+                  std::vector<Eigen::Vector3i>* facets, Eigen::Vector3d* mean_out = nullptr,
+                  Eigen::Vector3d* axis_out = nullptr, double* thickness_out = nullptr,
+                  Eigen::Vector3d* normal_out = nullptr) const {
     const std::vector<Eigen::Vector3d>& pts = *pts_;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (int i : idx) mean += pts[i];
@@ -219,22 +302,33 @@ class BlockDecomposer {
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
     const Eigen::Vector3d sd = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();  // ascending
     const double flat = 0.05 * cfg_.resolution_m;
-
-    std::vector<Eigen::Vector3d> vertices;
+    const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+    if (mean_out) *mean_out = mean;
+    if (axis_out) *axis_out = axis;
+    if (thickness_out) {
+      // Extent of the points along their least principal axis (0 for a planar patch).
+      const Eigen::Vector3d normal = eig.eigenvectors().col(0);
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (int i : idx) {
+        lo = std::min(lo, pts[i].dot(normal));
+        hi = std::max(hi, pts[i].dot(normal));
+      }
+      *thickness_out = hi - lo;
+    }
+    if (normal_out) *normal_out = eig.eigenvectors().col(0);
+    vertices->clear();
+    facets->clear();
     if (sd[1] < flat) {
-      // Collinear: the two extreme points along the principal axis.
-      const Eigen::Vector3d axis = eig.eigenvectors().col(2);
       int lo = idx[0], hi = idx[0];
       for (int i : idx) {
         if ((pts[i] - mean).dot(axis) < (pts[lo] - mean).dot(axis)) lo = i;
         if ((pts[i] - mean).dot(axis) > (pts[hi] - mean).dot(axis)) hi = i;
       }
-      emitGrown({pts[lo], pts[hi]}, nullptr);
-      return;
+      *vertices = {pts[lo], pts[hi]};
+      return HullKind::Collinear;
     }
-    // Solid: 3D hull. Planar patch: 3D hull of the patch offset by +-1 mm along its normal (a
-    // thin prism; qhull's and PCL's 2D paths fail on exactly planar, axis-aligned voxel sets).
-    std::vector<Eigen::Vector3i> facets;
+    // Planar patch: 3D hull of the patch offset by +-1 mm along its normal (a thin prism;
+    // qhull's and PCL's 2D paths fail on exactly planar, axis-aligned voxel sets).
     bool ok = false;
     if (sd[0] < flat) {
       const Eigen::Vector3d normal = eig.eigenvectors().col(0) * 1e-3;
@@ -246,17 +340,34 @@ class BlockDecomposer {
       }
       std::vector<int> all(prism.size());
       std::iota(all.begin(), all.end(), 0);
-      ok = qhull(toCloud(prism, all), 3, &vertices, &facets);
+      ok = qhull(toCloud(prism, all), 3, vertices, facets);
     } else {
-      ok = qhull(toCloud(pts, idx), 3, &vertices, &facets);
+      ok = qhull(toCloud(pts, idx), 3, vertices, facets);
     }
-    if (!ok || facets.empty()) {
+    return ok && !facets->empty() ? HullKind::Solid : HullKind::Failed;
+  }
+
+  /// Recursive concavity-driven decomposition of one component (see the header).
+  void decompose(const std::vector<int>& idx, int depth) {
+    if (static_cast<int>(idx.size()) <= cfg_.small_cluster_max_points) {
+      emitBox(idx);
+      return;
+    }
+    const std::vector<Eigen::Vector3d>& pts = *pts_;
+    std::vector<Eigen::Vector3d> vertices;
+    std::vector<Eigen::Vector3i> facets;
+    Eigen::Vector3d mean, axis;
+    const HullKind kind = hullOf(idx, &vertices, &facets, &mean, &axis);
+    if (kind == HullKind::Collinear) {
+      emitGrown(vertices, nullptr);
+      return;
+    }
+    if (kind == HullKind::Failed) {
       emitBox(idx);
       return;
     }
     if (depth < cfg_.max_split_depth &&
-        hullGap(idx, vertices, facets) > cfg_.concavity_tolerance_m) {
-      const Eigen::Vector3d axis = eig.eigenvectors().col(2);
+        hullGap(idx, vertices, facets, cfg_.concavity_tolerance_m) > cfg_.concavity_tolerance_m) {
       std::vector<int> left, right;
       for (int i : idx) ((pts[i] - mean).dot(axis) < 0.0 ? left : right).push_back(i);
       if (!left.empty() && !right.empty()) {
@@ -271,15 +382,15 @@ class BlockDecomposer {
 
   /**
    * Largest distance from the hull's boundary to the component's points, the boundary sampled on
-   * a barycentric grid of spacing <= concavity_tolerance_m on every facet (one-sided Hausdorff
+   * a barycentric grid of spacing <= tolerance_m on every facet (one-sided Hausdorff
    * distance hull -> surface). Small when the hull hugs the surface (a wall, the visible faces
    * of a box); large when it bridges free water (an L of two walls, a window in a wall, a bowl).
-   * Stops as soon as the tolerance is exceeded.
+   * Stops as soon as tolerance_m is exceeded.
    */
   double hullGap(const std::vector<int>& idx, const std::vector<Eigen::Vector3d>& vertices,
-                 const std::vector<Eigen::Vector3i>& facets) const {
+                 const std::vector<Eigen::Vector3i>& facets, double tolerance_m) const {
     const std::vector<Eigen::Vector3d>& pts = *pts_;
-    const double h = cfg_.concavity_tolerance_m;
+    const double h = tolerance_m;
     const double tol2 = h * h;
     double gap2 = 0.0;
     for (const Eigen::Vector3i& f : facets) {
@@ -459,6 +570,8 @@ void validate(const ConvexHullMapConfig& c) {
           "must be in (60, 180)");
   require(std::isfinite(c.concavity_tolerance_m) && c.concavity_tolerance_m > 0.0,
           "concavity_tolerance_m", "must be > 0");
+  require(std::isfinite(c.whole_hull_tolerance_m) && c.whole_hull_tolerance_m >= 0.0,
+          "whole_hull_tolerance_m", "must be >= 0 (0 = off)");
   require(c.max_split_depth >= 0 && c.max_split_depth <= 20, "max_split_depth", "must be in [0, 20]");
   require(c.rebuild_min_changed_voxels >= 1, "rebuild_min_changed_voxels", "must be >= 1");
   require(c.rebuild_max_deferred_updates >= 0, "rebuild_max_deferred_updates", "must be >= 0");

@@ -1,4 +1,5 @@
 #include "aquanav_core/mapping/online_map.h"
+#include "aquanav_core/common/timing.h"
 
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
@@ -6,6 +7,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <future>
+#include <utility>
 #include <limits>
 #include <stdexcept>
 
@@ -79,15 +82,33 @@ OnlineMapUpdate OnlineMap::integrate(const std::vector<Eigen::Vector3d>& points_
     out.points_on_floor = hits_sensor.size() - kept;
     hits_sensor.resize(kept);
   }
-  out.insert = history_->insert(hits_sensor, T_map_sensor, free_sensor);
-  out.insert.points_nonfinite += nonfinite;
-  out.hulls = hulls_->update(*history_, out.insert.changed_blocks);
   std::vector<Eigen::Vector3d> hits_map, free_map;
   hits_map.reserve(hits_sensor.size());
   free_map.reserve(free_sensor.size());
   for (const auto& p : hits_sensor) hits_map.push_back(T_map_sensor * p);
   for (const auto& p : free_sensor) free_map.push_back(T_map_sensor * p);
-  out.free = free_->insert(hits_map, T_map_sensor.translation(), free_map);
+  // The observed-free water does not depend on the history or the hulls: with
+  // free_space_thread it is ray-cast on a second thread meanwhile (same result either way).
+  auto insertFree = [&] { return free_->insert(hits_map, T_map_sensor.translation(), free_map); };
+  std::future<std::pair<FreeSpaceInsertStats, double>> free_done;
+  if (config_.free_space_thread) {
+    free_done = std::async(std::launch::async, [&] {
+      const double cpu0 = threadCpuMs();
+      FreeSpaceInsertStats stats = insertFree();
+      return std::make_pair(stats, threadCpuMs() - cpu0);
+    });
+  }
+  out.insert = history_->insert(hits_sensor, T_map_sensor, free_sensor);
+  out.insert.points_nonfinite += nonfinite;
+  out.hulls = hulls_->update(*history_, out.insert.changed_blocks);
+  out.helper_cpu_ms = out.hulls.helper_cpu_ms;
+  if (config_.free_space_thread) {
+    const auto [stats, cpu_ms] = free_done.get();
+    out.free = stats;
+    out.helper_cpu_ms += cpu_ms;
+  } else {
+    out.free = insertFree();
+  }
   out.time_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;
@@ -119,6 +140,9 @@ const ParamTable<OnlineMapConfig>& mapParams() {
                 "hits less than this above a known floor are free-space ray ends only, not "
                 "mapped; 0 = map the floor",
                 R::atLeast(0))
+          .boolean("free_space_thread", &C::free_space_thread,
+                   "ray-cast the observed-free water on a second thread while the history and "
+                   "the hulls are updated (the result does not depend on it)")
           .real("start_free_margin_m", &C::start_free_margin_m, "m",
                 "water within this of the body at its first pose counts as observed free; 0 = "
                 "the body's own volume only",
@@ -149,6 +173,12 @@ const ParamTable<OnlineMapConfig>& mapParams() {
           .real("inflation_factor", [](auto& c) -> auto& { return c.hulls.inflation_factor; }, "",
                 "each hull is grown by this times resolution_m in every axis direction",
                 R::interval(0, true, 5, false))
+          .real("whole_hull_tolerance_m",
+                [](auto& c) -> auto& { return c.hulls.whole_hull_tolerance_m; }, "m",
+                "height-field fast path: a block whose voxel-connected components are all "
+                "near-horizontal sheets (the seabed) within this of a plane and of their hulls "
+                "keeps those hulls, without the triangulation; 0 = off",
+                R::atLeast(0))
           .integer("rebuild_min_changed_voxels",
                    [](auto& c) -> auto& { return c.hulls.rebuild_min_changed_voxels; }, "voxels",
                    "a block changed by fewer voxels is not rebuilt yet (grazing-angle flicker)",

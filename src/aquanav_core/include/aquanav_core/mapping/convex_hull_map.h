@@ -5,7 +5,9 @@
  * and the mesh to convex hulls", the obstacles the trajectory optimiser avoids).
  *
  * Space is divided into cubic blocks (the ObservationHistory's); only blocks whose occupied
- * voxels changed are rebuilt. Per block:
+ * voxels changed are rebuilt. Per block (after the height-field fast path of
+ * ConvexHullMapConfig::whole_hull_tolerance_m, which keeps a seabed block's sheets as one hull
+ * each and skips steps 1-3):
  *  1. normals of the occupied voxel centres (pcl::NormalEstimation, k nearest neighbours);
  *  2. surface reconstruction by greedy projection triangulation (pcl::GreedyProjectionTriangulation,
  *     Marton, Rusu & Beetz 2009, "On fast surface reconstruction methods for large and noisy
@@ -86,6 +88,19 @@ struct ConvexHullMapConfig {
   double concavity_tolerance_m = 0.2;
   /// Maximum recursion depth of the splitting (at most 2^depth pieces per component) [-].
   int max_split_depth = 4;
+  /// Height-field fast path (the seabed, paper section III-B1's pipeline unchanged elsewhere):
+  /// before steps 1-3, each voxel-connected component of the block (26-neighbourhood) is tried
+  /// as one hull. If every component is a near-horizontal sheet (normal within 30 deg of
+  /// vertical, its points within this of a plane) whose hull lies within this of its points,
+  /// those hulls are kept and the normals and the triangulation are skipped: they could only cut
+  /// a sheet into pieces whose hulls lie inside its hull. Otherwise the full pipeline runs.
+  /// Without the sheet and horizontal tests (any component whose hull hugs it), walls and edges
+  /// took it too and wall_roof lost clearance (2 of 20 runs below d_min - 0.15 m, from 0);
+  /// as it is, scripts/campaign on the bundled online scenes is unchanged within its spread and
+  /// the map update on seabed terrain takes about half the time (`aquanav_map_bench --scene
+  /// scenes/large/terrain_fault.yaml --only explore --param whole_hull_tolerance_m=0`). 0 = off
+  /// [m].
+  double whole_hull_tolerance_m = 0.2;
   /// update(): a block whose occupied voxels differ from those its polytopes were built from by
   /// fewer than this many voxels (symmetric difference) is not rebuilt yet - the flicker of
   /// single voxels seen at grazing angles would otherwise rebuild most blocks in view every

@@ -6,8 +6,9 @@
  * observed-free water (FreeSpaceMap). The map nodelet and the in-process campaign runner both
  * run exactly this.
  *
- * Thread safety: none; one mapping thread owns an OnlineMap. snapshot() hands out immutable
- * snapshots that any thread may read.
+ * Thread safety: none; one mapping thread owns an OnlineMap (integrate() may use a second thread
+ * of its own for the free space, see OnlineMapConfig::free_space_thread). snapshot() hands out
+ * immutable snapshots that any thread may read.
  */
 #pragma once
 
@@ -41,6 +42,12 @@ struct OnlineMapConfig {
   /// first addBody() pose counts as observed free (the camera never sees behind or beside the
   /// body at rest) [m]; 0 = only the body's own volume.
   double start_free_margin_m = 1.0;
+  /// integrate(): ray-cast the observed-free water on a second thread while the history and the
+  /// hulls are updated. The two do not share data, so the maps do not depend on it; it takes the
+  /// free space's ~5 ms out of the update's wall time on seabed terrain (aquanav_map_bench
+  /// --scene scenes/large/terrain_fault.yaml --only explore --param free_space_thread=false).
+  /// The CPU time is the same.
+  bool free_space_thread = true;
   ObservationHistoryConfig history;
   ConvexHullMapConfig hulls;
   FreeSpaceMapConfig free;
@@ -71,6 +78,9 @@ struct OnlineMapUpdate {
   std::size_t points_filtered = 0;   ///< after the voxel filter [-]
   std::size_t points_on_floor = 0;   ///< returns on the known floor (free rays) [-]
   double time_ms = 0.0;              ///< whole update [ms]
+  /// CPU time of the update's helper threads (free_space_thread, the hull map's rebuild
+  /// threads); the calling thread's own is not included [ms].
+  double helper_cpu_ms = 0.0;
 };
 
 /// Immutable state of the map for the planner.
