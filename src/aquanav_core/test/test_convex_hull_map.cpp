@@ -4,7 +4,7 @@
  * true body distance within ~one voxel; concave shapes are split; only touched blocks are
  * rebuilt; snapshots are immutable and consistent under a concurrent writer;
  * polytopesFromPoints; memory bounded while hovering ten simulated minutes; config errors; the
- * whole-component fast path; OnlineMap's free-space thread leaves the maps unchanged.
+ * height-field fast path; OnlineMap's free-space thread leaves the maps unchanged.
  */
 #include "aquanav_core/mapping/convex_hull_map.h"
 
@@ -199,7 +199,7 @@ std::size_t scanTriangles(const Scene& scene, const std::vector<Eigen::Isometry3
   return triangles + map->flush(*history).triangles;
 }
 
-TEST(ConvexHullMap, WholeComponentHullsSkipTheTriangulationOnlyWhereTheyHugTheSurface) {
+TEST(ConvexHullMap, SeabedSheetsSkipTheTriangulationWallsDoNot) {
   // A seabed patch seen from above: a block's voxels form one flat component, so its hull is
   // kept without the triangulation, and the hulls still cover every seen voxel.
   Scene seabed;
@@ -235,7 +235,8 @@ TEST(ConvexHullMap, WholeComponentHullsSkipTheTriangulationOnlyWhereTheyHugTheSu
   EXPECT_GT(pointDistance(w_fast, {2.0, 0.0, -2.5}), 0.35);
   EXPECT_NEAR(pointDistance(w_fast, {2.0, 0.0, -2.5}), pointDistance(w_full, {2.0, 0.0, -2.5}), 0.05);
 
-  // The L of two walls: its whole hull would fill the corner, so the full pipeline runs.
+  // Walls are not height fields: the L of two walls (whose whole hull would also fill the
+  // corner) runs the full pipeline.
   Scene corner;
   corner.obstacles.push_back(box("wall_x", {0.1, 1.8, 1.8}, pose({3.0, 0.9, -2.0})));
   corner.obstacles.push_back(box("wall_y", {1.8, 0.1, 1.8}, pose({2.1, 1.8, -2.0})));
