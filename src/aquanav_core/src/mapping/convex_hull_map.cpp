@@ -36,8 +36,8 @@ namespace aquanav {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-/// The whole-component fast path takes only sheets that are height fields (the seabed): their
-/// normal within 30 deg of vertical.
+/// The height-field fast path takes only sheets whose normal lies within 30 deg of vertical
+/// (the seabed).
 constexpr double kHeightFieldMinNormalZ = 0.8660254037844386;
 
 
@@ -215,10 +215,9 @@ class BlockDecomposer {
    * sheet (normal within 30 deg of vertical, its points within whole_hull_tolerance_m of a plane)
    * whose hull hugs its points (hullGap within the same tolerance) - the seabed. A point off the
    * sheet (noise, an edge, a second surface) fails the sheet test, so the hull never tents over
-   * it. Steps 1-3 could then only split the
-   * component into mesh pieces whose hulls lie inside this one, which is itself within the
-   * tolerance of the surface. Emits them and returns true; else emits nothing and returns false
-   * (the full pipeline runs).
+   * it. Steps 1-3 could then only split the component into mesh pieces whose hulls lie inside
+   * this one, which is itself within the tolerance of the surface. Emits them and returns true;
+   * else emits nothing and returns false (the full pipeline runs).
    */
   bool wholeComponentHulls() {
     const auto t0 = Clock::now();
@@ -226,10 +225,11 @@ class BlockDecomposer {
     const int n = static_cast<int>(pts.size());
     std::unordered_map<std::uint64_t, int> voxel_of;
     voxel_of.reserve(2 * pts.size());
+    // 21 bits per axis of the voxel index (the points are voxel centres), offset to be positive.
     auto key = [this](const Eigen::Vector3d& p, int dx, int dy, int dz) {
       const auto c = [this](double v, int d) {
-        return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / cfg_.resolution_m)) + d + (1 << 20)) &
-               0x1fffffu;
+        const auto k = static_cast<std::int64_t>(std::floor(v / cfg_.resolution_m)) + d + (1 << 20);
+        return static_cast<std::uint64_t>(k) & 0x1fffffu;
       };
       return c(p.x(), dx) << 42 | c(p.y(), dy) << 21 | c(p.z(), dz);
     };
@@ -259,15 +259,18 @@ class BlockDecomposer {
       if (static_cast<int>(kv.second.size()) <= cfg_.small_cluster_max_points) {
         piece.box = true;
       } else {
-        double thickness_m = 0.0;
-        Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-        const HullKind kind = hullOf(kv.second, &piece.vertices, &piece.facets, nullptr, nullptr,
-                                     &thickness_m, &normal);
+        // The sheet tests first (principal axes only), the hull and its gap test after them.
         const double tol = cfg_.whole_hull_tolerance_m;
-        if (kind == HullKind::Failed ||
-            (kind == HullKind::Solid &&
-             (thickness_m > tol || std::abs(normal.z()) < kHeightFieldMinNormalZ ||
-              hullGap(kv.second, piece.vertices, piece.facets, tol) > tol))) {
+        const Shape sh = shapeOf(kv.second);
+        bool keep = sh.collinear ||
+                    (sh.thickness_m <= tol && std::abs(sh.normal.z()) >= kHeightFieldMinNormalZ);
+        if (keep) {
+          const HullKind kind = hullOf(kv.second, sh, &piece.vertices, &piece.facets);
+          keep = kind == HullKind::Collinear ||
+                 (kind == HullKind::Solid &&
+                  hullGap(kv.second, piece.vertices, piece.facets, tol) <= tol);
+        }
+        if (!keep) {
           result_->decomposition_ms += msSince(t0);
           return false;
         }
@@ -285,44 +288,53 @@ class BlockDecomposer {
     return true;
   }
 
-  enum class HullKind { Solid, Collinear, Failed };
-  /// The hull of idx's points: a 3D hull (a thin prism for a planar patch) with its triangles;
-  /// Collinear: the two extreme points along the principal axis (no facets).
-  HullKind hullOf(const std::vector<int>& idx, std::vector<Eigen::Vector3d>* vertices,
-                  std::vector<Eigen::Vector3i>* facets, Eigen::Vector3d* mean_out = nullptr,
-                  Eigen::Vector3d* axis_out = nullptr, double* thickness_out = nullptr,
-                  Eigen::Vector3d* normal_out = nullptr) const {
+  /// Principal axes of a set of points: their mean, the spread along each axis (ascending), the
+  /// longest axis and the least one (the normal of a sheet), the extent along the least, and
+  /// whether the points are collinear or planar (spread below 5 % of a voxel).
+  struct Shape {
+    Eigen::Vector3d mean, sd, axis, normal;
+    double thickness_m = 0.0;
+    bool collinear = false, planar = false;
+  };
+  Shape shapeOf(const std::vector<int>& idx) const {
     const std::vector<Eigen::Vector3d>& pts = *pts_;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (int i : idx) mean += pts[i];
-    mean /= static_cast<double>(idx.size());
+    Shape sh;
+    sh.mean = Eigen::Vector3d::Zero();
+    for (int i : idx) sh.mean += pts[i];
+    sh.mean /= static_cast<double>(idx.size());
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (int i : idx) cov += (pts[i] - mean) * (pts[i] - mean).transpose();
+    for (int i : idx) cov += (pts[i] - sh.mean) * (pts[i] - sh.mean).transpose();
     cov /= static_cast<double>(idx.size());
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    const Eigen::Vector3d sd = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();  // ascending
-    const double flat = 0.05 * cfg_.resolution_m;
-    const Eigen::Vector3d axis = eig.eigenvectors().col(2);
-    if (mean_out) *mean_out = mean;
-    if (axis_out) *axis_out = axis;
-    if (thickness_out) {
-      // Extent of the points along their least principal axis (0 for a planar patch).
-      const Eigen::Vector3d normal = eig.eigenvectors().col(0);
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (int i : idx) {
-        lo = std::min(lo, pts[i].dot(normal));
-        hi = std::max(hi, pts[i].dot(normal));
-      }
-      *thickness_out = hi - lo;
+    sh.sd = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    sh.axis = eig.eigenvectors().col(2);
+    sh.normal = eig.eigenvectors().col(0);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int i : idx) {
+      lo = std::min(lo, pts[i].dot(sh.normal));
+      hi = std::max(hi, pts[i].dot(sh.normal));
     }
-    if (normal_out) *normal_out = eig.eigenvectors().col(0);
+    sh.thickness_m = hi - lo;
+    const double flat = 0.05 * cfg_.resolution_m;
+    sh.collinear = sh.sd[1] < flat;
+    sh.planar = sh.sd[0] < flat;
+    return sh;
+  }
+
+  enum class HullKind { Solid, Collinear, Failed };
+  /// The hull of idx's points (principal axes sh): a 3D hull (a thin prism for a planar patch)
+  /// with its triangles; Collinear: the two extreme points along the principal axis (no facets).
+  HullKind hullOf(const std::vector<int>& idx, const Shape& sh,
+                  std::vector<Eigen::Vector3d>* vertices,
+                  std::vector<Eigen::Vector3i>* facets) const {
+    const std::vector<Eigen::Vector3d>& pts = *pts_;
     vertices->clear();
     facets->clear();
-    if (sd[1] < flat) {
+    if (sh.collinear) {
       int lo = idx[0], hi = idx[0];
       for (int i : idx) {
-        if ((pts[i] - mean).dot(axis) < (pts[lo] - mean).dot(axis)) lo = i;
-        if ((pts[i] - mean).dot(axis) > (pts[hi] - mean).dot(axis)) hi = i;
+        if ((pts[i] - sh.mean).dot(sh.axis) < (pts[lo] - sh.mean).dot(sh.axis)) lo = i;
+        if ((pts[i] - sh.mean).dot(sh.axis) > (pts[hi] - sh.mean).dot(sh.axis)) hi = i;
       }
       *vertices = {pts[lo], pts[hi]};
       return HullKind::Collinear;
@@ -330,13 +342,13 @@ class BlockDecomposer {
     // Planar patch: 3D hull of the patch offset by +-1 mm along its normal (a thin prism;
     // qhull's and PCL's 2D paths fail on exactly planar, axis-aligned voxel sets).
     bool ok = false;
-    if (sd[0] < flat) {
-      const Eigen::Vector3d normal = eig.eigenvectors().col(0) * 1e-3;
+    if (sh.planar) {
+      const Eigen::Vector3d offset = sh.normal * 1e-3;
       std::vector<Eigen::Vector3d> prism;
       prism.reserve(2 * idx.size());
       for (int i : idx) {
-        prism.push_back(pts[i] + normal);
-        prism.push_back(pts[i] - normal);
+        prism.push_back(pts[i] + offset);
+        prism.push_back(pts[i] - offset);
       }
       std::vector<int> all(prism.size());
       std::iota(all.begin(), all.end(), 0);
@@ -356,8 +368,8 @@ class BlockDecomposer {
     const std::vector<Eigen::Vector3d>& pts = *pts_;
     std::vector<Eigen::Vector3d> vertices;
     std::vector<Eigen::Vector3i> facets;
-    Eigen::Vector3d mean, axis;
-    const HullKind kind = hullOf(idx, &vertices, &facets, &mean, &axis);
+    const Shape sh = shapeOf(idx);
+    const HullKind kind = hullOf(idx, sh, &vertices, &facets);
     if (kind == HullKind::Collinear) {
       emitGrown(vertices, nullptr);
       return;
@@ -369,7 +381,7 @@ class BlockDecomposer {
     if (depth < cfg_.max_split_depth &&
         hullGap(idx, vertices, facets, cfg_.concavity_tolerance_m) > cfg_.concavity_tolerance_m) {
       std::vector<int> left, right;
-      for (int i : idx) ((pts[i] - mean).dot(axis) < 0.0 ? left : right).push_back(i);
+      for (int i : idx) ((pts[i] - sh.mean).dot(sh.axis) < 0.0 ? left : right).push_back(i);
       if (!left.empty() && !right.empty()) {
         ++result_->splits;
         decompose(left, depth + 1);

@@ -1,16 +1,16 @@
 #include "aquanav_core/mapping/online_map.h"
+
 #include "aquanav_core/common/timing.h"
 
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <chrono>
 #include <cmath>
 #include <future>
-#include <utility>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace aquanav {
 
@@ -37,7 +37,7 @@ OnlineMap::~OnlineMap() = default;
 OnlineMapUpdate OnlineMap::integrate(const std::vector<Eigen::Vector3d>& points_sensor,
                                      const Eigen::Isometry3d& T_map_sensor,
                                      const std::vector<Eigen::Vector3d>& no_return_sensor) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   OnlineMapUpdate out;
   // Voxel filter (PCL) in the sensor frame; non-finite points are counted by the history.
   pcl::PointCloud<pcl::PointXYZ>::Ptr raw(new pcl::PointCloud<pcl::PointXYZ>);
@@ -109,8 +109,7 @@ OnlineMapUpdate OnlineMap::integrate(const std::vector<Eigen::Vector3d>& points_
   } else {
     out.free = insertFree();
   }
-  out.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.time_ms = msSince(t0);
   return out;
 }
 
