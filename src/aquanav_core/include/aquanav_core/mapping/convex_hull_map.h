@@ -94,12 +94,11 @@ struct ConvexHullMapConfig {
   /// vertical, its points within this of a plane) whose hull lies within this of its points,
   /// those hulls are kept and the normals and the triangulation are skipped: they could only cut
   /// a sheet into pieces whose hulls lie inside its hull. Otherwise the full pipeline runs.
-  /// Without the sheet and horizontal tests (any component whose hull hugs it), walls and edges
-  /// took it too and wall_roof lost clearance (2 of 20 runs below d_min - 0.15 m, from 0);
-  /// as it is, scripts/campaign on the bundled online scenes is unchanged within its spread and
-  /// the map update on seabed terrain takes about half the time (`aquanav_map_bench --scene
-  /// scenes/large/terrain_fault.yaml --only explore --param whole_hull_tolerance_m=0`). 0 = off
-  /// [m].
+  /// The sheet and horizontal tests are there because without them walls and edges took the
+  /// fast path too, and wall_roof's closed loop lost clearance at the wall's top edge
+  /// (`scripts/campaign`); compare the map update with and without the fast path with
+  /// `aquanav_map_bench --scene scenes/large/terrain_fault.yaml --only explore --param
+  /// whole_hull_tolerance_m=0`. 0 = off [m].
   double whole_hull_tolerance_m = 0.2;
   /// update(): a block whose occupied voxels differ from those its polytopes were built from by
   /// fewer than this many voxels (symmetric difference) is not rebuilt yet - the flicker of

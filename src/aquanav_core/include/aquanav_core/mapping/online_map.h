@@ -44,9 +44,9 @@ struct OnlineMapConfig {
   double start_free_margin_m = 1.0;
   /// integrate(): ray-cast the observed-free water on a second thread while the history and the
   /// hulls are updated. The two do not share data, so the maps do not depend on it; it takes the
-  /// free space's ~5 ms out of the update's wall time on seabed terrain (aquanav_map_bench
-  /// --scene scenes/large/terrain_fault.yaml --only explore --param free_space_thread=false).
-  /// The CPU time is the same.
+  /// free space out of the update's wall time, not out of its CPU time (compare with
+  /// aquanav_map_bench --scene scenes/large/terrain_fault.yaml --only explore --param
+  /// free_space_thread=false).
   bool free_space_thread = true;
   ObservationHistoryConfig history;
   ConvexHullMapConfig hulls;
