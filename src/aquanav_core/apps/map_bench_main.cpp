@@ -44,6 +44,7 @@
 #include <ctime>
 #include <exception>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -434,8 +435,11 @@ int main(int argc, char** argv) {
       const std::string kv = v ? v : "";
       const std::size_t eq = kv.find('=');
       if (eq == std::string::npos || eq == 0) return usage("--param needs NAME=VALUE");
-      if (!isOnlineMapParam(kv.substr(0, eq))) {
-        return usage(("--param: '" + kv.substr(0, eq) + "' is not an online map parameter").c_str());
+      try {  // an unknown name or a value out of range fails here, before any work
+        OnlineMapConfig check;
+        setOnlineMapParam(check, kv.substr(0, eq), kv.substr(eq + 1));
+      } catch (const std::invalid_argument& e) {
+        return usage((std::string("--param: ") + e.what()).c_str());
       }
       opt.params.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
     } else if (a == "--samples" || a == "--resolution" || a == "--block") {

@@ -238,7 +238,10 @@ TEST_F(PlanCli, MapBenchBadOptionsExitTwoNamingTheOption) {
   const std::vector<std::string> cases = {"--bogus",           "--threads 0",
                                           "--only nope",       "--covered-deferral -1",
                                           "--covered-deferral x", "--covered-tolerance 3",
-                                          "--covered-tolerance", "--samples -2"};
+                                          "--covered-tolerance", "--samples -2",
+                                          "--param novalue", "--param bogus_m=1",
+                                          "--param whole_hull_tolerance_m=-1",
+                                          "--param free_space_thread=maybe"};
   for (const std::string& args : cases) {
     SCOPED_TRACE(args);
     const CliRun r = run(AQUANAV_MAP_BENCH_BIN, args);
