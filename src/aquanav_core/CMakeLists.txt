@@ -97,7 +97,9 @@ aquanav_library(aquanav_planning
   src/planning/plan_query.cpp
 )
 target_include_directories(aquanav_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_LIBRARIES} proxsuite::proxsuite aquanav_daqp)
+# (aquanav_mapping: MoverTracker's water test asks the observed-free water, FreeSpaceSnapshot.)
+target_link_libraries(aquanav_planning PUBLIC aquanav_collision PRIVATE ${OMPL_LIBRARIES} proxsuite::proxsuite aquanav_daqp
+  aquanav_mapping)
 
 # ---------------------------------------------------------------- mapping: octomap history, hull map
 aquanav_library(aquanav_mapping
@@ -167,7 +169,7 @@ if(CATKIN_ENABLE_TESTING)
   aquanav_gtest(test_daqp_qp aquanav_planning)
   aquanav_gtest(test_corrector aquanav_planning)
   aquanav_gtest(test_escape aquanav_planning)
-  aquanav_gtest(test_mover_tracker aquanav_planning)
+  aquanav_gtest(test_mover_tracker aquanav_planning aquanav_mapping)
   aquanav_gtest(test_every_planner aquanav_planning)
   aquanav_gtest(test_bench_log aquanav_planning)
   add_dependencies(test_bench_log aquanav_bench)

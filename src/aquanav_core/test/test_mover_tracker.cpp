@@ -3,6 +3,7 @@
 #include "aquanav_core/planning/mover_tracker.h"
 
 #include "aquanav_core/collision/collision_world.h"
+#include "aquanav_core/mapping/free_space_map.h"
 #include "aquanav_core/scene/scene.h"
 
 #include <gtest/gtest.h>
@@ -444,6 +445,60 @@ TEST(MoverTracker, SurfaceBeingRevealedIsNotAMover) {
   EXPECT_EQ(tracker.predict(last)[0].vertices_map, last[0].vertices_map);
 }
 
+/// Observed-free water: the box [lo, hi] (the rest unknown).
+std::shared_ptr<const FreeSpaceSnapshot> freeWater(const Eigen::Vector3d& lo,
+                                                   const Eigen::Vector3d& hi) {
+  FreeSpaceMap map;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = 0.5 * (lo + hi);
+  map.addBox(T, hi - lo);
+  return map.snapshot();
+}
+
+TEST(MoverTracker, APipeRevealedAlongItsAxisIntoUnseenWaterIsNotAMover) {
+  // A horizontal pipe across the route (0.6 m thick, cluttered_online's pipe_mid), seen further
+  // along its axis every frame (0.3 m/s) while the vehicle turns along it: narrow across the
+  // motion and horizontal, like a diver. The water in front of it (x < 10.6) was seen free; the
+  // pipe's own volume, never. Without the free water it is taken for a mover.
+  auto pipe = [](double t) {
+    return box({10.7, -4.0, -4.3}, {11.3, -2.0 + 0.3 * t, -3.7}, "pipe");
+  };
+  const auto water = freeWater({6.0, -4.0, -6.0}, {10.6, 4.0, -2.0});
+  MoverTracker with_water, boxes_only;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    with_water.update(t, {pipe(t)}, water);
+    boxes_only.update(t, {pipe(t)});
+  }
+  ASSERT_EQ(with_water.objects().size(), 1u);
+  EXPECT_TRUE(boxes_only.objects()[0].mover);
+  EXPECT_FALSE(with_water.objects()[0].mover);
+  EXPECT_EQ(with_water.sweptMoverCount(), 0u);
+}
+
+TEST(MoverTracker, ABodySwimmingIntoWaterSeenFreeIsAMover) {
+  // The diver with its trail, swimming along +y through water the camera had seen free.
+  const auto water = freeWater({1.0, -5.0, -3.0}, {3.0, 3.0, -1.0});
+  MoverTracker tracker;
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    tracker.update(t, {box({1.7, -4.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")},
+                   water);
+  }
+  ASSERT_EQ(tracker.objects().size(), 1u);
+  EXPECT_TRUE(tracker.objects()[0].mover);
+  EXPECT_NEAR(tracker.objects()[0].velocity_map_mps.y(), 0.3, 1e-6);
+  // The same front swimming into water never seen is not (yet) one.
+  MoverTracker unseen;
+  const auto behind = freeWater({1.0, -5.0, -3.0}, {3.0, -2.3, -1.0});
+  for (int k = 0; k <= 15; ++k) {
+    const double t = 0.2 * k;
+    unseen.update(t, {box({1.7, -4.0, -2.3}, {2.3, -2.2 + 0.3 * t, -1.7}, "diver_and_trail")},
+                  behind);
+  }
+  EXPECT_FALSE(unseen.objects()[0].mover);
+}
+
 TEST(MoverTracker, SurfaceBeingClearedIsNotAMover) {
   MoverTracker tracker;
   for (int k = 0; k <= 10; ++k) {
@@ -547,6 +602,10 @@ TEST(MoverTracker, BadConfigIsRejectedNamingTheField) {
   rejects([](MoverTrackerConfig& c) { c.max_vertical_fraction = 2.0; }, "max_vertical_fraction");
   rejects([](MoverTrackerConfig& c) { c.min_travel_m = -0.1; }, "min_travel_m");
   rejects([](MoverTrackerConfig& c) { c.hold_s = -1.0; }, "hold_s");
+  rejects([](MoverTrackerConfig& c) { c.min_free_front_fraction = 1.5; },
+          "min_free_front_fraction");
+  rejects([](MoverTrackerConfig& c) { c.min_free_front_fraction = std::nan(""); },
+          "min_free_front_fraction");
 }
 
 }  // namespace

@@ -4,6 +4,8 @@
  */
 #include "aquanav_core/planning/mover_tracker.h"
 
+#include "aquanav_core/mapping/free_space_map.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -123,11 +125,15 @@ MoverTracker::MoverTracker(const MoverTrackerConfig& config) : config_(config) {
   requireNonNegative(config.max_sweep_m, "max_sweep_m");
   requireNonNegative(config.unseen_spread, "unseen_spread");
   requireNonNegative(config.max_unseen_margin_m, "max_unseen_margin_m");
+  if (!(config.min_free_front_fraction >= 0.0 && config.min_free_front_fraction <= 1.0)) {
+    throw std::invalid_argument("MoverTrackerConfig.min_free_front_fraction: must be in [0, 1]");
+  }
 }
 
 void MoverTracker::reset() {
   tracks_.clear();
   objects_.clear();
+  free_history_.clear();
   last_t_s_ = -1e300;
 }
 
@@ -136,11 +142,23 @@ std::size_t MoverTracker::moverCount() const {
       objects_.begin(), objects_.end(), [](const TrackedObject& o) { return o.mover; }));
 }
 
-const std::vector<TrackedObject>& MoverTracker::update(double t_s,
-                                                       const std::vector<ConvexPolytope>& polytopes) {
+const std::vector<TrackedObject>& MoverTracker::update(
+    double t_s, const std::vector<ConvexPolytope>& polytopes,
+    std::shared_ptr<const FreeSpaceSnapshot> free_map) {
   if (!std::isfinite(t_s)) return objects_;
   if (t_s < last_t_s_) reset();  // time went backwards (simulation restart)
   last_t_s_ = t_s;
+  // The free water of window_s ago (the oldest kept no later than that), for the water test.
+  if (!free_map) {
+    free_history_.clear();
+  } else {
+    free_history_.emplace_back(t_s, std::move(free_map));
+    while (free_history_.size() > 1 && free_history_[1].first <= t_s - config_.window_s + 1e-9) {
+      free_history_.pop_front();
+    }
+  }
+  const FreeSpaceSnapshot* free_before =
+      free_history_.empty() ? nullptr : free_history_.front().second.get();
 
   // 1. Objects: connected components of the polytopes' boxes grown by cluster_gap_m.
   const std::size_t n = polytopes.size();
@@ -275,7 +293,44 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
       track.history.pop_front();
     }
     objects[k].track_id = track.id;
-    classify(track, objects[k]);
+    const TrackedObject& object = objects[k];
+    const WaterTest front_in_seen_water = [&](const Eigen::Vector3d& v, const Sample& oldest) {
+      if (!free_before || !(config_.min_free_front_fraction > 0.0)) return true;
+      const double front_then = supportAlong(v, oldest.min_map, oldest.max_map);
+      int beyond = 0, seen_free = 0;
+      for (std::size_t i : object.polytope_indices) {
+        // The centre of the polytope's leading end along v (its vertices within a voxel of the
+        // furthest one), pulled one voxel towards its centroid: inside the body, away from the
+        // hull's corners (grown half a voxel beyond the surface, into the water in front).
+        const double r = free_before->resolution();
+        const double speed = v.norm();
+        Eigen::Vector3d c = Eigen::Vector3d::Zero(), lead = Eigen::Vector3d::Zero();
+        double lead_support = -std::numeric_limits<double>::infinity();
+        int count = 0;
+        for (const auto& vertex : polytopes[i].vertices_map) {
+          if (!vertex.allFinite()) continue;
+          c += vertex;
+          ++count;
+          lead_support = std::max(lead_support, v.dot(vertex));
+        }
+        if (count == 0 || !(lead_support > front_then)) continue;
+        c /= count;
+        int leading = 0;
+        for (const auto& vertex : polytopes[i].vertices_map) {
+          if (!vertex.allFinite() || v.dot(vertex) < lead_support - r * speed) continue;
+          lead += vertex;
+          ++leading;
+        }
+        lead /= leading;
+        const double to_centre = (c - lead).norm();
+        const Eigen::Vector3d probe =
+            to_centre > 1e-9 ? lead + std::min(to_centre, r) / to_centre * (c - lead) : lead;
+        ++beyond;
+        if (free_before->isFree(probe)) ++seen_free;
+      }
+      return beyond > 0 && seen_free >= config_.min_free_front_fraction * beyond;
+    };
+    classify(track, objects[k], front_in_seen_water);
     tracks.push_back(std::move(track));
   }
   tracks_ = std::move(tracks);
@@ -283,7 +338,8 @@ const std::vector<TrackedObject>& MoverTracker::update(double t_s,
   return objects_;
 }
 
-void MoverTracker::classify(Track& track, TrackedObject& object) const {
+void MoverTracker::classify(Track& track, TrackedObject& object,
+                            const WaterTest& front_in_seen_water) const {
   const auto& h = track.history;
   const double now_s = h.back().t_s;
   object.history_s = now_s - track.start_t_s;
@@ -352,6 +408,10 @@ void MoverTracker::classify(Track& track, TrackedObject& object) const {
                             : first.min_map[main_axis] - object.min_map[main_axis];
   object.mover = travel >= config_.min_travel_m;
   if (!object.mover) return hold();  // (a recent mover's front revealed backwards: held)
+  // A front that only ever met unseen water is a surface being revealed (a recent mover, seen
+  // again, is held).
+  object.mover = front_in_seen_water(front, h.front());
+  if (!object.mover) return hold();
   // Peak hold: a slower front within peak_hold_s of a faster one is a stall being averaged in
   // (the window mixes moving and stalled samples), not a slower body; the faster velocity is
   // kept until peak_hold_s has passed.
@@ -505,7 +565,12 @@ const ParamTable<MoverTrackerConfig>& moverParams() {
                 "unseen travel",
                 R::atLeast(0))
           .real("mover_max_unseen_margin_m", &C::max_unseen_margin_m, "m",
-                "... by at most this much", R::atLeast(0));
+                "... by at most this much", R::atLeast(0))
+          .real("mover_min_free_front_fraction", &C::min_free_front_fraction, "",
+                "a mover's front advanced into water seen free: at least this fraction of its "
+                "polytopes beyond the front of window_s ago lay in observed-free water then; 0 = "
+                "no test",
+                R::between(0, 1));
   return params;
 }
 

@@ -38,9 +38,19 @@
  *     stops growing at its size) and the track is at least min_history_s old; once a mover, a
  *     track whose front stalls stays one with its last velocity for hold_s after it was last
  *     seen moving, and a slower front in the same direction within peak_hold_s of a faster one
- *     keeps the faster velocity (peak hold). Known false
- *     positive: a long thin horizontal body (a pipe) revealed along its axis; its prediction
- *     extends it along its axis into water not seen yet.
+ *     keeps the faster velocity (peak hold).
+ *     Water test (when update() is given the observed-free water): the front must have advanced
+ *     into water the camera had seen free. Each of the object's polytopes that reaches beyond
+ *     the front of its oldest box in the window is probed one voxel inside the centre of its
+ *     leading end, in the free space of that time; at least min_free_front_fraction of the probes must have
+ *     been free. A static surface being
+ *     revealed only ever appears where nothing had been seen (rays end at a solid surface, so
+ *     its inside is never observed free), while a body that swims displaces water seen before.
+ *     Without it, a pipe revealed along its axis (`cluttered_online`: the pipes across the
+ *     channel, seen while the vehicle turns along them) was a mover, and its sweep put a
+ *     phantom obstacle next to the vehicle, whose escape rule then let it close in on the real
+ *     pipe (`scripts/campaign scenes/online/cluttered_online.yaml --first-run 17 --runs 1
+ *     --verbose`).
  *  4. Prediction: each polytope of a mover is swept along the front velocity over the time its
  *     front has been stalled (held movers: where it would be by now; at most hold_s of travel)
  *     plus horizon_s (at most max_sweep_m): the convex hull of the polytope and of its copy
@@ -60,11 +70,15 @@
 
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace aquanav {
+
+class FreeSpaceSnapshot;
 
 /// Parameters of MoverTracker (defaults: a diver-sized body, 0.1-1.5 m/s, in the online map).
 struct MoverTrackerConfig {
@@ -109,6 +123,9 @@ struct MoverTrackerConfig {
   double unseen_spread = 0.1;
   /// ... by at most this much [m].
   double max_unseen_margin_m = 0.5;
+  /// Water test of step 3: fraction of the polytopes reaching beyond the front of the window's
+  /// oldest box whose leading ends lay in observed-free water at that time; 0 = no test [-].
+  double min_free_front_fraction = 0.5;
 };
 
 /**
@@ -164,8 +181,12 @@ class MoverTracker {
    * @brief Adds the snapshot taken at t_s [s] (monotonic; earlier than the last one resets the
    * tracks) and returns its objects, classified. Polytopes with fewer than one finite vertex are
    * ignored.
+   * @param free_map observed-free water at t_s (null: no water test, and the earlier ones are
+   *        dropped). The tracker keeps those of the last window_s for the water test of step 3.
    */
-  const std::vector<TrackedObject>& update(double t_s, const std::vector<ConvexPolytope>& polytopes);
+  const std::vector<TrackedObject>& update(
+      double t_s, const std::vector<ConvexPolytope>& polytopes,
+      std::shared_ptr<const FreeSpaceSnapshot> free_map = nullptr);
 
   /// The objects of the last update().
   const std::vector<TrackedObject>& objects() const { return objects_; }
@@ -216,13 +237,17 @@ class MoverTracker {
     Eigen::Vector3d last_velocity_mps = Eigen::Vector3d::Zero();  ///< that velocity [m/s]
     std::deque<Sample> history;   ///< the samples within window_s [s]
   };
-  void classify(Track& track, TrackedObject& object) const;
+  /// front_in_seen_water(velocity, oldest box of the window) -> the water test of step 3.
+  using WaterTest = std::function<bool(const Eigen::Vector3d&, const Sample&)>;
+  void classify(Track& track, TrackedObject& object, const WaterTest& front_in_seen_water) const;
 
   MoverTrackerConfig config_;
   std::vector<Track> tracks_;
   std::vector<TrackedObject> objects_;
   unsigned long next_id_ = 1;
   double last_t_s_ = -1e300;
+  /// Observed-free water of the updates within window_s (oldest first) [s].
+  std::deque<std::pair<double, std::shared_ptr<const FreeSpaceSnapshot>>> free_history_;
 };
 
 /// The vertices of a polytope grown by margin_m [m] on every side (Minkowski sum with a cube of
