@@ -145,5 +145,64 @@ TEST(CheckEscapePath, NoCreepingPastAPillarAfterTheDip) {
   EXPECT_THROW(validate(config), std::invalid_argument);
 }
 
+double yawOf(const Eigen::Isometry3d& T) {
+  const Eigen::Vector3d x = T.rotation() * Eigen::Vector3d::UnitX();
+  return std::atan2(x.y(), x.x());
+}
+
+TEST(HeadingAttitudes, TheBodyTurnsToItsBearingFirstAndFacesAlongEachSegment) {
+  // A plan that slides sideways (+y) with the nose kept on +x, then on along +x, pitched up.
+  Eigen::Isometry3d pitched = test::at(1.0, 1.0, -2.0);
+  pitched.linear() = Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  pitched.translation() = Eigen::Vector3d(1.0, 1.0, -2.0);
+  const std::vector<Eigen::Isometry3d> planned{test::at(0, 0, -2), test::at(0, 1, -2), pitched};
+  const auto swum = headingAttitudes(planned, 0.3);
+  ASSERT_EQ(swum.size(), 4u);
+  // The start, then the turn on the spot towards (0, 1): +90 deg.
+  EXPECT_TRUE(swum[0].isApprox(planned[0]));
+  EXPECT_TRUE(swum[1].translation().isApprox(planned[0].translation()));
+  EXPECT_NEAR(yawOf(swum[1]), M_PI / 2, 1e-9);
+  EXPECT_NEAR(yawOf(swum[2]), M_PI / 2, 1e-9);
+  // Along +x, with the path's pitch kept.
+  EXPECT_NEAR(yawOf(swum[3]), 0.0, 1e-9);
+  EXPECT_NEAR((swum[3].rotation() * Eigen::Vector3d::UnitX()).z(),
+              (pitched.rotation() * Eigen::Vector3d::UnitX()).z(), 1e-9);
+  // A climb straight up (no bearing) keeps the planned yaw; fewer than two poses: unchanged.
+  const std::vector<Eigen::Isometry3d> up{test::at(0, 0, -3, 0.4), test::at(0.05, 0, -2, 0.4)};
+  const auto swum_up = headingAttitudes(up, 0.3);
+  ASSERT_EQ(swum_up.size(), 2u);
+  EXPECT_NEAR(yawOf(swum_up[1]), 0.4, 1e-9);
+  EXPECT_EQ(headingAttitudes({up[0]}, 0.3).size(), 1u);
+}
+
+TEST(HeadingAttitudes, AnEscapeThatOnlyPassesAsPlannedIsRefusedAsSwum) {
+  // A wall face at y = 0.5 on the left; the body starts 0.275 m from it (d_min 0.6) and a plan
+  // keeps the nose on +x while sliding 0.6 m towards -y, away from it. As planned, it passes;
+  // swum, the body first turns on the spot to face -y, and its rear corner (0.395 m from its
+  // centre) swings up to 0.5 - 0.395 = 0.105 m from the wall, closer than the start.
+  Scene scene;
+  scene.bounds = Eigen::AlignedBox3d(Eigen::Vector3d(-5, -5, -5), Eigen::Vector3d(5, 5, 0));
+  scene.surface_z = 0.0;
+  Obstacle wall;
+  wall.name = "wall";
+  wall.type = Obstacle::Type::Box;
+  wall.box_size_m = Eigen::Vector3d(4.0, 1.0, 4.0);
+  wall.T_map_obstacle = test::at(0.0, 1.0, -2.0);
+  scene.obstacles.push_back(wall);
+  const CollisionWorld world(scene);
+  const PathValidator validator(scene);
+  const Eigen::Isometry3d T = test::at(0, 0, -2);
+  const double start_m = world.bodyDistance(T).distance_m;
+  ASSERT_NEAR(start_m, 0.275, 1e-3);
+  const std::vector<Eigen::Isometry3d> slide{T, test::at(0, -0.6, -2)};
+  const EscapeConfig config;
+  const double first_m = escapeClearance(config, 0.6, start_m);
+  EXPECT_TRUE(checkEscapePath(validator, slide, 0.6, first_m, start_m, config, 0.01).valid);
+  const auto swum = checkEscapePath(validator, headingAttitudes(slide, 0.3), 0.6, first_m, start_m,
+                                    config, 0.01);
+  EXPECT_FALSE(swum.valid);
+  EXPECT_NEAR(swum.min_clearance_m, 0.5 - std::hypot(0.325, 0.225), 0.02);
+}
+
 }  // namespace
 }  // namespace aquanav

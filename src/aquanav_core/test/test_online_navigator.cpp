@@ -293,6 +293,51 @@ TEST(OnlineNavigator, AnEscapeEpisodeDoesNotCreepTowardsTheWall) {
   }
 }
 
+TEST(OnlineNavigator, AnEscapeReferenceFallsWithTheMapNotWithTheBody) {
+  // The corridor of the test above: the body 0.44 m from both walls (d_min 0.6).
+  OnlineNavigator nav(channel(), PlannerConfig(), quickConfig());
+  ASSERT_EQ(nav.setGoal({20, 0, -6}), "");
+  auto walls = [](double left_face_y, double right_face_y = -0.665) {
+    return std::vector<ConvexPolytope>{
+        boxPolytope({-3, left_face_y, -8}, {3, 4.9, -0.2}, "left"),
+        boxPolytope({-3, -4.9, -8}, {3, right_face_y, -0.2}, "right")};
+  };
+  const auto wide = observed({{{-3, -4.9, -8}, {27, 4.9, -3}}});
+  nav.setMap(walls(0.665), wide, 0.0, at(-1, 0, -6));
+  NavDecision d = nav.step(at(-1, 0, -6), 0.0);
+  ASSERT_TRUE(d.planned);
+  const double latched_m = nav.escapeReferenceM();
+  EXPECT_NEAR(latched_m, 0.44, 0.005);
+  // An escape commits only a short part, which the controller swims slowly.
+  if (d.mode == NavMode::Follow) {
+    EXPECT_LE(d.committed_length_m, nav.config().escape_commit_max_m + 1e-9);
+  }
+  // Drifted 0.08 m towards the left wall (beyond escape_margin_m: a turn, the tracking error):
+  // the reference stays, and no committed part leaves the body closer than that after its dip.
+  const Eigen::Isometry3d drifted = at(-1, 0.08, -6);
+  nav.setMap(walls(0.665), wide, 0.1, drifted);
+  const double drifted_m = nav.context().world->bodyDistance(drifted).distance_m;
+  ASSERT_LT(drifted_m, latched_m - EscapeConfig().escape_margin_m);
+  d = nav.step(drifted, 0.1);
+  ASSERT_TRUE(d.planned);
+  EXPECT_NEAR(nav.escapeReferenceM(), latched_m, 1e-9);
+  if (d.mode == NavMode::Follow) {
+    const Eigen::Isometry3d end = d.committed_map.back();
+    EXPECT_GE(nav.context().world->bodyDistance(end).distance_m, latched_m - 0.011);
+  }
+  // The map grows 0.05 m onto the body (the left wall's face seen closer): the reference falls
+  // by as much.
+  nav.setMap(walls(0.615), wide, 0.2, drifted);
+  EXPECT_NEAR(nav.escapeReferenceM(), latched_m - 0.05, 0.005);
+  // Back in the middle (0.415 m from both walls), further than the reference: it rises to the
+  // body's clearance (a ratchet).
+  const Eigen::Isometry3d middle = at(-1, -0.025, -6);
+  nav.setMap(walls(0.615), wide, 0.3, middle);
+  nav.step(middle, 0.3);
+  EXPECT_NEAR(nav.escapeReferenceM(), nav.context().world->bodyDistance(middle).distance_m, 1e-9);
+  EXPECT_GT(nav.escapeReferenceM(), latched_m - 0.05 + 0.01);
+}
+
 TEST(OnlineNavigator, MoverIsSweptAlongItsVelocityBeforePlanning) {
   // A 0.5 m box crossing the route ahead at 0.5 m/s (+y), seen every 0.2 s.
   OnlineNavigatorConfig config = quickConfig();
@@ -389,6 +434,14 @@ TEST(OnlineNavigator, ParametersByNameRejectBadValuesAndKeepTheConfig) {
     ADD_FAILURE() << "accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("commit_min_m"), std::string::npos);
+  }
+  bad = OnlineNavigatorConfig();
+  bad.escape_commit_max_m = 0.2;  // shorter than commit_min_m: an escape could never commit
+  try {
+    OnlineNavigator nav(channel(), PlannerConfig(), bad);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("escape_commit_max_m"), std::string::npos) << e.what();
   }
   bad = OnlineNavigatorConfig();
   bad.planner = "no_such_planner";

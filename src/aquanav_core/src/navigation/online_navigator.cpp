@@ -1,5 +1,7 @@
 #include "aquanav_core/navigation/online_navigator.h"
 
+#include "aquanav_core/control/waypoint_controller.h"
+
 #include "aquanav_core/collision/path_validator.h"
 
 #include <algorithm>
@@ -39,6 +41,12 @@ void requirePositive(double v, const char* field) {
     throw std::invalid_argument(std::string("online navigator: ") + field +
                                 " must be > 0 (got " + std::to_string(v) + ")");
   }
+}
+
+/// The attitudes the waypoint controller swims a path in (escape.h, headingAttitudes): an
+/// escape, with centimetres to spare, is checked as swum, not as planned.
+std::vector<Eigen::Isometry3d> swum(const std::vector<Eigen::Isometry3d>& path_map) {
+  return headingAttitudes(path_map, WaypointControllerConfig().min_bearing_distance_m);
 }
 
 }  // namespace
@@ -138,6 +146,12 @@ OnlineNavigator::OnlineNavigator(const Scene& base, const PlannerConfig& planner
     throw std::invalid_argument("online navigator: commit_min_m must be in [0, commit_max_m] (got " +
                                 std::to_string(config.commit_min_m) + ")");
   }
+  if (!(config.escape_commit_max_m >= config.commit_min_m) ||
+      config.escape_commit_max_m > config.commit_max_m) {
+    throw std::invalid_argument(
+        "online navigator: escape_commit_max_m must be in [commit_min_m, commit_max_m] (got " +
+        std::to_string(config.escape_commit_max_m) + ")");
+  }
   if (!(config.look_dwell_s >= 0.0)) {
     throw std::invalid_argument("online navigator: look_dwell_s must be >= 0");
   }
@@ -198,10 +212,21 @@ void OnlineNavigator::setMap(const std::vector<ConvexPolytope>& polytopes,
                              std::shared_ptr<const FreeSpaceSnapshot> free, double stamp_s,
                              const Eigen::Isometry3d& T_map_body) {
   free_ = std::move(free);
-  movers_.update(stamp_s, polytopes);
+  movers_.update(stamp_s, polytopes, free_);
   map_polytopes_ = polytopes;
   map_stamp_s_ = stamp_s;
+  const double before_m = std::isnan(escape_reference_m_) || !context_.world
+                              ? std::numeric_limits<double>::quiet_NaN()
+                              : context_.world->bodyDistance(T_map_body).distance_m;
   rebuildWorld(T_map_body);
+  if (!std::isnan(before_m)) {
+    // The map grew onto the body: the episode's reference comes closer by as much (the body's
+    // own motion never lowers it, see escapeReference).
+    const double after_m = context_.world->bodyDistance(T_map_body).distance_m;
+    if (std::isfinite(before_m) && std::isfinite(after_m) && after_m < before_m) {
+      escape_reference_m_ -= before_m - after_m;
+    }
+  }
   if (committed_map_.size() >= 2 && mode_ == NavMode::Follow && !committedStillValid(T_map_body)) {
     // The map has taken the committed part's clearance: stop following it, replan now.
     ++counters_.clearance_losses;
@@ -245,21 +270,31 @@ bool OnlineNavigator::committedStillValid(const Eigen::Isometry3d& T_map_body) c
   if (committed_map_.size() < 2) return false;
   const auto rest = remainingPath(committed_map_, T_map_body);
   if (rest.size() < 2) return false;
-  const double start_m = escapeReference(context_.world->bodyDistance(T_map_body).distance_m);
-  const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
-  return checkEscapePath(*context_.validator, rest, planner_config_.d_min, required_m, start_m,
+  const double body_m = context_.world->bodyDistance(T_map_body).distance_m;
+  const double start_m = escapeReference(body_m);
+  const double required_m = escapeHead(body_m);
+  return checkEscapePath(*context_.validator,
+                         required_m < planner_config_.d_min ? swum(rest) : rest,
+                         planner_config_.d_min, required_m, start_m,
                          config_.escape, config_.validator_tolerance_m)
       .valid;
 }
 
 bool OnlineNavigator::inEscapeEpisode(double body_clearance_m) const {
-  return body_clearance_m < planner_config_.d_min && !std::isnan(escape_reference_m_) &&
-         body_clearance_m >= escape_reference_m_ - config_.escape.escape_margin_m;
+  return body_clearance_m < planner_config_.d_min && !std::isnan(escape_reference_m_);
 }
 
 double OnlineNavigator::escapeReference(double body_clearance_m) const {
   return inEscapeEpisode(body_clearance_m) ? std::max(body_clearance_m, escape_reference_m_)
                                            : body_clearance_m;
+}
+
+double OnlineNavigator::escapeHead(double body_clearance_m) const {
+  // Never more than the start keeps (else no plan could start); a body that has drifted below
+  // the reference's dip may not dip further.
+  return std::min(escapeClearance(config_.escape, planner_config_.d_min,
+                                  escapeReference(body_clearance_m)),
+                  body_clearance_m);
 }
 
 NavDecision OnlineNavigator::decision(NavMode mode, bool changed, const std::string& reason) const {
@@ -303,7 +338,8 @@ NavDecision OnlineNavigator::step(const Eigen::Isometry3d& T_map_body, double no
 NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double now_s) {
   const double d_min = planner_config_.d_min;
   const double body_m = context_.world->bodyDistance(T_map_body).distance_m;
-  // An escape episode latches the clearance its rule refers to (escapeReference).
+  // An escape episode latches the clearance its rule refers to (escapeReference); setMap()
+  // lowers it where the map grows onto the body.
   if (!(body_m < d_min)) {
     escape_reference_m_ = std::numeric_limits<double>::quiet_NaN();
   } else if (!inEscapeEpisode(body_m) ||
@@ -312,9 +348,12 @@ NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double 
               now_s - escape_latched_s_ >= config_.escape.escape_relatch_hold_s)) {
     escape_reference_m_ = body_m;
     escape_latched_s_ = now_s;
+  } else {
+    // Ratchet: the best clearance the episode has reached is its reference from now on.
+    escape_reference_m_ = std::max(escape_reference_m_, body_m);
   }
   const double start_m = escapeReference(body_m);
-  const double required_m = escapeClearance(config_.escape, d_min, start_m);
+  const double required_m = escapeHead(body_m);
   const bool escape = required_m < d_min;
 
   PlanResult result;
@@ -352,7 +391,7 @@ NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double 
       result.reason = std::string("planner error: ") + e.what();
     }
     if (escape && result.waypoints_map.size() >= 2) {
-      const auto check = checkEscapePath(*context_.validator, result.waypoints_map, d_min,
+      const auto check = checkEscapePath(*context_.validator, swum(result.waypoints_map), d_min,
                                          required_m, start_m, config_.escape,
                                          config_.validator_tolerance_m);
       result.success = check.valid;
@@ -389,7 +428,9 @@ NavDecision OnlineNavigator::replan(const Eigen::Isometry3d& T_map_body, double 
   const CommitResult commit = committedPrefix(
       optimistic_map_, config_.commit_observed_free ? free_.get() : nullptr,
       base_->vehicle_size_m, free_margin_m_,
-      config_.commit_observed_free ? config_.commit_max_m : std::numeric_limits<double>::infinity(),
+      escape ? config_.escape_commit_max_m
+             : (config_.commit_observed_free ? config_.commit_max_m
+                                             : std::numeric_limits<double>::infinity()),
       config_.commit_step_m, config_.commit_step_rad);
   if (commit.whole_path || commit.length_m >= config_.commit_min_m) {
     committed_map_ = commit.committed_map;
@@ -449,8 +490,9 @@ NavDecision OnlineNavigator::startLook(const Eigen::Isometry3d& T_map_body,
       target_map, target_map + Eigen::Vector3d(0, 0, 0.5 * range),
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw - side), std::sin(yaw - side), d.z() / range),
       T_map_body.translation() + range * Eigen::Vector3d(std::cos(yaw + side), std::sin(yaw + side), d.z() / range)};
-  const double start_m = escapeReference(context_.world->bodyDistance(T_map_body).distance_m);
-  const double required_m = escapeClearance(config_.escape, planner_config_.d_min, start_m);
+  const double body_m = context_.world->bodyDistance(T_map_body).distance_m;
+  const double start_m = escapeReference(body_m);
+  const double required_m = escapeHead(body_m);
   const std::size_t first = static_cast<std::size_t>(looks_in_a_row_ - 1) % targets.size();
   for (std::size_t j = 0; j < targets.size(); ++j) {
     const Eigen::Isometry3d T_look =
@@ -505,6 +547,10 @@ const ParamTable<OnlineNavigatorConfig>& navParams() {
           .real("commit_min_m", &C::commit_min_m, "m",
                 "shortest committed part worth taking (else keep or look); at most commit_max_m",
                 R::atLeast(0))
+          .real("escape_commit_max_m", &C::escape_commit_max_m, "m",
+                "longest committed part while closer than d_min to the map (slow: the controller "
+                "slows towards a path's end); in [commit_min_m, commit_max_m]",
+                R::above(0))
           .real("commit_step_m", &C::commit_step_m, "m", "arc-length step of the free-space check",
                 R::above(0))
           .real("commit_step_deg", &C::commit_step_rad, "deg",

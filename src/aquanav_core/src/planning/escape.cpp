@@ -56,6 +56,48 @@ std::vector<Eigen::Isometry3d> remainingPath(const std::vector<Eigen::Isometry3d
   return rest;
 }
 
+namespace {
+/// T turned about the map z axis so that its x axis faces the horizontal direction d.
+Eigen::Isometry3d facing(const Eigen::Isometry3d& T, const Eigen::Vector2d& d) {
+  const Eigen::Vector3d x = T.rotation() * Eigen::Vector3d::UnitX();
+  const double yaw_now = std::atan2(x.y(), x.x());
+  const double yaw_to = std::atan2(d.y(), d.x());
+  Eigen::Isometry3d out = T;
+  out.linear() = Eigen::AngleAxisd(yaw_to - yaw_now, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                 T.rotation();
+  return out;
+}
+}  // namespace
+
+std::vector<Eigen::Isometry3d> headingAttitudes(const std::vector<Eigen::Isometry3d>& waypoints_map,
+                                                double min_bearing_distance_m) {
+  const auto& wps = waypoints_map;
+  if (wps.size() < 2) return wps;
+  std::vector<Eigen::Isometry3d> out{wps[0]};
+  const Eigen::Vector3d p0 = wps[0].translation();
+  for (std::size_t j = 1; j < wps.size(); ++j) {
+    const Eigen::Vector2d d = (wps[j].translation() - p0).head<2>();
+    if (d.norm() >= min_bearing_distance_m) {
+      out.push_back(facing(wps[0], d));  // the turn on the spot towards the first bearing
+      break;
+    }
+  }
+  for (std::size_t i = 1; i < wps.size(); ++i) {
+    // Arriving at pose i the body faces the first waypoint from i on at least the bearing
+    // distance beyond the previous one (the controller's look-ahead), else keeps the path's yaw.
+    Eigen::Isometry3d T = wps[i];
+    for (std::size_t k = i; k < wps.size(); ++k) {
+      const Eigen::Vector2d d = (wps[k].translation() - wps[i - 1].translation()).head<2>();
+      if (d.norm() >= min_bearing_distance_m) {
+        T = facing(wps[i], d);
+        break;
+      }
+    }
+    out.push_back(T);
+  }
+  return out;
+}
+
 double escapeClearance(const EscapeConfig& config, double d_min_m, double start_clearance_m) {
   if (!(start_clearance_m < d_min_m)) return d_min_m;  // NaN or enough room: D_min
   // Touching (or inside) the map: no path could keep 0 from its very start, so demand what the

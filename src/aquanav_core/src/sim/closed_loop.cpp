@@ -304,9 +304,15 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
           if (d.mode == NavMode::Look) ++out.looks;
           if (config.verbose) {
             const Eigen::Vector3d p = T.translation();
+            const DistanceResult map_near = navigator->context().world->bodyDistance(T);
             logPrintf(LogLevel::Debug, "closed_loop",
-                      "t %.2f at (%.2f %.2f %.2f) clearance %.2f: %s, committed %.2f m of %.2f m%s%s",
-                      t, p.x(), p.y(), p.z(), clearance, toString(d.mode), d.committed_length_m,
+                      "t %.2f at (%.2f %.2f %.2f) clearance %.2f (map %.2f to '%s', escape ref "
+                      "%.2f): %s, committed %.2f m of %.2f m%s%s",
+                      t, p.x(), p.y(), p.z(), clearance, map_near.distance_m,
+                      map_near.obstacle_index >= 0
+                          ? navigator->context().world->obstacleName(map_near.obstacle_index).c_str()
+                          : "",
+                      navigator->escapeReferenceM(), toString(d.mode), d.committed_length_m,
                       pathLength(d.optimistic_map), d.reason.empty() ? "" : ": ",
                       d.reason.c_str());
           }

@@ -67,6 +67,14 @@ struct OnlineNavigatorConfig {
   /// stopping from cruise speed (0.4 m/s x (0.1 s period + 0.2 s latency) + 0.4 m/s x 0.5 s
   /// speed lag = 0.32 m) [m].
   double commit_min_m = 0.4;
+  /// Longest committed part while the body is closer than D_min to the map (an escape) [m]. The
+  /// controller slows towards the end of its path (WaypointControllerConfig::slow_down_radius_m),
+  /// so a short commitment is a slow one: the body, which coasts about its speed times the
+  /// swimmer's 0.5 s speed lag after a hold, cannot coast far into the hulls it is already
+  /// close to. At cruise speed it coasted on towards `cluttered_online`'s pipe_mid after its
+  /// committed part was dropped (`scripts/campaign scenes/online/cluttered_online.yaml
+  /// --first-run 15 --runs 1`). In [commit_min_m, commit_max_m].
+  double escape_commit_max_m = 0.5;
   /// Arc-length step of the free-space check along the plan [m].
   double commit_step_m = 0.1;
   /// Rotation step of the free-space check (turns on the spot) [rad].
@@ -212,6 +220,8 @@ class OnlineNavigator {
   NavMode mode() const { return mode_; }
   const std::vector<Eigen::Isometry3d>& committed() const { return committed_map_; }
   const PlanningContext& context() const { return context_; }
+  /// The clearance the current escape episode refers to [m]; NaN outside an escape.
+  double escapeReferenceM() const { return escape_reference_m_; }
   /// The effective free-space margin [m].
   double freeMargin() const { return free_margin_m_; }
   const OnlineNavigatorConfig& config() const { return config_; }
@@ -230,19 +240,24 @@ class OnlineNavigator {
   NavDecision startLook(const Eigen::Isometry3d& T_map_body, const Eigen::Vector3d& target_map,
                         double now_s, const std::string& why);
   /**
-   * @brief The start clearance the escape rule refers to. The rule lets a plan dip
-   * escape_margin_m below its start over escape_dip_length_m, and each replan starts a few cm
-   * further on: referred to the present clearance, the body crept towards a wall plan by plan
+   * @brief The clearance the escape rule refers to: a plan may dip below it over
+   * escape_dip_length_m (escapeHead) and must then keep it. Referred to the present clearance,
+   * the body crept towards a wall plan by plan, each replan starting a few cm further on
    * (`scripts/campaign scenes/wreck.yaml`, runs below the clearance target). So an escape
-   * episode latches the clearance it began with and the rule refers to it while the body keeps
-   * within escape_margin_m of it: a plan may dip that much below the
-   * episode's start and must then keep the start's clearance. A body closer than that anyway
-   * (the hull map grew onto it) starts a new episode there, and so does hovering without an
-   * accepted plan for EscapeConfig::escape_relatch_hold_s. The episode ends at D_min.
+   * episode latches the clearance it began with, and only two things move it: it rises to the
+   * best clearance the body reaches (a ratchet), and it falls by as much as the map grows onto
+   * the body (setMap: the same pose, closer to the new hulls). The body's own motion (tracking
+   * error in a dip) never lowers it; lowered that way, reference by reference, the vehicle slid
+   * along `cluttered_online`'s pipe_mid, below the clearance target (`scripts/campaign
+   * scenes/online/cluttered_online.yaml --first-run 15 --runs 1 --verbose`). Hovering without
+   * an accepted plan for EscapeConfig::escape_relatch_hold_s starts a new episode at the
+   * present clearance. The episode ends at D_min.
    */
   double escapeReference(double body_clearance_m) const;
-  /// The body, this far from the hulls, is inside d_min and within escape_margin_m of the
-  /// latched clearance: the present escape episode goes on.
+  /// The clearance demanded over the escape's dip: escapeClearance() of the reference, and
+  /// never more than the body keeps now (a body below the reference may not dip further).
+  double escapeHead(double body_clearance_m) const;
+  /// The body, this far from the hulls, is inside d_min during an escape episode.
   bool inEscapeEpisode(double body_clearance_m) const;
   /// The rest of the committed part from the body still keeps the demanded clearance.
   bool committedStillValid(const Eigen::Isometry3d& T_map_body) const;

@@ -50,6 +50,19 @@ std::vector<Eigen::Isometry3d> remainingPath(const std::vector<Eigen::Isometry3d
                                              const Eigen::Isometry3d& T_map_body);
 
 /**
+ * @brief The path with the yaw the waypoint controller swims it in (waypoint_controller.h: the
+ * body faces the waypoint it heads for, it cannot sway): each pose after the first turned about
+ * the map z axis to face along its incoming segment, and a turn on the spot inserted after the
+ * first pose, towards the first waypoint at least min_bearing_distance_m away horizontally.
+ * Roll and pitch stay the path's. Poses without a horizontal bearing (a climb straight up) keep
+ * their yaw. A planned pose may face elsewhere than the body will: near a wall the body's ends,
+ * swinging round to the bearing, came closer than the plan that was checked (`scripts/campaign
+ * scenes/wreck.yaml --first-run 15 --runs 1 --verbose`).
+ */
+std::vector<Eigen::Isometry3d> headingAttitudes(const std::vector<Eigen::Isometry3d>& waypoints_map,
+                                                double min_bearing_distance_m);
+
+/**
  * @brief Clearance to demand of a plan whose start keeps start_clearance_m [m]: D_min when the
  * start keeps it; else the start's clearance minus escape_margin_m, at least
  * min(min_escape_clearance_m, half the start's) and 0; a start touching or inside the map gets
