@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -73,27 +74,24 @@ std::vector<Eigen::Isometry3d> headingAttitudes(const std::vector<Eigen::Isometr
                                                 double min_bearing_distance_m) {
   const auto& wps = waypoints_map;
   if (wps.size() < 2) return wps;
-  std::vector<Eigen::Isometry3d> out{wps[0]};
-  const Eigen::Vector3d p0 = wps[0].translation();
-  for (std::size_t j = 1; j < wps.size(); ++j) {
-    const Eigen::Vector2d d = (wps[j].translation() - p0).head<2>();
-    if (d.norm() >= min_bearing_distance_m) {
-      out.push_back(facing(wps[0], d));  // the turn on the spot towards the first bearing
-      break;
+  // The controller's bearing from `from`: towards the first waypoint from index k on at least
+  // min_bearing_distance_m away horizontally (its look-ahead); none: no bearing.
+  auto bearing = [&](const Eigen::Vector3d& from, std::size_t k) -> std::optional<Eigen::Vector2d> {
+    for (; k < wps.size(); ++k) {
+      const Eigen::Vector2d d = (wps[k].translation() - from).head<2>();
+      if (d.norm() >= min_bearing_distance_m) return d;
     }
+    return std::nullopt;
+  };
+  std::vector<Eigen::Isometry3d> out{wps[0]};
+  if (const auto d = bearing(wps[0].translation(), 1)) {
+    out.push_back(facing(wps[0], *d));  // the turn on the spot towards the first bearing
   }
   for (std::size_t i = 1; i < wps.size(); ++i) {
-    // Arriving at pose i the body faces the first waypoint from i on at least the bearing
-    // distance beyond the previous one (the controller's look-ahead), else keeps the path's yaw.
-    Eigen::Isometry3d T = wps[i];
-    for (std::size_t k = i; k < wps.size(); ++k) {
-      const Eigen::Vector2d d = (wps[k].translation() - wps[i - 1].translation()).head<2>();
-      if (d.norm() >= min_bearing_distance_m) {
-        T = facing(wps[i], d);
-        break;
-      }
-    }
-    out.push_back(T);
+    // Arriving at pose i the body faces its bearing from the previous waypoint, else keeps the
+    // path's yaw.
+    const auto d = bearing(wps[i - 1].translation(), i);
+    out.push_back(d ? facing(wps[i], *d) : wps[i]);
   }
   return out;
 }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -71,6 +72,35 @@ double supportAlong(const Eigen::Vector3d& v, const Eigen::Vector3d& lo, const E
   double support = 0.0;
   for (int i = 0; i < 3; ++i) support += v[i] * (v[i] >= 0.0 ? hi[i] : lo[i]);
   return support;
+}
+
+/// The water test's probe of a polytope reaching beyond front_then along v (supportAlong's
+/// scale): the centre of its leading end (its vertices within voxel_m of the furthest one),
+/// pulled voxel_m towards its centroid, inside the body and away from the hull's corners (grown
+/// half a voxel beyond the surface, into the water in front). Empty when it does not reach
+/// beyond or has no finite vertex.
+std::optional<Eigen::Vector3d> leadingProbe(const ConvexPolytope& polytope, const Eigen::Vector3d& v,
+                                            double front_then, double voxel_m) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero(), lead = Eigen::Vector3d::Zero();
+  double lead_support = -std::numeric_limits<double>::infinity();
+  int count = 0;
+  for (const auto& vertex : polytope.vertices_map) {
+    if (!vertex.allFinite()) continue;
+    c += vertex;
+    ++count;
+    lead_support = std::max(lead_support, v.dot(vertex));
+  }
+  if (count == 0 || !(lead_support > front_then)) return std::nullopt;
+  c /= count;
+  int leading = 0;
+  for (const auto& vertex : polytope.vertices_map) {
+    if (!vertex.allFinite() || v.dot(vertex) < lead_support - voxel_m * v.norm()) continue;
+    lead += vertex;
+    ++leading;
+  }
+  lead /= leading;
+  const double to_centre = (c - lead).norm();
+  return to_centre > 1e-9 ? lead + std::min(to_centre, voxel_m) / to_centre * (c - lead) : lead;
 }
 
 /// The peak velocity is held only against a front within this cosine of its direction [-].
@@ -299,34 +329,11 @@ const std::vector<TrackedObject>& MoverTracker::update(
       const double front_then = supportAlong(v, oldest.min_map, oldest.max_map);
       int beyond = 0, seen_free = 0;
       for (std::size_t i : object.polytope_indices) {
-        // The centre of the polytope's leading end along v (its vertices within a voxel of the
-        // furthest one), pulled one voxel towards its centroid: inside the body, away from the
-        // hull's corners (grown half a voxel beyond the surface, into the water in front).
-        const double r = free_before->resolution();
-        const double speed = v.norm();
-        Eigen::Vector3d c = Eigen::Vector3d::Zero(), lead = Eigen::Vector3d::Zero();
-        double lead_support = -std::numeric_limits<double>::infinity();
-        int count = 0;
-        for (const auto& vertex : polytopes[i].vertices_map) {
-          if (!vertex.allFinite()) continue;
-          c += vertex;
-          ++count;
-          lead_support = std::max(lead_support, v.dot(vertex));
-        }
-        if (count == 0 || !(lead_support > front_then)) continue;
-        c /= count;
-        int leading = 0;
-        for (const auto& vertex : polytopes[i].vertices_map) {
-          if (!vertex.allFinite() || v.dot(vertex) < lead_support - r * speed) continue;
-          lead += vertex;
-          ++leading;
-        }
-        lead /= leading;
-        const double to_centre = (c - lead).norm();
-        const Eigen::Vector3d probe =
-            to_centre > 1e-9 ? lead + std::min(to_centre, r) / to_centre * (c - lead) : lead;
+        const std::optional<Eigen::Vector3d> probe =
+            leadingProbe(polytopes[i], v, front_then, free_before->resolution());
+        if (!probe) continue;
         ++beyond;
-        if (free_before->isFree(probe)) ++seen_free;
+        if (free_before->isFree(*probe)) ++seen_free;
       }
       return beyond > 0 && seen_free >= config_.min_free_front_fraction * beyond;
     };
@@ -568,8 +575,8 @@ const ParamTable<MoverTrackerConfig>& moverParams() {
                 "... by at most this much", R::atLeast(0))
           .real("mover_min_free_front_fraction", &C::min_free_front_fraction, "",
                 "a mover's front advanced into water seen free: at least this fraction of its "
-                "polytopes beyond the front of window_s ago lay in observed-free water then; 0 = "
-                "no test",
+                "polytopes reaching beyond the front of window_s ago had their leading ends in "
+                "observed-free water then; 0 = no test",
                 R::between(0, 1));
   return params;
 }
