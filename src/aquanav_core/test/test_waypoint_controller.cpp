@@ -1,6 +1,7 @@
 // Tests of the waypoint-seeking law (paper section III-D, eqs. 3 and 4).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -202,6 +203,35 @@ TEST(WaypointController, StalePathHoldsUntilReplacedOrConfirmed) {
   unstamped.setPath({at(0, 0, -2), at(10, 0, -2)});
   EXPECT_EQ(unstamped.update(stateAt(at(1, 0, -2), 100.0), 100.0).state,
             ControllerState::Following);
+}
+
+TEST(WaypointController, ThePathAttitudeIsTakenAtMostMaxPathTiltFromLevel) {
+  // An online plan that starts at a body pitched nose up by 80 deg (left by a look and crept)
+  // and levels off along the path: the command is no steeper than max_path_tilt_rad, so the
+  // forward speed is not turned into a climb the heave has to cancel.
+  Eigen::Isometry3d start = at(0, 0, -2, 0.0);
+  start.linear() = Eigen::AngleAxisd(-80.0 * M_PI / 180.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Isometry3d next = at(2, 0, -2, 0.0);
+  // Pitch [rad] of a command, positive nose up.
+  const auto nose_up = [](const VehicleCommand& cmd) {
+    return std::asin(std::clamp(cmd.orientation_map.toRotationMatrix()(2, 0), -1.0, 1.0));
+  };
+  WaypointController controller;
+  controller.setPath({start, next}, 0.0);
+  const ControlOutput out = controller.update(stateAt(start, 0.0), 0.0);
+  ASSERT_EQ(out.state, ControllerState::Following);
+  EXPECT_NEAR(nose_up(out.command), controller.config().max_path_tilt_rad, 1e-6);
+  // A pitch within the limit is the path's (slerp at the body's progress, here 0).
+  Eigen::Isometry3d mild = start;
+  mild.linear() = Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  controller.setPath({mild, next}, 0.0);
+  EXPECT_NEAR(nose_up(controller.update(stateAt(mild, 0.0), 0.0).command), 0.3, 1e-6);
+  // Without the limit (a large one) the 80 deg are commanded.
+  WaypointControllerConfig c;
+  c.max_path_tilt_rad = M_PI;
+  WaypointController unlimited(c);
+  unlimited.setPath({start, next}, 0.0);
+  EXPECT_NEAR(nose_up(unlimited.update(stateAt(start, 0.0), 0.0).command), 80.0 * M_PI / 180.0, 1e-6);
 }
 
 }  // namespace

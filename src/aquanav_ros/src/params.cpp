@@ -172,6 +172,7 @@ aquanav::WaypointControllerConfig loadControllerConfig(const ros::NodeHandle& nh
   get(nh, "kd_depth", c.kd_depth);
   get(nh, "max_heave_mps", c.max_heave_mps);
   get(nh, "follow_path_attitude", c.follow_path_attitude);
+  get(nh, "max_path_tilt_rad", c.max_path_tilt_rad);
   get(nh, "min_bearing_distance_m", c.min_bearing_distance_m);
   return c;
 }

@@ -331,7 +331,10 @@ void WaypointController::follow(const VehicleState& state, ControlOutput* out) c
                          ? std::atan2(bearing.to_target_map.y(), bearing.to_target_map.x())
                          : yawOf(q_path.toRotationMatrix());
   Eigen::Vector2d roll_pitch = Eigen::Vector2d::Zero();
-  if (config_.follow_path_attitude) roll_pitch = rollPitchOf(q_path.toRotationMatrix());
+  if (config_.follow_path_attitude) {
+    const double limit = std::max(0.0, config_.max_path_tilt_rad);
+    roll_pitch = rollPitchOf(q_path.toRotationMatrix()).cwiseMax(-limit).cwiseMin(limit);
+  }
   const Eigen::Quaterniond q_des =
       Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
       Eigen::AngleAxisd(roll_pitch.y(), Eigen::Vector3d::UnitY()) *

@@ -353,6 +353,24 @@ ClosedLoopResult runClosedLoop(const Scene& scene_in, const ClosedLoopConfig& co
         break;
       }
     }
+    if (config.verbose && step % (camera_every * 10) == 0) {
+      // What the controller commands and what the body does (yaw and pitch [deg], pitch
+      // positive nose down as in the scene files).
+      const auto yaw_pitch = [](const Eigen::Matrix3d& R) -> Eigen::Vector2d {
+        const Eigen::Vector3d x = R.col(0);
+        return Eigen::Vector2d(std::atan2(x.y(), x.x()), -std::asin(std::clamp(x.z(), -1.0, 1.0))) *
+               180.0 / M_PI;
+      };
+      const Eigen::Vector2d cmd = yaw_pitch(control.command.orientation_map.toRotationMatrix());
+      const Eigen::Vector2d body = yaw_pitch(T.rotation());
+      logPrintf(LogLevel::Debug, "closed_loop",
+                "t %.2f control %s: waypoint %d, v %.2f m/s, heave %.2f m/s, depth %.2f m, yaw/pitch "
+                "%.0f/%.0f deg (body %.0f/%.0f deg, speed %.2f m/s), tracking %.2f m",
+                t, toString(control.state).c_str(), control.waypoint_index,
+                control.command.forward_speed_mps, control.command.heave_mps,
+                control.command.depth_z_m, cmd.x(), cmd.y(), body.x(), body.y(),
+                s.velocity_map.norm(), control.tracking_error_m);
+    }
     swimmer.step(control.command, dt);
   }
   out.wall_time_s = wallNowS() - wall0;

@@ -45,9 +45,10 @@
  *     leading end, in the free space of that time; at least min_free_front_fraction of the
  *     probes must have been free. A static surface being revealed only ever appears where
  *     nothing had been seen (rays end at a solid surface, so its inside is never observed free),
- *     while a body that swims displaces water seen before. Known miss: a diver swimming into
- *     water not seen free (`scripts/campaign scenes/dynamic/pool_diver.yaml --first-run 159
- *     --runs 1` touches the vehicle; with min_free_front_fraction 0 it does not).
+ *     while a body that swims displaces water seen before. Known limit: a diver swimming into
+ *     water not seen free is not a mover until its front reaches water that was (in pool_diver
+ *     campaign run 159 a vehicle that hovered nose up in the diver's lane for 160 s, before
+ *     WaypointControllerConfig::max_path_tilt_rad, was touched).
  *     Without it, a pipe revealed along its axis (`cluttered_online`: the pipes across the
  *     channel, seen while the vehicle turns along them) was a mover, and its sweep put a
  *     phantom obstacle next to the vehicle, whose escape rule then let it close in on the real
