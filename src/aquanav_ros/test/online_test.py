@@ -2,7 +2,13 @@
 """rostest node for online navigation (launch/sim.launch mode:=online): one case per ~case param.
 
 reach       the scene's goal is reached with no ground-truth contact (static obstacles, floor and
-            movers), the map was built (snapshots, update times) and the planner replanned on it
+            movers) and a true clearance of at least d_min - 0.15 m; with ~safe_stop_ok true, a
+            safe stop counts too: the planner ended the goal with a "stopped: ..." reason (no
+            observed-free way on, no plan for too long) after at least ~min_progress_m towards
+            the goal, never a timeout. For the scenes whose campaign reach is below 100 %
+            (scripts/campaign says how often, and why): a single run cannot show a reach rate,
+            and the safety it can show is asserted either way. The map was built (snapshots,
+            update times) and the planner replanned on it
             (at least ~min_replans plans); with ~expect_movers "yes" / "no" the planner's
             diagnostics show that it tracked a mover / none (MoverTracker); with
             ~expect_known_floor "yes" / "no" the map's diagnostics show hits on the scene's known
@@ -57,6 +63,8 @@ class OnlineTest(unittest.TestCase):
         cls.timeout_sim_s = rospy.get_param("~timeout_sim_s", 200.0)
         cls.wall_timeout_s = rospy.get_param("~wall_timeout_s", 200.0)
         cls.min_replans = rospy.get_param("~min_replans", 3)
+        cls.safe_stop_ok = bool(rospy.get_param("~safe_stop_ok", False))
+        cls.min_progress_m = float(rospy.get_param("~min_progress_m", 5.0))
         # "yes": the planner must have tracked a mover (MoverTracker); "no": it must not have;
         # "": not checked.
         cls.expect_movers = str(rospy.get_param("~expect_movers", ""))
@@ -94,7 +102,19 @@ class OnlineTest(unittest.TestCase):
 
     def check_run(self, r):
         rospy.loginfo("result: %s", r)
-        self.assertTrue(r["reached"], "goal not reached: %s" % r["reason"])
+        if self.safe_stop_ok and not r["reached"]:
+            self.assertTrue(r["reason"].startswith("stopped:"),
+                            "goal neither reached nor stopped safely: %s" % r["reason"])
+            self.assertIsNotNone(r["final_distance_m"], "no ground-truth position")
+            start = np.asarray(self.scene["start"][0], dtype=float)
+            goal = np.asarray(self.scene["goal"][0], dtype=float)
+            progress = float(np.linalg.norm(goal - start)) - r["final_distance_m"]
+            self.assertGreaterEqual(progress, self.min_progress_m,
+                                    "stopped after only %.2f m towards the goal: %s" %
+                                    (progress, r["reason"]))
+            rospy.logwarn("safe stop %.2f m from the goal: %s", r["final_distance_m"], r["reason"])
+        else:
+            self.assertTrue(r["reached"], "goal not reached: %s" % r["reason"])
         self.assertFalse(r["collided"], "touched an obstacle: min clearance %s" % r["min_clearance_m"])
         # Safety: the true clearance keeps d_min less the controller's tracking allowance.
         self.assertGreaterEqual(r["min_clearance_m"], r["d_min_m"] - 0.15,
