@@ -14,10 +14,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -262,28 +264,47 @@ std::vector<json> runBatch(const aquanav::Scene& scene, const aquanav::ClosedLoo
     fds.push_back(fd[0]);
     pids.push_back(pid);
   }
+  // Read every worker's pipe as its lines arrive (poll): read one after the other, a worker
+  // blocked on a full pipe (a run's line carries its per-frame timings, tens of kB) until the
+  // workers before it had finished, and the batch ran on one core.
   std::vector<json> results(static_cast<std::size_t>(runs));
-  int done = 0;
-  for (int j = 0; j < jobs; ++j) {
-    FILE* in = fdopen(fds[static_cast<std::size_t>(j)], "r");
-    char* buf = nullptr;
-    size_t cap = 0;
-    ssize_t n;
-    while ((n = getline(&buf, &cap, in)) > 0) {
-      json line = json::parse(std::string(buf, static_cast<std::size_t>(n)), nullptr, false);
+  std::vector<std::string> pending(fds.size());
+  std::vector<pollfd> polls;
+  for (int fd : fds) polls.push_back({fd, POLLIN, 0});
+  std::size_t open_fds = fds.size();
+  std::vector<char> chunk(1 << 16);
+  const auto take_lines = [&](std::string& text) {
+    std::size_t begin = 0;
+    for (std::size_t nl; (nl = text.find('\n', begin)) != std::string::npos; begin = nl + 1) {
+      json line = json::parse(text.substr(begin, nl - begin), nullptr, false);
       if (line.is_discarded() || !line.contains("run")) continue;
       const int r = line["run"].get<int>() - o.first_run;
-      if (r >= 0 && r < runs) results[static_cast<std::size_t>(r)] = line;
-      ++done;
+      if (r >= 0 && r < runs) results[static_cast<std::size_t>(r)] = std::move(line);
     }
-    std::free(buf);
-    std::fclose(in);
+    text.erase(0, begin);
+  };
+  while (open_fds > 0) {
+    if (poll(polls.data(), polls.size(), -1) < 0) {
+      if (errno == EINTR) continue;
+      throw std::runtime_error("poll failed");
+    }
+    for (std::size_t j = 0; j < polls.size(); ++j) {
+      if (polls[j].fd < 0 || !(polls[j].revents & (POLLIN | POLLHUP | POLLERR))) continue;
+      const ssize_t n = read(polls[j].fd, chunk.data(), chunk.size());
+      if (n > 0) {
+        pending[j].append(chunk.data(), static_cast<std::size_t>(n));
+        take_lines(pending[j]);
+      } else if (n == 0 || errno != EINTR) {
+        close(polls[j].fd);
+        polls[j].fd = -1;  // poll() skips negative descriptors
+        --open_fds;
+      }
+    }
   }
   for (pid_t pid : pids) {
     int status = 0;
     waitpid(pid, &status, 0);
   }
-  (void)done;
   return results;
 }
 
