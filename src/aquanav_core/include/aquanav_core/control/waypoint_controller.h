@@ -98,12 +98,11 @@ struct WaypointControllerConfig {
   bool follow_path_attitude = true;
   /// Largest roll and pitch taken from the path (45 deg, the navigator's largest look pitch)
   /// [rad]. Online every plan starts at the body's attitude and the controller slerps from
-  /// there, so a pitch left by a look is kept and can creep: in pool_diver the body swam nose up
-  /// at up to 86 deg, its forward speed turned into a climb that the heave cancelled, at
-  /// 0.03 m/s for 160 s while the diver came back (`scripts/campaign
-  /// scenes/dynamic/pool_diver.yaml --first-run 159 --runs 1 --verbose`). Levelling the plans
-  /// instead stopped far more runs: a level body's camera, tilted 40 deg down, does not see the
-  /// water above its path that the vehicle must commit to.
+  /// there, so a pitch left by a look is kept and can creep until the forward speed turns into a
+  /// climb that the heave cancels, and the vehicle barely moves (pool_diver: `scripts/campaign
+  /// scenes/dynamic/pool_diver.yaml --first-run 159 --runs 1 --verbose` logs the attitudes).
+  /// Levelling the plans instead stopped far more runs: a level body's camera, tilted 40 deg
+  /// down, does not see the water above its path that the vehicle must commit to.
   double max_path_tilt_rad = 0.7853981633974483;
   /// Bearing look-ahead: a waypoint closer than this horizontally gives no bearing (undefined
   /// straight above/below, erratic a few cm away); the yaw then faces the first later waypoint

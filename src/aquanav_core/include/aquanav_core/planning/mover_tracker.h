@@ -47,7 +47,7 @@
  *     nothing had been seen (rays end at a solid surface, so its inside is never observed free),
  *     while a body that swims displaces water seen before. Known limit: a diver swimming into
  *     water not seen free is not a mover until its front reaches water that was (in pool_diver
- *     campaign run 159 a vehicle that hovered nose up in the diver's lane for 160 s, before
+ *     campaign run 159 a vehicle that loitered nose up in the diver's lane, before
  *     WaypointControllerConfig::max_path_tilt_rad, was touched).
  *     Without it, a pipe revealed along its axis (`cluttered_online`: the pipes across the
  *     channel, seen while the vehicle turns along them) was a mover, and its sweep put a
